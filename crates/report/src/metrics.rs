@@ -1,0 +1,474 @@
+//! Scalar metrics of a sampled signal and their per-cent changes between two model variants.
+//!
+//! The dominant frequency is found in two steps (see `docs/report.md`):
+//! 1. the peak of the Hann-windowed, zero-padded (×2 or more) spectrum of the mean-removed signal,
+//!    refined by a parabola through the logarithms of the three largest bins (sub-bin accuracy);
+//! 2. a Levenberg–Marquardt least-squares fit of `c + exp(−σ t) (a cos ωt + b sin ωt)` started there,
+//!    which removes the bias of the spectral peak for short records (few cycles, leakage from the
+//!    negative-frequency image) and gives the damped frequency of a decaying oscillation.
+//!    The fit is kept only if it stays within 1.5 spectral bins of the spectral estimate;
+//!    otherwise the spectral estimate is returned.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+use thiserror::Error;
+
+/// Metrics of one sampled signal `y(t)`; every value is finite.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SignalMetrics {
+    /// Largest sample, in the unit of `y`.
+    pub max: f64,
+    /// Smallest sample, in the unit of `y`.
+    pub min: f64,
+    /// `max − min`, in the unit of `y` (≥ 0).
+    pub peak_to_peak: f64,
+    /// Frequency of the strongest oscillation (Hz, > 0); for a decaying oscillation the damped
+    /// frequency. `None` for a constant signal, fewer than [`MIN_SAMPLES_FOR_FREQUENCY`] samples,
+    /// or a record holding less than about one cycle (no spectral peak above zero frequency).
+    pub dominant_frequency_hz: Option<f64>,
+    /// Root mean square of `y − mean(y)` (the population standard deviation), in the unit of `y`.
+    pub rms: f64,
+}
+
+/// Fewest samples for which a dominant frequency is estimated.
+pub const MIN_SAMPLES_FOR_FREQUENCY: usize = 8;
+
+/// Relative tolerance on the time step: every `t[i+1] − t[i]` must equal the mean step within this
+/// fraction of it.
+pub const STEP_TOLERANCE: f64 = 1e-6;
+
+/// Why a signal has no metrics.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum MetricsError {
+    /// `t` and `y` differ in length.
+    #[error("signal length mismatch: t has {n_t} samples, y has {n_y}; they must be equal")]
+    LengthMismatch {
+        /// Samples in `t`.
+        n_t: usize,
+        /// Samples in `y`.
+        n_y: usize,
+    },
+    /// The signal has no samples.
+    #[error("signal has no samples; at least 1 is needed")]
+    Empty,
+    /// A sample is NaN or infinite.
+    #[error("{quantity}[{index}] = {value} is not finite")]
+    NonFinite {
+        /// `"t"` or `"y"`.
+        quantity: &'static str,
+        /// Sample index.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// The time step is not positive and uniform.
+    #[error(
+        "time step t[{index}+1] − t[{index}] = {step} s; it must be positive and equal the mean step \
+         {expected} s within {STEP_TOLERANCE:e} of it"
+    )]
+    NonUniformStep {
+        /// Index of the first sample of the bad step.
+        index: usize,
+        /// The step found (s).
+        step: f64,
+        /// The mean step (s).
+        expected: f64,
+    },
+}
+
+/// Metrics of the signal `y` sampled at the uniformly spaced times `t` (s, increasing).
+///
+/// `t` and `y` have the same length `n_samples ≥ 1`; `y` in any unit, which the results carry.
+///
+/// ```
+/// use clusterflex_report::metrics::signal_metrics;
+/// let t: Vec<f64> = (0..2000).map(|i| i as f64 * 1e-3).collect();
+/// let y: Vec<f64> = t.iter().map(|t| 0.5 + 2.0 * (2.0 * std::f64::consts::PI * 3.3 * t).sin()).collect();
+/// let m = signal_metrics(&t, &y).unwrap();
+/// // Exact least-squares fit of a noise-free sine: error at rounding level; 1e-9 is generous.
+/// assert!((m.dominant_frequency_hz.unwrap() - 3.3).abs() < 1e-9);
+/// // Sampling misses the crest by at most 2 (1 − cos(π f Δt)) ≈ 1e-4.
+/// assert!((m.max - 2.5).abs() < 1e-4);
+/// ```
+pub fn signal_metrics(t: &[f64], y: &[f64]) -> Result<SignalMetrics, MetricsError> {
+    let dt = check_signal(t, y)?;
+    let max = y.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let min = y.iter().copied().fold(f64::INFINITY, f64::min);
+    let mean = y.iter().sum::<f64>() / y.len() as f64;
+    let rms = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / y.len() as f64).sqrt();
+    let scale = max.abs().max(min.abs());
+    let is_constant = max - min <= 1e-12 * scale || scale == 0.0;
+    let dominant_frequency_hz = if is_constant || y.len() < MIN_SAMPLES_FOR_FREQUENCY {
+        None
+    } else {
+        dominant_frequency(dt, y, mean)
+    };
+    Ok(SignalMetrics {
+        max,
+        min,
+        peak_to_peak: max - min,
+        dominant_frequency_hz,
+        rms,
+    })
+}
+
+/// Checks lengths, finiteness and the uniform step; returns the step (s), 0 for one sample.
+fn check_signal(t: &[f64], y: &[f64]) -> Result<f64, MetricsError> {
+    if t.len() != y.len() {
+        return Err(MetricsError::LengthMismatch {
+            n_t: t.len(),
+            n_y: y.len(),
+        });
+    }
+    if y.is_empty() {
+        return Err(MetricsError::Empty);
+    }
+    for (quantity, values) in [("t", t), ("y", y)] {
+        if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+            return Err(MetricsError::NonFinite {
+                quantity,
+                index,
+                value: values[index],
+            });
+        }
+    }
+    if t.len() == 1 {
+        return Ok(0.0);
+    }
+    let expected = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    for (index, pair) in t.windows(2).enumerate() {
+        let step = pair[1] - pair[0];
+        if !(step > 0.0) || (step - expected).abs() > STEP_TOLERANCE * expected {
+            return Err(MetricsError::NonUniformStep {
+                index,
+                step,
+                expected,
+            });
+        }
+    }
+    Ok(expected)
+}
+
+/// Dominant frequency (Hz) of `y` sampled every `dt` seconds, or `None` without a spectral peak.
+fn dominant_frequency(dt: f64, y: &[f64], mean: f64) -> Option<f64> {
+    let spectral_hz = spectral_peak_hz(dt, y, mean)?;
+    let record_s = dt * (y.len() - 1) as f64;
+    let fitted_hz = fit_damped_sine_hz(dt, y, spectral_hz);
+    let bin_hz = 1.0 / (dt * y.len() as f64);
+    match fitted_hz {
+        Some(f) if f > 0.0 && (f - spectral_hz).abs() <= 1.5 * bin_hz && f < 0.5 / dt => Some(f),
+        _ if record_s > 0.0 => Some(spectral_hz),
+        _ => None,
+    }
+}
+
+/// Peak of the Hann-windowed spectrum zero-padded to at least twice the length, with log-parabolic
+/// interpolation between bins (Hz). `None` if no bin above zero frequency is a local maximum.
+fn spectral_peak_hz(dt: f64, y: &[f64], mean: f64) -> Option<f64> {
+    let n_samples = y.len();
+    let n_fft = (2 * n_samples).next_power_of_two();
+    let mut re = vec![0.0; n_fft];
+    let mut im = vec![0.0; n_fft];
+    for (idx, v) in y.iter().enumerate() {
+        let hann = 0.5 - 0.5 * (2.0 * PI * idx as f64 / (n_samples - 1) as f64).cos();
+        re[idx] = hann * (v - mean);
+    }
+    fft_in_place(&mut re, &mut im);
+    let magnitude: Vec<f64> = (0..=n_fft / 2).map(|k| re[k].hypot(im[k])).collect();
+    let peak_idx = (1..n_fft / 2)
+        .filter(|&k| magnitude[k] > magnitude[k - 1] && magnitude[k] >= magnitude[k + 1])
+        .max_by(|&a, &b| magnitude[a].total_cmp(&magnitude[b]))?;
+    let (left, centre, right) = (
+        magnitude[peak_idx - 1].max(f64::MIN_POSITIVE).ln(),
+        magnitude[peak_idx].max(f64::MIN_POSITIVE).ln(),
+        magnitude[peak_idx + 1].max(f64::MIN_POSITIVE).ln(),
+    );
+    let curvature = left - 2.0 * centre + right;
+    let offset = if curvature < 0.0 {
+        (0.5 * (left - right) / curvature).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    };
+    Some((peak_idx as f64 + offset) / (n_fft as f64 * dt))
+}
+
+/// Iterative radix-2 decimation-in-time FFT; `re.len() == im.len()` is a power of two.
+fn fft_in_place(re: &mut [f64], im: &mut [f64]) {
+    let n = re.len();
+    assert!(n.is_power_of_two() && im.len() == n);
+    let mut j = 0;
+    for i in 1..n {
+        let mut bit = n >> 1;
+        while j & bit != 0 {
+            j ^= bit;
+            bit >>= 1;
+        }
+        j |= bit;
+        if i < j {
+            re.swap(i, j);
+            im.swap(i, j);
+        }
+    }
+    let mut len = 2;
+    while len <= n {
+        let angle = -2.0 * PI / len as f64;
+        for start in (0..n).step_by(len) {
+            for k in 0..len / 2 {
+                let (w_im, w_re) = (angle * k as f64).sin_cos();
+                let (a, b) = (start + k, start + k + len / 2);
+                let t_re = re[b] * w_re - im[b] * w_im;
+                let t_im = re[b] * w_im + im[b] * w_re;
+                re[b] = re[a] - t_re;
+                im[b] = im[a] - t_im;
+                re[a] += t_re;
+                im[a] += t_im;
+            }
+        }
+        len <<= 1;
+    }
+}
+
+/// Most samples used by the least-squares fit (strided, keeping at least 20 per cycle).
+const MAX_FIT_SAMPLES: usize = 4000;
+
+/// Levenberg–Marquardt fit of `c + exp(−s u) (a cos wu + b sin wu)` in the normalized time
+/// `u = (t − t_mid) / h ∈ [−1, 1]`, started at `start_hz` with `s = 0`; returns `w / (2π h)` (Hz).
+fn fit_damped_sine_hz(dt: f64, y: &[f64], start_hz: f64) -> Option<f64> {
+    let samples_per_cycle = 1.0 / (start_hz * dt);
+    let stride = (y.len() / MAX_FIT_SAMPLES)
+        .min((samples_per_cycle / 20.0) as usize)
+        .max(1);
+    let fit_y: Vec<f64> = y.iter().step_by(stride).copied().collect();
+    let half_span = 0.5 * dt * stride as f64 * (fit_y.len() - 1) as f64;
+    let u: Vec<f64> = (0..fit_y.len())
+        .map(|idx| (idx as f64 * dt * stride as f64 - half_span) / half_span)
+        .collect();
+    let w0 = 2.0 * PI * start_hz * half_span;
+    let linear = least_squares(&u, &fit_y, |ui| [1.0, (w0 * ui).cos(), (w0 * ui).sin()])?;
+    let mut params = [linear[0], linear[1], linear[2], 0.0, w0];
+    let mut cost = fit_cost(&u, &fit_y, &params);
+    let mut lambda = 1e-3;
+    for _ in 0..200 {
+        let (normal, gradient) = fit_normal_equations(&u, &fit_y, &params);
+        let mut damped = normal;
+        for (i, row) in damped.iter_mut().enumerate() {
+            row[i] += lambda * normal[i][i].max(f64::MIN_POSITIVE);
+        }
+        let Some(step) = solve(damped, gradient) else {
+            lambda *= 10.0;
+            continue;
+        };
+        let trial: [f64; 5] = std::array::from_fn(|i| params[i] + step[i]);
+        let trial_cost = fit_cost(&u, &fit_y, &trial);
+        if trial_cost.is_finite() && trial_cost <= cost && trial[3].abs() < 50.0 {
+            let converged = (step[4].abs() <= 1e-13 * trial[4].abs()) || cost - trial_cost <= 1e-30;
+            params = trial;
+            cost = trial_cost;
+            lambda = (lambda / 3.0).max(1e-12);
+            if converged {
+                break;
+            }
+        } else {
+            lambda *= 4.0;
+            if lambda > 1e12 {
+                break;
+            }
+        }
+    }
+    let hz = params[4].abs() / (2.0 * PI * half_span);
+    hz.is_finite().then_some(hz)
+}
+
+/// Model value and its derivatives with respect to `[c, a, b, s, w]` at `u`.
+fn model_and_jacobian(ui: f64, p: &[f64; 5]) -> (f64, [f64; 5]) {
+    let envelope = (-p[3] * ui).exp();
+    let (sin, cos) = (p[4] * ui).sin_cos();
+    let oscillation = p[1] * cos + p[2] * sin;
+    let value = p[0] + envelope * oscillation;
+    let jacobian = [
+        1.0,
+        envelope * cos,
+        envelope * sin,
+        -ui * envelope * oscillation,
+        ui * envelope * (p[2] * cos - p[1] * sin),
+    ];
+    (value, jacobian)
+}
+
+fn fit_cost(u: &[f64], y: &[f64], p: &[f64; 5]) -> f64 {
+    u.iter()
+        .zip(y)
+        .map(|(&ui, &yi)| (yi - model_and_jacobian(ui, p).0).powi(2))
+        .sum()
+}
+
+/// `JᵀJ` (5 × 5) and `Jᵀr` of the residual `r = y − model`.
+fn fit_normal_equations(u: &[f64], y: &[f64], p: &[f64; 5]) -> ([[f64; 5]; 5], [f64; 5]) {
+    let mut normal = [[0.0; 5]; 5];
+    let mut gradient = [0.0; 5];
+    for (&ui, &yi) in u.iter().zip(y) {
+        let (value, jac) = model_and_jacobian(ui, p);
+        for i in 0..5 {
+            gradient[i] += jac[i] * (yi - value);
+            for j in 0..5 {
+                normal[i][j] += jac[i] * jac[j];
+            }
+        }
+    }
+    (normal, gradient)
+}
+
+/// Linear least squares `y ≈ Σ x_k basis_k(u)` for `N` basis functions.
+fn least_squares<const N: usize>(
+    u: &[f64],
+    y: &[f64],
+    basis: impl Fn(f64) -> [f64; N],
+) -> Option<[f64; N]> {
+    let mut normal = [[0.0; N]; N];
+    let mut rhs = [0.0; N];
+    for (&ui, &yi) in u.iter().zip(y) {
+        let phi = basis(ui);
+        for i in 0..N {
+            rhs[i] += phi[i] * yi;
+            for j in 0..N {
+                normal[i][j] += phi[i] * phi[j];
+            }
+        }
+    }
+    solve(normal, rhs)
+}
+
+/// Gaussian elimination with partial pivoting; `None` if singular.
+fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
+    for col in 0..N {
+        let pivot = (col..N).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if !(a[pivot][col].abs() > 0.0) {
+            return None;
+        }
+        a.swap(col, pivot);
+        b.swap(col, pivot);
+        for row in col + 1..N {
+            let factor = a[row][col] / a[col][col];
+            for k in col..N {
+                a[row][k] -= factor * a[col][k];
+            }
+            b[row] -= factor * b[col];
+        }
+    }
+    let mut x = [0.0; N];
+    for row in (0..N).rev() {
+        let tail: f64 = (row + 1..N).map(|k| a[row][k] * x[k]).sum();
+        x[row] = (b[row] - tail) / a[row][row];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// Per-cent changes of a variant against a baseline; `None` where the baseline value is zero
+/// (relative to the baseline's scale `max(|max|, |min|)`, below 1e-9 of it) or missing.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ChangePercent {
+    /// Change of `|max|` (%): how much further the signal reaches upwards.
+    pub max: Option<f64>,
+    /// Change of `|min|` (%): how much further the signal reaches downwards.
+    pub min: Option<f64>,
+    /// Change of the peak-to-peak value (%), the "amplitude".
+    pub peak_to_peak: Option<f64>,
+    /// Change of the dominant frequency (%).
+    pub dominant_frequency: Option<f64>,
+}
+
+/// A variant's metrics beside its baseline's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Comparison {
+    /// Metrics of the reference model.
+    pub baseline: SignalMetrics,
+    /// Metrics of the changed model.
+    pub variant: SignalMetrics,
+    /// `100 (variant − baseline) / |baseline|` for each metric (magnitudes for max and min).
+    pub change_percent: ChangePercent,
+}
+
+/// Compares `variant` against `baseline`.
+pub fn compare(baseline: &SignalMetrics, variant: &SignalMetrics) -> Comparison {
+    let scale = baseline.max.abs().max(baseline.min.abs());
+    let change = |b: f64, v: f64| (b.abs() > 1e-9 * scale).then(|| 100.0 * (v - b) / b.abs());
+    let frequency = match (
+        baseline.dominant_frequency_hz,
+        variant.dominant_frequency_hz,
+    ) {
+        (Some(b), Some(v)) => Some(100.0 * (v - b) / b),
+        _ => None,
+    };
+    Comparison {
+        baseline: *baseline,
+        variant: *variant,
+        change_percent: ChangePercent {
+            max: change(baseline.max.abs(), variant.max.abs()),
+            min: change(baseline.min.abs(), variant.min.abs()),
+            peak_to_peak: change(baseline.peak_to_peak, variant.peak_to_peak),
+            dominant_frequency: frequency,
+        },
+    }
+}
+
+/// Changes smaller than this (%) are "about the same".
+pub const SAME_THRESHOLD_PERCENT: f64 = 1.0;
+
+/// Max and min changes that agree within this many percentage points (same sign) are worded as one
+/// "amplitude" change.
+pub const AMPLITUDE_AGREEMENT_POINTS: f64 = 5.0;
+
+/// The finding worded as the paper words it, e.g. `"amplitude +20 %"`,
+/// `"maximum +10 %, minimum −30 %"`, `"amplitude +12 %, frequency lower (−4.2 %)"`,
+/// `"about the same (<1 %)"`.
+///
+/// Numbers have two significant digits (no decimals from 10 % up) and a Unicode minus sign.
+pub fn finding(change: &ChangePercent) -> String {
+    let (Some(max), Some(min), Some(peak_to_peak)) = (change.max, change.min, change.peak_to_peak)
+    else {
+        return "not comparable (baseline extremum or amplitude is zero)".to_string();
+    };
+    let is_same = |p: f64| p.abs() < SAME_THRESHOLD_PERCENT;
+    let frequency_part = match change.dominant_frequency {
+        Some(f) if f <= -SAME_THRESHOLD_PERCENT => {
+            Some(format!("frequency lower ({})", percent(f)))
+        }
+        Some(f) if f >= SAME_THRESHOLD_PERCENT => {
+            Some(format!("frequency higher ({})", percent(f)))
+        }
+        Some(_) => None,
+        None => Some("frequency not comparable".to_string()),
+    };
+    let amplitude_part = if is_same(max) && is_same(min) && is_same(peak_to_peak) {
+        None
+    } else if max.signum() == min.signum() && (max - min).abs() <= AMPLITUDE_AGREEMENT_POINTS {
+        Some(format!("amplitude {}", percent(peak_to_peak)))
+    } else {
+        Some(format!(
+            "maximum {}, minimum {}",
+            percent(max),
+            percent(min)
+        ))
+    };
+    match (amplitude_part, frequency_part) {
+        (None, None) => "about the same (<1 %)".to_string(),
+        (Some(amplitude), None) => amplitude,
+        (None, Some(frequency)) => format!("amplitude about the same (<1 %), {frequency}"),
+        (Some(amplitude), Some(frequency)) => format!("{amplitude}, {frequency}"),
+    }
+}
+
+/// `+20 %`, `−4.2 %`, `+0.5 %`: two significant digits, Unicode minus.
+fn percent(value: f64) -> String {
+    let decimals = if value.abs() >= 9.95 { 0 } else { 1 };
+    let text = format!("{:.*}", decimals, value.abs());
+    let sign = if text.chars().all(|c| c == '0' || c == '.') {
+        "±"
+    } else if value < 0.0 {
+        "−"
+    } else {
+        "+"
+    };
+    format!("{sign}{text} %")
+}

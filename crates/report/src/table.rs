@@ -1,0 +1,80 @@
+//! CSV text for numeric columns (the files under `data/`).
+
+use thiserror::Error;
+
+/// Why a CSV table could not be made.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum CsvError {
+    /// The header names a different number of columns than given.
+    #[error(
+        "CSV header has {n_header} names but {n_columns} columns are given; they must be equal"
+    )]
+    HeaderLength {
+        /// Names in the header.
+        n_header: usize,
+        /// Columns given.
+        n_columns: usize,
+    },
+    /// A column is longer or shorter than the first.
+    #[error("CSV column {column_idx} ({name}) has {len} values; the first column has {expected}")]
+    ColumnLength {
+        /// Index of the column (0-based).
+        column_idx: usize,
+        /// Its header name.
+        name: String,
+        /// Its length.
+        len: usize,
+        /// Length of the first column.
+        expected: usize,
+    },
+    /// The CSV writer failed.
+    #[error("CSV writer failed: {0}")]
+    Writer(#[from] csv::Error),
+}
+
+/// CSV text (RFC 4180, `\n` line ends): one header row, then one row per sample.
+///
+/// `header` has one name per column, with its unit (e.g. `"time_s"`); all `columns` have the same
+/// length `n_rows`. Values are written in Rust's shortest round-trip form; a non-finite value is
+/// written as an empty field.
+pub fn csv_table<H: AsRef<str>, C: AsRef<[f64]>>(
+    header: &[H],
+    columns: &[C],
+) -> Result<String, CsvError> {
+    if header.len() != columns.len() {
+        return Err(CsvError::HeaderLength {
+            n_header: header.len(),
+            n_columns: columns.len(),
+        });
+    }
+    let n_rows = columns.first().map_or(0, |c| c.as_ref().len());
+    for (column_idx, column) in columns.iter().enumerate() {
+        if column.as_ref().len() != n_rows {
+            return Err(CsvError::ColumnLength {
+                column_idx,
+                name: header[column_idx].as_ref().to_string(),
+                len: column.as_ref().len(),
+                expected: n_rows,
+            });
+        }
+    }
+    let mut writer = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    writer.write_record(header.iter().map(|h| h.as_ref()))?;
+    for row_idx in 0..n_rows {
+        writer.write_record(columns.iter().map(|c| {
+            let value = c.as_ref()[row_idx];
+            if value.is_finite() {
+                value.to_string()
+            } else {
+                String::new()
+            }
+        }))?;
+    }
+    let bytes = writer
+        .into_inner()
+        .map_err(|e| CsvError::Writer(e.into_error().into()))?;
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
+}
