@@ -1,0 +1,900 @@
+//! `VehicleSpec` → `Vehicle`: every check of `docs/vehicle-format.md`, all problems reported at once,
+//! each with its field path (e.g. `bodies[1].stations[3].EI`).
+
+use crate::spec::*;
+use crate::vehicle::*;
+use std::collections::BTreeSet;
+
+/// One problem found in the input, with the path of the field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    /// Field path, e.g. `bodies[1].stations[3].EI`.
+    pub path: String,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+/// Everything wrong with one input file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}", format_problems(file, problems))]
+pub struct ModelError {
+    /// The file name as given by the caller.
+    pub file: String,
+    /// The problems, in file order.
+    pub problems: Vec<Problem>,
+}
+
+fn format_problems(file: &str, problems: &[Problem]) -> String {
+    let lines: Vec<String> = problems
+        .iter()
+        .map(|p| {
+            if p.path.is_empty() {
+                format!("{file}: {}", p.message)
+            } else {
+                format!("{file}: {}: {}", p.path, p.message)
+            }
+        })
+        .collect();
+    lines.join("\n")
+}
+
+/// Limits beyond which a value is taken for a unit mistake. Generous: ten times anything flown.
+mod limits {
+    pub const LENGTH: f64 = 500.0; // m
+    pub const MASS_PER_LENGTH: f64 = 1.0e6; // kg/m
+    pub const BENDING_STIFFNESS: f64 = 1.0e15; // N m²
+    pub const POINT_MASS: f64 = 1.0e7; // kg
+    pub const RADIUS: f64 = 50.0; // m
+    pub const DENSITY_MIN: f64 = 10.0; // kg/m³ (below any propellant: g/cm³ typed as kg/m³?)
+    pub const DENSITY_MAX: f64 = 25_000.0; // kg/m³
+    pub const THRUST: f64 = 1.0e9; // N
+    pub const DCNA_DX: f64 = 100.0; // 1/(rad m)
+    pub const STIFFNESS: f64 = 1.0e15; // N/m or N m/rad
+    pub const DYNAMIC_PRESSURE: f64 = 1.0e6; // Pa
+    pub const VELOCITY: f64 = 1.0e4; // m/s
+    pub const AREA: f64 = 1.0e4; // m²
+    pub const ACCELERATION: f64 = 1000.0; // m/s²
+    pub const DURATION: f64 = 1.0e4; // s
+    pub const ELEMENTS_PER_METRE: f64 = 1000.0;
+    /// Axial mismatch allowed between a connection's core station and nose + booster station, m.
+    pub const STATION_MATCH: f64 = 1.0e-6;
+}
+
+struct Checker {
+    problems: Vec<Problem>,
+}
+
+impl Checker {
+    fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
+        self.problems.push(Problem {
+            path: path.into(),
+            message: message.into(),
+        });
+    }
+
+    /// `lo < value ≤ hi` (or `lo ≤ value` when `lo_inclusive`), finite; `unit` is shown in the message.
+    fn range(&mut self, path: &str, value: f64, lo: f64, lo_inclusive: bool, hi: f64, unit: &str) -> bool {
+        let lo_ok = if lo_inclusive { value >= lo } else { value > lo };
+        if value.is_finite() && lo_ok && value <= hi {
+            return true;
+        }
+        let open = if lo_inclusive { "[" } else { "(" };
+        let absurd = if value.is_finite() && value > hi {
+            " (physically absurd: check the units)"
+        } else {
+            ""
+        };
+        self.fail(
+            path,
+            format!("{value} is outside the allowed range {open}{lo}, {hi}] {unit}{absurd}"),
+        );
+        false
+    }
+
+    fn positive(&mut self, path: &str, value: f64, hi: f64, unit: &str) -> bool {
+        self.range(path, value, 0.0, false, hi, unit)
+    }
+
+    fn non_negative(&mut self, path: &str, value: f64, hi: f64, unit: &str) -> bool {
+        self.range(path, value, 0.0, true, hi, unit)
+    }
+
+    fn station(&mut self, path: &str, x: f64, length: f64, body: &str) -> bool {
+        if x.is_finite() && (0.0..=length).contains(&x) {
+            return true;
+        }
+        self.fail(
+            path,
+            format!("station {x} m is outside body `{body}`, whose stations run from 0 to {length} m"),
+        );
+        false
+    }
+
+    fn unique<'a>(&mut self, path_of: impl Fn(usize) -> String, names: impl Iterator<Item = &'a str>, what: &str) {
+        let mut seen = BTreeSet::new();
+        for (idx, name) in names.enumerate() {
+            if name.trim().is_empty() {
+                self.fail(path_of(idx), format!("{what} name is empty"));
+            } else if !seen.insert(name.to_string()) {
+                self.fail(path_of(idx), format!("duplicate {what} name `{name}`"));
+            }
+        }
+    }
+}
+
+/// Validate a parsed description. `file` is used only in messages.
+pub fn validate(spec: &VehicleSpec, file: &str) -> Result<Vehicle, ModelError> {
+    let mut ck = Checker { problems: vec![] };
+    if spec.name.trim().is_empty() {
+        ck.fail("name", "vehicle name is empty");
+    }
+    let flight = check_flight(&mut ck, &spec.flight);
+    let bodies = check_bodies(&mut ck, spec, &flight);
+    let connections = bodies
+        .as_ref()
+        .map(|b| check_connections(&mut ck, spec, b))
+        .unwrap_or_default();
+    let core_length = bodies.as_ref().map(|b| b[0].length);
+    let sensors = check_sensors(&mut ck, spec.sensors.as_ref(), core_length);
+    let scenario = spec
+        .scenario
+        .as_ref()
+        .map(|s| check_scenario(&mut ck, s, bodies.as_deref().unwrap_or(&[])));
+    let mesh = check_mesh(&mut ck, spec.mesh.as_ref());
+    let control = check_control(&mut ck, spec.control.as_ref());
+    let actuator = check_actuator(&mut ck, spec.actuator.as_ref());
+    if !ck.problems.is_empty() {
+        return Err(ModelError {
+            file: file.to_string(),
+            problems: ck.problems,
+        });
+    }
+    Ok(Vehicle {
+        name: spec.name.clone(),
+        bodies: bodies.expect("bodies are valid when no problem was found"),
+        connections,
+        flight,
+        sensors,
+        scenario,
+        mesh,
+        control,
+        actuator,
+    })
+}
+
+fn check_flight(ck: &mut Checker, f: &FlightSpec) -> FlightCondition {
+    use limits::*;
+    ck.non_negative("flight.dynamic_pressure", f.dynamic_pressure, DYNAMIC_PRESSURE, "Pa");
+    ck.positive("flight.velocity", f.velocity, VELOCITY, "m/s");
+    ck.non_negative("flight.mach", f.mach, 50.0, "");
+    ck.positive("flight.reference_area", f.reference_area, AREA, "m²");
+    ck.positive("flight.axial_acceleration", f.axial_acceleration, ACCELERATION, "m/s²");
+    ck.range("flight.structural_damping_ratio", f.structural_damping_ratio, 0.0, true, 0.999, "");
+    ck.range("flight.slosh_damping_ratio", f.slosh_damping_ratio, 0.0, true, 0.999, "");
+    let flight_path_angle = f.flight_path_angle.unwrap_or(std::f64::consts::FRAC_PI_2 - 0.6);
+    ck.range("flight.flight_path_angle", flight_path_angle, -3.2, true, 3.2, "rad");
+    let gravity = f.gravity.unwrap_or(STANDARD_GRAVITY);
+    ck.non_negative("flight.gravity", gravity, 100.0, "m/s²");
+    FlightCondition {
+        dynamic_pressure: f.dynamic_pressure,
+        velocity: f.velocity,
+        mach: f.mach,
+        reference_area: f.reference_area,
+        axial_acceleration: f.axial_acceleration,
+        structural_damping_ratio: f.structural_damping_ratio,
+        slosh_damping_ratio: f.slosh_damping_ratio,
+        flight_path_angle,
+        gravity,
+    }
+}
+
+/// Resolve `same_as`, check every body; `None` when the body list itself is unusable.
+fn check_bodies(ck: &mut Checker, spec: &VehicleSpec, flight: &FlightCondition) -> Option<Vec<Body>> {
+    ck.unique(
+        |i| format!("bodies[{i}].name"),
+        spec.bodies.iter().map(|b| b.name.as_str()),
+        "body",
+    );
+    let core_idx: Vec<usize> = (0..spec.bodies.len())
+        .filter(|&i| spec.bodies[i].side.is_none())
+        .collect();
+    if core_idx.len() != 1 {
+        ck.fail(
+            "bodies",
+            format!(
+                "exactly one body (the core) must have no `side`; found {} such bodies",
+                core_idx.len()
+            ),
+        );
+        return None;
+    }
+    let order = core_idx
+        .iter()
+        .copied()
+        .chain((0..spec.bodies.len()).filter(|&i| i != core_idx[0]));
+    let mut bodies = Vec::new();
+    let mut ok = true;
+    for idx in order {
+        match check_body(ck, spec, idx, flight) {
+            Some(b) => bodies.push(b),
+            None => ok = false,
+        }
+    }
+    let core_length = bodies.first().map(|b| b.length).unwrap_or(f64::INFINITY);
+    for b in &bodies {
+        if let Placement::Booster { nose_at_core_x, .. } = b.placement {
+            if nose_at_core_x + b.length > core_length + limits::STATION_MATCH {
+                ck.fail(
+                    format!("bodies[{}].nose_at_core_x", spec_index(spec, &b.name)),
+                    format!(
+                        "booster `{}` ends at core station {} m, aft of the core's end at {core_length} m",
+                        b.name,
+                        nose_at_core_x + b.length
+                    ),
+                );
+            }
+        }
+    }
+    ok.then_some(bodies)
+}
+
+fn spec_index(spec: &VehicleSpec, name: &str) -> usize {
+    spec.bodies.iter().position(|b| b.name == name).unwrap_or(0)
+}
+
+fn check_body(ck: &mut Checker, spec: &VehicleSpec, idx: usize, flight: &FlightCondition) -> Option<Body> {
+    let own = &spec.bodies[idx];
+    let path = format!("bodies[{idx}]");
+    let placement = check_placement(ck, own, &path)?;
+    // Structural data come from `same_as` when given; paths then point at the source body.
+    let (src_idx, src) = match &own.same_as {
+        None => (idx, own),
+        Some(other) => {
+            let has_own_data = own.length.is_some()
+                || own.stations.is_some()
+                || own.point_masses.is_some()
+                || own.tanks.is_some()
+                || own.engines.is_some()
+                || own.aero_normal_force_slope.is_some();
+            if has_own_data {
+                ck.fail(
+                    format!("{path}.same_as"),
+                    "a body with `same_as` may give only name, side and nose_at_core_x",
+                );
+                return None;
+            }
+            let Some(src_idx) = spec.bodies.iter().position(|b| &b.name == other) else {
+                ck.fail(format!("{path}.same_as"), format!("no body named `{other}`"));
+                return None;
+            };
+            let src = &spec.bodies[src_idx];
+            if src.same_as.is_some() || src.side.is_none() {
+                ck.fail(
+                    format!("{path}.same_as"),
+                    format!("`{other}` must be a booster described in full (not the core, not another `same_as`)"),
+                );
+                return None;
+            }
+            (src_idx, src)
+        }
+    };
+    let src_path = format!("bodies[{src_idx}]");
+    let Some(length) = src.length else {
+        ck.fail(format!("{src_path}.length"), "missing: body length in m");
+        return None;
+    };
+    if !ck.positive(&format!("{src_path}.length"), length, limits::LENGTH, "m") {
+        return None;
+    }
+    let stations = check_stations(ck, src.stations.as_deref(), &src_path, length, &src.name)?;
+    let point_masses = check_point_masses(ck, src.point_masses.as_deref().unwrap_or(&[]), &src_path, length, &src.name);
+    let tanks = check_tanks(ck, src.tanks.as_deref().unwrap_or(&[]), &src_path, length, &src.name, flight);
+    let engines = check_engines(ck, src.engines.as_deref().unwrap_or(&[]), &src_path, length, &src.name);
+    let aero = check_aero(ck, src.aero_normal_force_slope.as_deref().unwrap_or(&[]), &src_path, length, &src.name);
+    let tanks_global_ok = tanks.is_some();
+    Some(Body {
+        name: own.name.clone(),
+        placement,
+        length,
+        stations,
+        point_masses,
+        tanks: tanks.unwrap_or_default(),
+        engines,
+        aero,
+    })
+    .filter(|_| tanks_global_ok)
+}
+
+fn check_placement(ck: &mut Checker, b: &BodySpec, path: &str) -> Option<Placement> {
+    match b.side {
+        None => {
+            if b.nose_at_core_x.is_some() || b.same_as.is_some() {
+                ck.fail(path, "the core (the body without `side`) takes no nose_at_core_x or same_as");
+                return None;
+            }
+            Some(Placement::Core)
+        }
+        Some(side) => {
+            if side != 1 && side != -1 {
+                ck.fail(format!("{path}.side"), format!("{side} is not allowed: +1 or -1"));
+                return None;
+            }
+            let Some(nose) = b.nose_at_core_x else {
+                ck.fail(format!("{path}.nose_at_core_x"), "missing: core station of the booster's nose, m");
+                return None;
+            };
+            ck.non_negative(&format!("{path}.nose_at_core_x"), nose, limits::LENGTH, "m")
+                .then_some(Placement::Booster {
+                    side: side as i8,
+                    nose_at_core_x: nose,
+                })
+        }
+    }
+}
+
+fn check_stations(
+    ck: &mut Checker,
+    stations: Option<&[StationSpec]>,
+    path: &str,
+    length: f64,
+    body: &str,
+) -> Option<Vec<Station>> {
+    let Some(stations) = stations else {
+        ck.fail(format!("{path}.stations"), "missing: the station table");
+        return None;
+    };
+    let n_before = ck.problems.len();
+    if stations.len() < 2 {
+        ck.fail(format!("{path}.stations"), "at least two stations are needed (x = 0 and x = length)");
+        return None;
+    }
+    for (i, s) in stations.iter().enumerate() {
+        let p = format!("{path}.stations[{i}]");
+        ck.station(&format!("{p}.x"), s.x, length, body);
+        ck.positive(&format!("{p}.m"), s.m, limits::MASS_PER_LENGTH, "kg/m");
+        ck.positive(&format!("{p}.EI"), s.ei, limits::BENDING_STIFFNESS, "N m²");
+        if i > 0 && s.x < stations[i - 1].x {
+            ck.fail(
+                format!("{p}.x"),
+                format!("stations out of order: {} m comes after {} m", s.x, stations[i - 1].x),
+            );
+        }
+        if i > 1 && s.x == stations[i - 1].x && s.x == stations[i - 2].x {
+            ck.fail(format!("{p}.x"), format!("station {} m appears three times; a step repeats it once", s.x));
+        }
+    }
+    let first = stations[0].x;
+    let last = stations[stations.len() - 1].x;
+    if first != 0.0 {
+        ck.fail(format!("{path}.stations[0].x"), format!("the first station must be 0 (the nose), not {first}"));
+    }
+    if last != length {
+        ck.fail(
+            format!("{path}.stations[{}].x", stations.len() - 1),
+            format!("the last station must equal the body length {length} m, not {last}"),
+        );
+    }
+    (ck.problems.len() == n_before).then(|| {
+        stations
+            .iter()
+            .map(|s| Station {
+                x: s.x,
+                mass_per_length: s.m,
+                bending_stiffness: s.ei,
+            })
+            .collect()
+    })
+}
+
+fn check_point_masses(ck: &mut Checker, pms: &[PointMassSpec], path: &str, length: f64, body: &str) -> Vec<PointMass> {
+    ck.unique(|i| format!("{path}.point_masses[{i}].name"), pms.iter().map(|p| p.name.as_str()), "point mass");
+    pms.iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let pp = format!("{path}.point_masses[{i}]");
+            ck.station(&format!("{pp}.x"), p.x, length, body);
+            ck.positive(&format!("{pp}.m"), p.m, limits::POINT_MASS, "kg");
+            ck.non_negative(&format!("{pp}.J"), p.j, limits::POINT_MASS * limits::LENGTH, "kg m²");
+            PointMass {
+                name: p.name.clone(),
+                x: p.x,
+                mass: p.m,
+                pitch_inertia: p.j,
+            }
+        })
+        .collect()
+}
+
+/// `None` if a tank's liquid cannot be determined (the body is then unusable).
+fn check_tanks(
+    ck: &mut Checker,
+    tanks: &[TankSpec],
+    path: &str,
+    length: f64,
+    body: &str,
+    flight: &FlightCondition,
+) -> Option<Vec<Tank>> {
+    ck.unique(|i| format!("{path}.tanks[{i}].name"), tanks.iter().map(|t| t.name.as_str()), "tank");
+    let mut out = Vec::new();
+    let mut ok = true;
+    for (i, t) in tanks.iter().enumerate() {
+        match check_tank(ck, t, &format!("{path}.tanks[{i}]"), length, body, flight) {
+            Some(tank) => out.push(tank),
+            None => ok = false,
+        }
+    }
+    ok.then_some(out)
+}
+
+fn check_tank(ck: &mut Checker, t: &TankSpec, p: &str, length: f64, body: &str, flight: &FlightCondition) -> Option<Tank> {
+    let n_before = ck.problems.len();
+    ck.station(&format!("{p}.top"), t.top, length, body);
+    ck.station(&format!("{p}.bottom"), t.bottom, length, body);
+    if t.top.is_finite() && t.bottom.is_finite() && t.top >= t.bottom {
+        ck.fail(
+            format!("{p}.bottom"),
+            format!("bottom {} m must be aft of (greater than) top {} m", t.bottom, t.top),
+        );
+    }
+    ck.positive(&format!("{p}.radius"), t.radius, limits::RADIUS, "m");
+    ck.range(&format!("{p}.density"), t.density, limits::DENSITY_MIN, true, limits::DENSITY_MAX, "kg/m³");
+    let shape = match t.shape {
+        TankShapeSpec::Cylinder => TankShape::Cylinder,
+        TankShapeSpec::Sphere => TankShape::Sphere,
+    };
+    if shape == TankShape::Sphere && ((t.bottom - t.top) - 2.0 * t.radius).abs() > 1e-9 * t.radius.abs().max(1.0) {
+        ck.fail(
+            format!("{p}.radius"),
+            format!("a spherical tank's bottom − top ({} m) must equal its diameter 2 × {} m", t.bottom - t.top, t.radius),
+        );
+    }
+    if ck.problems.len() != n_before {
+        return None;
+    }
+    let mut tank = Tank {
+        name: t.name.clone(),
+        shape,
+        top: t.top,
+        bottom: t.bottom,
+        radius: t.radius,
+        density: t.density,
+        liquid_mass: 0.0,
+        slosh: SloshSettings::default(),
+    };
+    let capacity = tank.capacity_volume() * t.density;
+    tank.liquid_mass = match (t.liquid_mass, t.fill_fraction) {
+        (Some(m), None) => {
+            if !ck.positive(&format!("{p}.liquid_mass"), m, f64::MAX, "kg") {
+                return None;
+            }
+            if m > capacity * (1.0 + 1e-12) {
+                ck.fail(
+                    format!("{p}.liquid_mass"),
+                    format!("{m} kg is more than the tank holds: at most {capacity:.6} kg (volume × density)"),
+                );
+                return None;
+            }
+            m.min(capacity)
+        }
+        (None, Some(f)) => {
+            if !ck.range(&format!("{p}.fill_fraction"), f, 0.0, false, 1.0, "") {
+                return None;
+            }
+            f * capacity
+        }
+        _ => {
+            ck.fail(p, "give exactly one of liquid_mass (kg) and fill_fraction (0 < f ≤ 1)");
+            return None;
+        }
+    };
+    tank.slosh = check_slosh(ck, t.slosh.as_ref(), p, &tank, flight);
+    Some(tank)
+}
+
+fn check_slosh(ck: &mut Checker, s: Option<&SloshSpec>, p: &str, tank: &Tank, flight: &FlightCondition) -> SloshSettings {
+    let default = SloshSpec::default();
+    let s = s.unwrap_or(&default);
+    let n_modes = s.n_modes.unwrap_or(1.max(s.modes.len()));
+    if !(1..=10).contains(&n_modes) {
+        ck.fail(format!("{p}.slosh.n_modes"), format!("{n_modes} is outside the allowed range [1, 10]"));
+    }
+    if s.modes.len() > n_modes {
+        ck.fail(
+            format!("{p}.slosh.modes"),
+            format!("{} mode overrides given for n_modes = {n_modes}", s.modes.len()),
+        );
+    }
+    let damping_ratio = s.damping_ratio.filter(|z| ck.range(&format!("{p}.slosh.damping_ratio"), *z, 0.0, true, 0.999, ""));
+    let viscosity = s
+        .kinematic_viscosity
+        .filter(|v| ck.positive(&format!("{p}.slosh.kinematic_viscosity"), *v, 1.0, "m²/s"));
+    let baffle = s.ring_baffle.as_ref().and_then(|b| {
+        let w = ck.positive(&format!("{p}.slosh.ring_baffle.width"), b.width, tank.radius, "m");
+        let d = ck.non_negative(&format!("{p}.slosh.ring_baffle.depth_below_surface"), b.depth_below_surface, limits::LENGTH, "m");
+        (w && d).then_some((b.width, b.depth_below_surface))
+    });
+    let n_models = [damping_ratio.is_some(), viscosity.is_some(), baffle.is_some()]
+        .iter()
+        .filter(|&&x| x)
+        .count();
+    if n_models > 1 {
+        ck.fail(format!("{p}.slosh"), "give at most one of damping_ratio, kinematic_viscosity and ring_baffle");
+    }
+    let modes = s
+        .modes
+        .iter()
+        .enumerate()
+        .map(|(k, m)| {
+            let mp = format!("{p}.slosh.modes[{k}]");
+            let f = m.frequency_hz.filter(|f| ck.positive(&format!("{mp}.frequency_hz"), *f, 100.0, "Hz"));
+            let mass = m
+                .mass
+                .filter(|v| ck.positive(&format!("{mp}.mass"), *v, tank.liquid_mass, "kg (at most the liquid mass)"));
+            let station = m.station.filter(|x| {
+                let inside = x.is_finite() && *x >= tank.top && *x <= tank.bottom;
+                if !inside {
+                    ck.fail(
+                        format!("{mp}.station"),
+                        format!("station {x} m is outside the tank, which runs from {} to {} m", tank.top, tank.bottom),
+                    );
+                }
+                inside
+            });
+            let z = m.damping_ratio.filter(|z| ck.range(&format!("{mp}.damping_ratio"), *z, 0.0, true, 0.999, ""));
+            SloshModeOverride {
+                angular_frequency: f.map(|f| 2.0 * std::f64::consts::PI * f),
+                mass,
+                station,
+                damping_ratio: z,
+            }
+        })
+        .collect();
+    let _ = flight;
+    SloshSettings {
+        n_modes,
+        damping_ratio,
+        kinematic_viscosity: viscosity,
+        ring_baffle: baffle,
+        modes,
+    }
+}
+
+fn check_engines(ck: &mut Checker, engines: &[EngineSpec], path: &str, length: f64, body: &str) -> Vec<Engine> {
+    engines
+        .iter()
+        .enumerate()
+        .map(|(i, e)| {
+            let p = format!("{path}.engines[{i}]");
+            ck.station(&format!("{p}.x"), e.x, length, body);
+            ck.non_negative(&format!("{p}.thrust"), e.thrust, limits::THRUST, "N");
+            let gimballed_mass = match (e.mass, e.inertia, e.cg_offset) {
+                (None, None, None) => None,
+                (Some(m), i, l) => {
+                    ck.positive(&format!("{p}.mass"), m, limits::POINT_MASS, "kg");
+                    let inertia = i.unwrap_or(0.0);
+                    let offset = l.unwrap_or(0.0);
+                    ck.non_negative(&format!("{p}.inertia"), inertia, limits::POINT_MASS * limits::LENGTH, "kg m²");
+                    ck.range(&format!("{p}.cg_offset"), offset, -limits::LENGTH, true, limits::LENGTH, "m");
+                    Some(GimballedMass {
+                        mass: m,
+                        inertia_about_gimbal: inertia,
+                        cg_offset: offset,
+                    })
+                }
+                _ => {
+                    ck.fail(format!("{p}.mass"), "inertia and cg_offset need the gimballed mass `mass` (kg)");
+                    None
+                }
+            };
+            Engine {
+                name: e.name.clone(),
+                x: e.x,
+                thrust: e.thrust,
+                gimbaled: e.gimbaled,
+                gimballed_mass,
+            }
+        })
+        .collect()
+}
+
+fn check_aero(ck: &mut Checker, segs: &[AeroSegmentSpec], path: &str, length: f64, body: &str) -> Vec<AeroSegment> {
+    segs.iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let p = format!("{path}.aero_normal_force_slope[{i}]");
+            ck.station(&format!("{p}.x0"), s.x0, length, body);
+            ck.station(&format!("{p}.x1"), s.x1, length, body);
+            if s.x0.is_finite() && s.x1.is_finite() && s.x1 <= s.x0 {
+                ck.fail(format!("{p}.x1"), format!("x1 = {} m must be greater than x0 = {} m", s.x1, s.x0));
+            }
+            ck.range(&format!("{p}.dCNa_dx"), s.dcna_dx, -limits::DCNA_DX, true, limits::DCNA_DX, "1/(rad m)");
+            AeroSegment {
+                x0: s.x0,
+                x1: s.x1,
+                dcna_dx: s.dcna_dx,
+            }
+        })
+        .collect()
+}
+
+fn check_connections(ck: &mut Checker, spec: &VehicleSpec, bodies: &[Body]) -> Vec<Connection> {
+    ck.unique(
+        |i| format!("connections[{i}].name"),
+        spec.connections.iter().map(|c| c.name.as_str()),
+        "connection",
+    );
+    let core = &bodies[0];
+    let mut out = Vec::new();
+    for (i, c) in spec.connections.iter().enumerate() {
+        let p = format!("connections[{i}]");
+        let Some(booster) = bodies.iter().position(|b| b.name == c.booster) else {
+            ck.fail(format!("{p}.booster"), format!("no body named `{}`", c.booster));
+            continue;
+        };
+        let b = &bodies[booster];
+        if !b.is_booster() {
+            ck.fail(format!("{p}.booster"), format!("`{}` is the core, not a booster", c.booster));
+            continue;
+        }
+        let core_ok = ck.station(&format!("{p}.core_x"), c.core_x, core.length, &core.name);
+        let booster_ok = ck.station(&format!("{p}.booster_x"), c.booster_x, b.length, &b.name);
+        if core_ok && booster_ok && (b.core_station(c.booster_x) - c.core_x).abs() > limits::STATION_MATCH {
+            ck.fail(
+                format!("{p}.core_x"),
+                format!(
+                    "core_x = {} m but the booster point sits at core station {} m (nose_at_core_x + booster_x); \
+                     a connection is normal to the axis",
+                    c.core_x,
+                    b.core_station(c.booster_x)
+                ),
+            );
+        }
+        let stiffness = c
+            .lateral_stiffness
+            .filter(|k| ck.positive(&format!("{p}.lateral_stiffness"), *k, limits::STIFFNESS, "N/m"));
+        if c.kind == ConnectionTypeSpec::Elastic && c.lateral_stiffness.is_none() {
+            ck.fail(format!("{p}.lateral_stiffness"), "missing: an elastic connection needs lateral_stiffness (N/m)");
+        }
+        let damping = c.lateral_damping.unwrap_or(0.0);
+        ck.non_negative(&format!("{p}.lateral_damping"), damping, limits::STIFFNESS, "N s/m");
+        let rotational = c.rotational_stiffness.unwrap_or(0.0);
+        ck.non_negative(&format!("{p}.rotational_stiffness"), rotational, limits::STIFFNESS, "N m/rad");
+        out.push(Connection {
+            name: c.name.clone(),
+            core_x: c.core_x,
+            booster,
+            booster_x: c.booster_x,
+            kind: match c.kind {
+                ConnectionTypeSpec::Rigid => ConnectionKind::Rigid,
+                ConnectionTypeSpec::Elastic => ConnectionKind::Elastic,
+            },
+            lateral_stiffness: stiffness,
+            lateral_damping: damping,
+            rotational_stiffness: rotational,
+        });
+    }
+    check_mechanisms(ck, spec, bodies, &out);
+    out
+}
+
+/// A booster must be held against lateral motion and rotation: two connections at different booster
+/// stations, or one with a rotational spring. Otherwise the assembled structure is a mechanism.
+fn check_mechanisms(ck: &mut Checker, spec: &VehicleSpec, bodies: &[Body], connections: &[Connection]) {
+    for (idx, b) in bodies.iter().enumerate().skip(1) {
+        let mine: Vec<&Connection> = connections.iter().filter(|c| c.booster == idx).collect();
+        let mut stations: Vec<f64> = mine.iter().map(|c| c.booster_x).collect();
+        stations.sort_by(f64::total_cmp);
+        stations.dedup();
+        let has_rotational = mine.iter().any(|c| c.rotational_stiffness > 0.0);
+        let held = stations.len() >= 2 || (stations.len() == 1 && has_rotational);
+        if !held {
+            ck.fail(
+                format!("bodies[{}]", spec_index(spec, &b.name)),
+                format!(
+                    "booster `{}` has {} connection(s) at {} distinct station(s): it needs two at different \
+                     stations, or one with rotational_stiffness, or it is a mechanism",
+                    b.name,
+                    mine.len(),
+                    stations.len()
+                ),
+            );
+        }
+    }
+}
+
+fn check_sensors(ck: &mut Checker, s: Option<&SensorSpec>, core_length: Option<f64>) -> Sensors {
+    let length = core_length.unwrap_or(f64::INFINITY);
+    let attitude = s.map(|s| s.imu_core_x).unwrap_or(0.0);
+    let rate = s.and_then(|s| s.rate_gyro_core_x).unwrap_or(attitude);
+    if s.is_some() {
+        ck.station("sensors.imu_core_x", attitude, length, "core");
+        ck.station("sensors.rate_gyro_core_x", rate, length, "core");
+    }
+    Sensors {
+        attitude_core_x: attitude,
+        rate_gyro_core_x: rate,
+    }
+}
+
+fn check_scenario(ck: &mut Checker, s: &ScenarioSpec, bodies: &[Body]) -> Scenario {
+    let duration_ok = ck.positive("scenario.duration", s.duration, limits::DURATION, "s");
+    if ck.positive("scenario.output_step", s.output_step, limits::DURATION, "s") && duration_ok && s.output_step > s.duration {
+        ck.fail(
+            "scenario.output_step",
+            format!("output step {} s is larger than the duration {} s", s.output_step, s.duration),
+        );
+    }
+    if duration_ok && s.output_step > 0.0 && s.duration / s.output_step > 1.0e7 {
+        ck.fail("scenario.output_step", "more than 10 million output steps: make the step larger");
+    }
+    let gust = s.gust.as_ref().and_then(|g| check_gust(ck, g));
+    let initial = s.initial.as_ref().map(|i| check_initial(ck, i, bodies)).unwrap_or_default();
+    let gimbal_pulse = s.gimbal_pulse.as_ref().map(|p| {
+        ck.non_negative("scenario.gimbal_pulse.start", p.start, limits::DURATION, "s");
+        ck.positive("scenario.gimbal_pulse.duration", p.duration, limits::DURATION, "s");
+        ck.range("scenario.gimbal_pulse.amplitude", p.amplitude, -0.5, true, 0.5, "rad");
+        (p.start, p.duration, p.amplitude)
+    });
+    Scenario {
+        duration: s.duration,
+        output_step: s.output_step,
+        gust,
+        initial,
+        gimbal_pulse,
+    }
+}
+
+fn check_gust(ck: &mut Checker, g: &GustSpec) -> Option<Gust> {
+    let need = |ck: &mut Checker, v: Option<f64>, field: &str, what: &str| -> Option<f64> {
+        if v.is_none() {
+            ck.fail(format!("scenario.gust.{field}"), format!("missing: {what}"));
+        }
+        v
+    };
+    match g.shape {
+        GustShapeSpec::OneMinusCosine | GustShapeSpec::Step => {
+            let peak = need(ck, g.peak_velocity, "peak_velocity", "gust peak velocity, m/s")?;
+            ck.range("scenario.gust.peak_velocity", peak, -200.0, true, 200.0, "m/s").then_some(())?;
+            let start = g.start.unwrap_or(0.0);
+            ck.non_negative("scenario.gust.start", start, limits::DURATION, "s").then_some(())?;
+            if g.shape == GustShapeSpec::Step {
+                return Some(Gust::Step {
+                    peak_velocity: peak,
+                    start,
+                });
+            }
+            let duration = need(ck, g.duration, "duration", "gust duration, s (a 1-cosine gust needs one)")?;
+            ck.positive("scenario.gust.duration", duration, limits::DURATION, "s").then_some(())?;
+            Some(Gust::OneMinusCosine {
+                peak_velocity: peak,
+                start,
+                duration,
+            })
+        }
+        GustShapeSpec::Table => {
+            let rows = g.table.as_ref().filter(|r| r.len() >= 2);
+            let Some(rows) = rows else {
+                ck.fail("scenario.gust.table", "a table gust needs at least two rows [time s, velocity m/s]");
+                return None;
+            };
+            let mut ok = true;
+            for (i, r) in rows.iter().enumerate() {
+                ok &= ck.range(&format!("scenario.gust.table[{i}][1]"), r[1], -200.0, true, 200.0, "m/s");
+                ok &= ck.non_negative(&format!("scenario.gust.table[{i}][0]"), r[0], limits::DURATION, "s");
+                if i > 0 && r[0] <= rows[i - 1][0] {
+                    ck.fail(format!("scenario.gust.table[{i}][0]"), "times must increase");
+                    ok = false;
+                }
+            }
+            ok.then(|| Gust::Table(rows.iter().map(|r| (r[0], r[1])).collect()))
+        }
+    }
+}
+
+fn check_initial(ck: &mut Checker, i: &InitialSpec, bodies: &[Body]) -> InitialConditions {
+    let pitch = i.pitch.unwrap_or(0.0);
+    ck.range("scenario.initial.pitch", pitch, -3.2, true, 3.2, "rad");
+    let pitch_rate = i.pitch_rate.unwrap_or(0.0);
+    ck.range("scenario.initial.pitch_rate", pitch_rate, -10.0, true, 10.0, "rad/s");
+    for (k, m) in i.modal.iter().enumerate() {
+        if m.mode == 0 {
+            ck.fail(format!("scenario.initial.modal[{k}].mode"), "elastic modes are numbered from 1");
+        }
+        ck.range(&format!("scenario.initial.modal[{k}].displacement"), m.displacement, -1e6, true, 1e6, "√kg m");
+        ck.range(&format!("scenario.initial.modal[{k}].velocity"), m.velocity, -1e6, true, 1e6, "√kg m/s");
+    }
+    for (k, s) in i.slosh.iter().enumerate() {
+        let p = format!("scenario.initial.slosh[{k}]");
+        let tank = bodies.iter().flat_map(|b| b.tanks.iter()).find(|t| t.name == s.tank);
+        match tank {
+            None => ck.fail(format!("{p}.tank"), format!("no tank named `{}`", s.tank)),
+            Some(t) if s.mode == 0 || s.mode > t.slosh.n_modes => ck.fail(
+                format!("{p}.mode"),
+                format!("tank `{}` has slosh modes 1 to {}; got {}", t.name, t.slosh.n_modes, s.mode),
+            ),
+            Some(t) => {
+                ck.range(&format!("{p}.displacement"), s.displacement, -t.radius, true, t.radius, "m (within the tank radius)");
+            }
+        }
+        ck.range(&format!("{p}.velocity"), s.velocity, -100.0, true, 100.0, "m/s");
+    }
+    InitialConditions {
+        pitch,
+        pitch_rate,
+        modal: i.modal.iter().map(|m| (m.mode, m.displacement, m.velocity)).collect(),
+        slosh: i
+            .slosh
+            .iter()
+            .map(|s| (s.tank.clone(), s.mode, s.displacement, s.velocity))
+            .collect(),
+    }
+}
+
+fn check_mesh(ck: &mut Checker, m: Option<&MeshSpec>) -> MeshSettings {
+    let mut mesh = MeshSettings::default();
+    if let Some(m) = m {
+        if let Some(e) = m.elements_per_metre {
+            if ck.positive("mesh.elements_per_metre", e, limits::ELEMENTS_PER_METRE, "1/m") {
+                mesh.elements_per_metre = e;
+            }
+        }
+        if let Some(n) = m.min_elements_per_body {
+            if (1..=100_000).contains(&n) {
+                mesh.min_elements_per_body = n;
+            } else {
+                ck.fail("mesh.min_elements_per_body", format!("{n} is outside the allowed range [1, 100000]"));
+            }
+        }
+    }
+    mesh
+}
+
+fn check_control(ck: &mut Checker, c: Option<&ControlSpec>) -> ControlSettings {
+    let kind = match c.and_then(|c| c.kind) {
+        Some(ControlKindSpec::Off) => ControlKind::Off,
+        _ => ControlKind::Pd,
+    };
+    let attitude_gain = c
+        .and_then(|c| c.attitude_gain)
+        .filter(|g| ck.range("control.attitude_gain", *g, -100.0, true, 100.0, "rad/rad"));
+    let rate_gain = c
+        .and_then(|c| c.rate_gain)
+        .filter(|g| ck.range("control.rate_gain", *g, -100.0, true, 100.0, "s"));
+    let filter = c.and_then(|c| c.filter.as_ref()).and_then(|f| {
+        let finite = f.numerator.iter().chain(&f.denominator).all(|v| v.is_finite());
+        if !finite {
+            ck.fail("control.filter", "coefficients must be finite");
+            return None;
+        }
+        if f.denominator.is_empty() || f.denominator[0] == 0.0 {
+            ck.fail("control.filter.denominator", "needs a non-zero leading coefficient");
+            return None;
+        }
+        if f.numerator.is_empty() || f.numerator.len() > f.denominator.len() {
+            ck.fail("control.filter.numerator", "must be non-empty and of degree at most the denominator's (proper filter)");
+            return None;
+        }
+        Some((f.numerator.clone(), f.denominator.clone()))
+    });
+    ControlSettings {
+        kind,
+        attitude_gain,
+        rate_gain,
+        filter,
+    }
+}
+
+fn check_actuator(ck: &mut Checker, a: Option<&ActuatorSpec>) -> ActuatorSettings {
+    let Some(a) = a else {
+        return ActuatorSettings::default();
+    };
+    ActuatorSettings {
+        time_constant: a
+            .time_constant
+            .filter(|v| ck.positive("actuator.time_constant", *v, 10.0, "s")),
+        rate_limit: a.rate_limit.filter(|v| ck.positive("actuator.rate_limit", *v, 100.0, "rad/s")),
+        position_limit: a
+            .position_limit
+            .filter(|v| ck.positive("actuator.position_limit", *v, 1.0, "rad")),
+    }
+}

@@ -1,0 +1,541 @@
+//! Vehicle → [`BeamModel`]: mesh every body, assemble the Hermite elements, point masses, liquid and
+//! connections into global mass and stiffness matrices.
+//!
+//! Every body has *local* DOFs, two per node (w, θ). A local DOF maps to a linear combination of *global*
+//! DOFs: itself (multi-beam), the core's lateral DOF at a rigid connection (shared displacement, a pin), or
+//! the interpolation of two core displacements (single-beam follower booster). Global matrices are
+//! `Tᵀ M_local T`, assembled from triplets.
+
+use crate::element;
+use clusterflex_model::{ConnectionKind, TankShape, Vehicle};
+
+/// Which structural idealization.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BeamModelKind {
+    /// Core and every booster are elastic beams joined at their connections.
+    Multi,
+    /// The paper's traditional model: only the core bends; each booster is a rigid body following the
+    /// core's displacement interpolated linearly between its forward and aft connection points.
+    Single,
+}
+
+/// How the structure is built.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StructureOptions {
+    /// Multi- or single-beam.
+    pub kind: BeamModelKind,
+    /// Override the connection type of every connection (the `--connection` switch).
+    pub connection: Option<ConnectionKind>,
+    /// The liquid laid on the structure (frozen liquid, or only the fixed part when slosh is modelled).
+    pub liquid: Vec<LiquidLoad>,
+}
+
+impl StructureOptions {
+    /// Multi- or single-beam with every tank's liquid frozen and the connections as in the file.
+    pub fn frozen(vehicle: &Vehicle, kind: BeamModelKind) -> StructureOptions {
+        StructureOptions {
+            kind,
+            connection: None,
+            liquid: frozen_liquid(vehicle),
+        }
+    }
+}
+
+/// Liquid carried rigidly by a body: a piecewise-linear line density plus optional point inertias.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiquidLoad {
+    /// Body index in `Vehicle::bodies`.
+    pub body: usize,
+    /// Tank name, for reports.
+    pub tank: String,
+    /// (body station m, line density kg/m), stations increasing; linear between rows.
+    pub profile: Vec<(f64, f64)>,
+    /// (body station m, pitch inertia kg m²) concentrated at a node.
+    pub point_inertia: Option<(f64, f64)>,
+}
+
+/// Every tank's liquid frozen: settled aft, uniformly spread over its column (cylinder), or following the
+/// sphere's section π(R² − z²) in 8 linear pieces rescaled to the exact liquid mass.
+pub fn frozen_liquid(vehicle: &Vehicle) -> Vec<LiquidLoad> {
+    vehicle
+        .tanks()
+        .map(|(body, t)| {
+            let top = t.liquid_surface_station();
+            let profile = match t.shape {
+                TankShape::Cylinder => {
+                    let d = t.liquid_mass / (t.bottom - top);
+                    vec![(top, d), (t.bottom, d)]
+                }
+                TankShape::Sphere => sphere_profile(t.radius, t.density, top, t.bottom, t.liquid_mass),
+            };
+            LiquidLoad {
+                body,
+                tank: t.name.clone(),
+                profile,
+                point_inertia: None,
+            }
+        })
+        .collect()
+}
+
+fn sphere_profile(radius: f64, density: f64, top: f64, bottom: f64, mass: f64) -> Vec<(f64, f64)> {
+    const N_PIECES: usize = 8;
+    let centre = bottom - radius;
+    let mut rows: Vec<(f64, f64)> = (0..=N_PIECES)
+        .map(|i| {
+            let x = top + (bottom - top) * i as f64 / N_PIECES as f64;
+            let d = density * std::f64::consts::PI * (radius * radius - (x - centre).powi(2)).max(0.0);
+            (x, d)
+        })
+        .collect();
+    let approx: f64 = rows.windows(2).map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0)).sum();
+    if approx > 0.0 {
+        rows.iter_mut().for_each(|r| r.1 *= mass / approx);
+    }
+    rows
+}
+
+/// A sparse linear combination of global DOFs: (dof index, coefficient).
+pub type DofRow = Vec<(usize, f64)>;
+
+/// The mesh of one body and how its local DOFs map to global DOFs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyMesh {
+    /// Body index in `Vehicle::bodies`.
+    pub body: usize,
+    /// Body name.
+    pub name: String,
+    /// Node stations, m, increasing from 0 to the body length.
+    pub nodes: Vec<f64>,
+    /// Per node, the global rows of its lateral displacement w and its slope θ.
+    pub dofs: Vec<[DofRow; 2]>,
+    /// Whether the body bends (false: a rigid follower in the single-beam model).
+    pub elastic: bool,
+}
+
+/// A connection as built into the structure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConnectionLink {
+    /// Name.
+    pub name: String,
+    /// Behaviour after any override.
+    pub kind: ConnectionKind,
+    /// Booster body index.
+    pub booster: usize,
+    /// Core station, m.
+    pub core_x: f64,
+    /// Booster station, m.
+    pub booster_x: f64,
+    /// Lateral stiffness, N/m (elastic only, else 0).
+    pub lateral_stiffness: f64,
+    /// Lateral damping, N s/m (elastic only, else 0).
+    pub lateral_damping: f64,
+    /// Rotational stiffness between slopes, N m/rad.
+    pub rotational_stiffness: f64,
+}
+
+/// Symmetric sparse matrix as (row, column, value) triplets, both triangles stored, duplicates summed.
+pub type Triplets = Vec<(usize, usize, f64)>;
+
+/// The assembled structure.
+#[derive(Debug, Clone)]
+pub struct BeamModel {
+    /// Multi or single.
+    pub kind: BeamModelKind,
+    /// Number of global DOFs.
+    pub n_dof: usize,
+    /// One mesh per body, in `Vehicle::bodies` order.
+    pub bodies: Vec<BodyMesh>,
+    /// Stiffness matrix, n_dof × n_dof, symmetric (N/m, N, N m).
+    pub stiffness: Triplets,
+    /// Mass matrix, n_dof × n_dof, symmetric positive definite (kg, kg m, kg m²).
+    pub mass: Triplets,
+    /// Each body's share of `mass` (its dry structure, point masses and liquid), same DOFs.
+    pub body_mass: Vec<Triplets>,
+    /// Connections (empty links are kept for rigid ones, to report them).
+    pub connections: Vec<ConnectionLink>,
+}
+
+/// Why the structure cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum StructureError {
+    /// `--connection elastic` asked for a connection without stiffness.
+    #[error("connection `{connection}` has no lateral_stiffness, so it cannot be made elastic")]
+    MissingStiffness {
+        /// Connection name.
+        connection: String,
+    },
+    /// A single-beam booster needs two connection points on the core.
+    #[error("booster `{booster}` needs connections at two different stations for the single-beam model")]
+    SingleBeamNeedsTwoPoints {
+        /// Booster name.
+        booster: String,
+    },
+    /// The eigensolver failed.
+    #[error("eigenproblem failed: {cause}")]
+    Eigen {
+        /// What failed.
+        cause: String,
+    },
+    /// More zero-frequency modes than the two rigid-body modes.
+    #[error("the structure has {found} zero-frequency modes, expected 2 (translation and pitch): it is a mechanism")]
+    Mechanism {
+        /// Number of zero-frequency modes found.
+        found: usize,
+    },
+    /// Fewer modes exist than were asked for.
+    #[error("{requested} elastic modes asked for, but the mesh has only {available}: refine the mesh")]
+    TooFewDofs {
+        /// Requested.
+        requested: usize,
+        /// Available.
+        available: usize,
+    },
+}
+
+/// Node stations of a body: every breakpoint, then each interval split evenly to at most the target size.
+fn body_nodes(vehicle: &Vehicle, body_idx: usize, extra: &[f64]) -> Vec<f64> {
+    let body = &vehicle.bodies[body_idx];
+    let mut pts: Vec<f64> = vec![0.0, body.length];
+    pts.extend(body.stations.iter().map(|s| s.x));
+    pts.extend(body.point_masses.iter().map(|p| p.x));
+    pts.extend(body.engines.iter().map(|e| e.x));
+    pts.extend(body.aero.iter().flat_map(|a| [a.x0, a.x1]));
+    for t in &body.tanks {
+        pts.extend([t.top, t.bottom, t.liquid_surface_station()]);
+    }
+    pts.extend_from_slice(extra);
+    pts.sort_by(f64::total_cmp);
+    // Breakpoints closer than this are one node; far below any element size (1 mm over a 1000-element body).
+    let merge_tol = 1e-6 * body.length;
+    pts.dedup_by(|a, b| (*a - *b).abs() < merge_tol);
+    let mesh = vehicle.mesh;
+    let target = (1.0 / mesh.elements_per_metre).min(body.length / mesh.min_elements_per_body as f64);
+    let mut nodes = vec![pts[0]];
+    for w in pts.windows(2) {
+        let n = ((w[1] - w[0]) / target - 1e-9).ceil().max(1.0) as usize;
+        for k in 1..=n {
+            nodes.push(w[0] + (w[1] - w[0]) * k as f64 / n as f64);
+        }
+    }
+    nodes
+}
+
+fn node_index(nodes: &[f64], x: f64) -> usize {
+    let (idx, _) = nodes
+        .iter()
+        .enumerate()
+        .min_by(|a, b| (a.1 - x).abs().total_cmp(&(b.1 - x).abs()))
+        .expect("a body has nodes");
+    idx
+}
+
+/// Build the structure of `vehicle`.
+pub fn build_structure(vehicle: &Vehicle, options: &StructureOptions) -> Result<BeamModel, StructureError> {
+    let links = connection_links(vehicle, options)?;
+    let meshes_nodes: Vec<Vec<f64>> = (0..vehicle.bodies.len())
+        .map(|b| {
+            let mut extra: Vec<f64> = options
+                .liquid
+                .iter()
+                .filter(|l| l.body == b)
+                .flat_map(|l| l.profile.iter().map(|p| p.0).chain(l.point_inertia.map(|p| p.0)))
+                .collect();
+            for c in &vehicle.connections {
+                if b == 0 {
+                    extra.push(c.core_x);
+                } else if c.booster == b {
+                    extra.push(c.booster_x);
+                }
+            }
+            if b == 0 {
+                extra.extend([vehicle.sensors.attitude_core_x, vehicle.sensors.rate_gyro_core_x]);
+            }
+            body_nodes(vehicle, b, &extra)
+        })
+        .collect();
+    let (n_dof, bodies) = number_dofs(vehicle, options.kind, &meshes_nodes, &links)?;
+    let mut model = BeamModel {
+        kind: options.kind,
+        n_dof,
+        bodies,
+        stiffness: Vec::new(),
+        mass: Vec::new(),
+        body_mass: vec![Vec::new(); vehicle.bodies.len()],
+        connections: links,
+    };
+    for b in 0..vehicle.bodies.len() {
+        assemble_body(vehicle, options, &mut model, b);
+    }
+    assemble_connections(&mut model);
+    model.mass = model.body_mass.iter().flatten().copied().collect();
+    Ok(model)
+}
+
+fn connection_links(vehicle: &Vehicle, options: &StructureOptions) -> Result<Vec<ConnectionLink>, StructureError> {
+    vehicle
+        .connections
+        .iter()
+        .map(|c| {
+            let kind = options.connection.unwrap_or(c.kind);
+            let (k, damping) = match kind {
+                ConnectionKind::Rigid => (0.0, 0.0),
+                ConnectionKind::Elastic => {
+                    let k = c.lateral_stiffness.ok_or_else(|| StructureError::MissingStiffness {
+                        connection: c.name.clone(),
+                    })?;
+                    (k, c.lateral_damping)
+                }
+            };
+            Ok(ConnectionLink {
+                name: c.name.clone(),
+                kind,
+                booster: c.booster,
+                core_x: c.core_x,
+                booster_x: c.booster_x,
+                lateral_stiffness: k,
+                lateral_damping: damping,
+                rotational_stiffness: c.rotational_stiffness,
+            })
+        })
+        .collect()
+}
+
+/// Global numbering. The core's DOFs come first; then each elastic booster's, except lateral DOFs at rigid
+/// connections, which map onto the core's. A single-beam booster has no DOFs of its own.
+fn number_dofs(
+    vehicle: &Vehicle,
+    kind: BeamModelKind,
+    nodes: &[Vec<f64>],
+    links: &[ConnectionLink],
+) -> Result<(usize, Vec<BodyMesh>), StructureError> {
+    let mut n_dof = 0;
+    let mut meshes = Vec::new();
+    let core_nodes = &nodes[0];
+    for (b, body_nodes) in nodes.iter().enumerate() {
+        let body = &vehicle.bodies[b];
+        let single_follower = kind == BeamModelKind::Single && b > 0;
+        let dofs: Vec<[DofRow; 2]> = if single_follower {
+            follower_rows(vehicle, b, body_nodes, core_nodes, links)?
+        } else {
+            let shared: Vec<(usize, usize)> = links
+                .iter()
+                .filter(|l| b > 0 && l.booster == b && l.kind == ConnectionKind::Rigid)
+                .map(|l| (node_index(body_nodes, l.booster_x), 2 * node_index(core_nodes, l.core_x)))
+                .collect();
+            body_nodes
+                .iter()
+                .enumerate()
+                .map(|(i, _)| {
+                    let w = match shared.iter().find(|s| s.0 == i) {
+                        Some(&(_, core_dof)) => vec![(core_dof, 1.0)],
+                        None => {
+                            n_dof += 1;
+                            vec![(n_dof - 1, 1.0)]
+                        }
+                    };
+                    n_dof += 1;
+                    [w, vec![(n_dof - 1, 1.0)]]
+                })
+                .collect()
+        };
+        meshes.push(BodyMesh {
+            body: b,
+            name: body.name.clone(),
+            nodes: body_nodes.clone(),
+            dofs,
+            elastic: !single_follower,
+        });
+    }
+    Ok((n_dof, meshes))
+}
+
+/// Rows of a rigid follower booster: w(s) = (1 − t) w_c(X_B) + t w_c(X_H), t = (s − s_B)/(s_H − s_B),
+/// slope (w_c(X_H) − w_c(X_B))/(s_H − s_B), with B and H its forward- and aft-most connections
+/// (paper eq. 2 without booster modes).
+fn follower_rows(
+    vehicle: &Vehicle,
+    b: usize,
+    body_nodes: &[f64],
+    core_nodes: &[f64],
+    links: &[ConnectionLink],
+) -> Result<Vec<[DofRow; 2]>, StructureError> {
+    let mine: Vec<&ConnectionLink> = links.iter().filter(|l| l.booster == b).collect();
+    let fwd = mine.iter().min_by(|a, c| a.booster_x.total_cmp(&c.booster_x));
+    let aft = mine.iter().max_by(|a, c| a.booster_x.total_cmp(&c.booster_x));
+    let (Some(fwd), Some(aft)) = (fwd, aft) else {
+        return Err(StructureError::SingleBeamNeedsTwoPoints {
+            booster: vehicle.bodies[b].name.clone(),
+        });
+    };
+    let span = aft.booster_x - fwd.booster_x;
+    if span <= 0.0 {
+        return Err(StructureError::SingleBeamNeedsTwoPoints {
+            booster: vehicle.bodies[b].name.clone(),
+        });
+    }
+    let dof_b = 2 * node_index(core_nodes, fwd.core_x);
+    let dof_h = 2 * node_index(core_nodes, aft.core_x);
+    Ok(body_nodes
+        .iter()
+        .map(|&s| {
+            let t = (s - fwd.booster_x) / span;
+            [
+                vec![(dof_b, 1.0 - t), (dof_h, t)],
+                vec![(dof_b, -1.0 / span), (dof_h, 1.0 / span)],
+            ]
+        })
+        .collect())
+}
+
+/// Scatter a local matrix over local DOFs `rows` into triplets: out += Tᵀ m T.
+fn scatter(out: &mut Triplets, rows: &[&DofRow], m: &[[f64; 4]; 4]) {
+    for (i, ri) in rows.iter().enumerate() {
+        for (j, rj) in rows.iter().enumerate() {
+            if m[i][j] == 0.0 {
+                continue;
+            }
+            for &(gi, ci) in ri.iter() {
+                for &(gj, cj) in rj.iter() {
+                    out.push((gi, gj, ci * cj * m[i][j]));
+                }
+            }
+        }
+    }
+}
+
+/// Line density of liquid on `body` at station x, from each side (forward, aft).
+fn liquid_density(options: &StructureOptions, body: usize, x: f64, from_forward: bool) -> f64 {
+    options
+        .liquid
+        .iter()
+        .filter(|l| l.body == body)
+        .map(|l| profile_value(&l.profile, x, from_forward))
+        .sum()
+}
+
+fn profile_value(profile: &[(f64, f64)], x: f64, from_forward: bool) -> f64 {
+    profile
+        .windows(2)
+        .find(|w| {
+            if from_forward {
+                x > w[0].0 && x <= w[1].0
+            } else {
+                x >= w[0].0 && x < w[1].0
+            }
+        })
+        .map_or(0.0, |w| w[0].1 + (w[1].1 - w[0].1) * (x - w[0].0) / (w[1].0 - w[0].0))
+}
+
+fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut BeamModel, b: usize) {
+    let body = &vehicle.bodies[b];
+    let mesh = &model.bodies[b];
+    let mut mass = Vec::new();
+    let mut stiffness = Vec::new();
+    for e in 0..mesh.nodes.len() - 1 {
+        let (x1, x2) = (mesh.nodes[e], mesh.nodes[e + 1]);
+        let h = x2 - x1;
+        let s1 = body.section_at(x1).1;
+        let s2 = body.section_at(x2).0;
+        let m1 = s1.mass_per_length + liquid_density(options, b, x1, false);
+        let m2 = s2.mass_per_length + liquid_density(options, b, x2, true);
+        let rows = [&mesh.dofs[e][0], &mesh.dofs[e][1], &mesh.dofs[e + 1][0], &mesh.dofs[e + 1][1]];
+        scatter(&mut mass, &rows, &element::mass_matrix(h, m1, m2));
+        if mesh.elastic {
+            let k = element::stiffness_matrix(h, s1.bending_stiffness, s2.bending_stiffness);
+            scatter(&mut stiffness, &rows, &k);
+        }
+    }
+    let point = |x: f64, m: f64, j: f64, mass: &mut Triplets| {
+        let n = node_index(&mesh.nodes, x);
+        add_outer(mass, &mesh.dofs[n][0], m);
+        add_outer(mass, &mesh.dofs[n][1], j);
+    };
+    for p in &body.point_masses {
+        point(p.x, p.mass, p.pitch_inertia, &mut mass);
+    }
+    for l in options.liquid.iter().filter(|l| l.body == b) {
+        if let Some((x, j)) = l.point_inertia {
+            point(x, 0.0, j, &mut mass);
+        }
+    }
+    model.body_mass[b] = mass;
+    model.stiffness.extend(stiffness);
+}
+
+/// out += value · row rowᵀ (a point mass on a displacement, a spring on a relative displacement).
+fn add_outer(out: &mut Triplets, row: &DofRow, value: f64) {
+    if value == 0.0 {
+        return;
+    }
+    for &(i, ci) in row {
+        for &(j, cj) in row {
+            out.push((i, j, value * ci * cj));
+        }
+    }
+}
+
+/// Lateral and rotational springs of the connections: k (w_b − w_c)² / 2 and k_r (θ_b − θ_c)² / 2.
+fn assemble_connections(model: &mut BeamModel) {
+    if model.kind == BeamModelKind::Single {
+        return;
+    }
+    let mut springs: Vec<(DofRow, f64)> = Vec::new();
+    for l in &model.connections {
+        let core = &model.bodies[0];
+        let booster = &model.bodies[l.booster];
+        let nc = node_index(&core.nodes, l.core_x);
+        let nb = node_index(&booster.nodes, l.booster_x);
+        if l.kind == ConnectionKind::Elastic {
+            springs.push((difference(&booster.dofs[nb][0], &core.dofs[nc][0]), l.lateral_stiffness));
+        }
+        if l.rotational_stiffness > 0.0 {
+            springs.push((difference(&booster.dofs[nb][1], &core.dofs[nc][1]), l.rotational_stiffness));
+        }
+    }
+    for (row, k) in springs {
+        add_outer(&mut model.stiffness, &row, k);
+    }
+}
+
+/// a − b as a DOF row.
+pub fn difference(a: &DofRow, b: &DofRow) -> DofRow {
+    a.iter().copied().chain(b.iter().map(|&(d, c)| (d, -c))).collect()
+}
+
+impl BeamModel {
+    /// Rows of the lateral displacement w (m per unit DOF) and slope dw/dx at station `x` (m) of body `b`,
+    /// by Hermite interpolation in the element holding `x`; `x` is clamped to the body.
+    pub fn point_rows(&self, b: usize, x: f64) -> (DofRow, DofRow) {
+        let mesh = &self.bodies[b];
+        let n = mesh.nodes.len();
+        let x = x.clamp(mesh.nodes[0], mesh.nodes[n - 1]);
+        let e = mesh.nodes.partition_point(|&xn| xn <= x).clamp(1, n - 1) - 1;
+        let h = mesh.nodes[e + 1] - mesh.nodes[e];
+        let xi = (x - mesh.nodes[e]) / h;
+        let local = [&mesh.dofs[e][0], &mesh.dofs[e][1], &mesh.dofs[e + 1][0], &mesh.dofs[e + 1][1]];
+        let combine = |coef: [f64; 4]| -> DofRow {
+            let mut row: DofRow = Vec::new();
+            for (r, c) in local.iter().zip(coef) {
+                for &(d, v) in r.iter() {
+                    if c * v != 0.0 {
+                        row.push((d, c * v));
+                    }
+                }
+            }
+            row
+        };
+        (combine(element::shape(xi, h)), combine(element::shape_slope(xi, h)))
+    }
+}
+
+/// Evaluate a DOF row on a global vector.
+pub fn eval_row(row: &DofRow, v: &[f64]) -> f64 {
+    row.iter().map(|&(d, c)| c * v[d]).sum()
+}
+
+/// Quadratic form vᵀ A v of triplets.
+pub fn quadratic_form(a: &Triplets, v: &[f64]) -> f64 {
+    a.iter().map(|&(i, j, x)| v[i] * x * v[j]).sum()
+}

@@ -1,0 +1,18 @@
+//! Structural model of a clustered launch vehicle in the pitch plane: each body an Euler–Bernoulli beam
+//! of cubic Hermite elements (consistent mass), joined by rigid (pin) or elastic connections; and its
+//! free–free modes.
+//!
+//! Stages: [`build_structure`] (vehicle → [`BeamModel`], K and M) then [`free_free_modes`]
+//! (→ [`ModalBasis`]). This crate knows nothing of file formats, slosh or control: the liquid it carries
+//! is handed to it as [`LiquidLoad`]s. Equations: `docs/structure.md`.
+#![deny(missing_docs)]
+
+mod assembly;
+pub mod element;
+mod modes;
+
+pub use assembly::{
+    build_structure, difference, eval_row, frozen_liquid, quadratic_form, BeamModel, BeamModelKind, BodyMesh,
+    ConnectionLink, DofRow, LiquidLoad, StructureError, StructureOptions, Triplets,
+};
+pub use modes::{dense, free_free_modes, rigid_body, ElasticMode, ModalBasis, RigidBody};

@@ -1,0 +1,257 @@
+//! Free–free modes of a [`BeamModel`]: exact rigid-body modes and mass-normalized elastic modes.
+//!
+//! The generalized problem K φ = λ M φ is solved in shift-inverted form. With σ < 0, A = K − σM is
+//! symmetric positive definite even though K is singular; with A = L Lᵀ (Cholesky),
+//! C = L⁻¹ M L⁻ᵀ is symmetric with eigenvalues μ = 1/(λ − σ) and eigenvectors y = Lᵀ φ. Reducing by
+//! M's Cholesky factor instead is ill-conditioned here (see shared/design/DEPENDENCIES.md); the residual
+//! and M-orthonormality of every mode are checked by the tests.
+
+use crate::assembly::{eval_row, quadratic_form, BeamModel, BeamModelKind, StructureError, Triplets};
+use clusterflex_model::{Placement, Vehicle};
+use faer::{Mat, Side};
+
+/// The rigid-body motion of the free vehicle in the pitch plane.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RigidBody {
+    /// Total mass, kg (= tᵀ M t).
+    pub mass: f64,
+    /// CG, core station, m.
+    pub cg_core_x: f64,
+    /// Pitch inertia about the CG, kg m² (= rᵀ M r).
+    pub pitch_inertia: f64,
+    /// Translation vector t: w = 1 m everywhere, θ = 0 (length n_dof).
+    pub translation: Vec<f64>,
+    /// Rotation vector r: w = X − X_cg (m per rad, X the core station), θ = 1 (length n_dof).
+    pub rotation: Vec<f64>,
+}
+
+/// One elastic free–free mode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ElasticMode {
+    /// ω, rad/s.
+    pub angular_frequency: f64,
+    /// f = ω/2π, Hz.
+    pub frequency_hz: f64,
+    /// Mode shape over the global DOFs, mass-normalized: φᵀ M φ = 1 (units m/√kg and rad/√kg).
+    pub shape: Vec<f64>,
+    /// Generalized mass with the shape scaled to a largest lateral displacement of 1 m, kg.
+    pub modal_mass: f64,
+    /// Share of the modal kinetic energy in each body (`Vehicle::bodies` order), summing to 1.
+    pub energy_share: Vec<f64>,
+    /// Plain-words character, e.g. "core bending" or "booster-local: booster1+booster2 out of phase".
+    pub character: String,
+}
+
+/// Rigid-body modes and the first elastic modes, in increasing frequency.
+#[derive(Debug, Clone)]
+pub struct ModalBasis {
+    /// Rigid-body motion (exact, zero frequency).
+    pub rigid: RigidBody,
+    /// Elastic modes, increasing frequency, M-orthonormal and M-orthogonal to both rigid modes.
+    pub modes: Vec<ElasticMode>,
+}
+
+/// Dense symmetric matrix from triplets.
+pub fn dense(n: usize, a: &Triplets) -> Mat<f64> {
+    let mut m = Mat::zeros(n, n);
+    for &(i, j, v) in a {
+        m[(i, j)] += v;
+    }
+    m
+}
+
+/// The exact rigid-body vectors and mass properties of the assembled structure.
+pub fn rigid_body(vehicle: &Vehicle, model: &BeamModel) -> RigidBody {
+    let n = model.n_dof;
+    let mut translation = vec![0.0; n];
+    let mut station = vec![0.0; n];
+    let mut slope_one = vec![0.0; n];
+    for mesh in model.bodies.iter().filter(|m| m.elastic) {
+        let offset = match vehicle.bodies[mesh.body].placement {
+            Placement::Core => 0.0,
+            Placement::Booster { nose_at_core_x, .. } => nose_at_core_x,
+        };
+        for (x, [w, th]) in mesh.nodes.iter().zip(&mesh.dofs) {
+            for &(d, _) in w {
+                translation[d] = 1.0;
+                station[d] = offset + x;
+            }
+            for &(d, _) in th {
+                slope_one[d] = 1.0;
+            }
+        }
+    }
+    let mt = mat_vec(&model.mass, &translation);
+    let mass = dot(&translation, &mt);
+    let cg = dot(&station, &mt) / mass;
+    let rotation: Vec<f64> = (0..n)
+        .map(|i| if translation[i] != 0.0 { station[i] - cg } else { slope_one[i] })
+        .collect();
+    let pitch_inertia = quadratic_form(&model.mass, &rotation);
+    RigidBody {
+        mass,
+        cg_core_x: cg,
+        pitch_inertia,
+        translation,
+        rotation,
+    }
+}
+
+fn mat_vec(a: &Triplets, v: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; v.len()];
+    for &(i, j, x) in a {
+        out[i] += x * v[j];
+    }
+    out
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The first `n_modes` elastic free–free modes and the exact rigid-body modes.
+pub fn free_free_modes(vehicle: &Vehicle, model: &BeamModel, n_modes: usize) -> Result<ModalBasis, StructureError> {
+    let n = model.n_dof;
+    if n_modes + 2 > n {
+        return Err(StructureError::TooFewDofs {
+            requested: n_modes,
+            available: n.saturating_sub(2),
+        });
+    }
+    let rigid = rigid_body(vehicle, model);
+    let k = dense(n, &model.stiffness);
+    let m = dense(n, &model.mass);
+    let shift = shift_estimate(vehicle, &rigid);
+    let a = &k + Mat::from_fn(n, n, |i, j| shift * m[(i, j)]);
+    let llt = a.llt(Side::Lower).map_err(|e| StructureError::Eigen {
+        cause: format!("K + {shift:.3e} M is not positive definite ({e:?}): the mass matrix is not positive definite"),
+    })?;
+    let l = llt.L();
+    // C = L⁻¹ M L⁻ᵀ, formed by two triangular solves.
+    let mut c = m.clone();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, c.as_mut(), faer::Par::Seq);
+    let mut ct = c.transpose().to_owned();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, ct.as_mut(), faer::Par::Seq);
+    let evd = ct.self_adjoint_eigen(Side::Lower).map_err(|e| StructureError::Eigen {
+        cause: format!("symmetric eigensolver did not converge ({e:?})"),
+    })?;
+    let s = evd.S();
+    let u = evd.U();
+    // Eigenvalues of C ascending: the largest μ are the lowest λ.
+    let lambdas: Vec<f64> = (0..n).rev().map(|i| 1.0 / s[i] - shift).collect();
+    // λ of a true zero mode is round-off: far below the estimate of the first elastic λ (10·shift).
+    let zero_tol = 1e-6 * shift;
+    let n_zero = lambdas.iter().take_while(|&&l| l.abs() < zero_tol).count();
+    if n_zero != 2 {
+        return Err(StructureError::Mechanism { found: n_zero });
+    }
+    let mut modes = Vec::with_capacity(n_modes);
+    for (rank, &lambda) in lambdas.iter().enumerate().skip(2).take(n_modes) {
+        let col = n - 1 - rank;
+        let mut y = Mat::from_fn(n, 1, |i, _| u[(i, col)]);
+        faer::linalg::triangular_solve::solve_upper_triangular_in_place(l.transpose(), y.as_mut(), faer::Par::Seq);
+        let phi: Vec<f64> = (0..n).map(|i| y[(i, 0)]).collect();
+        modes.push(finish_mode(vehicle, model, &rigid, phi, lambda));
+    }
+    Ok(ModalBasis { rigid, modes })
+}
+
+/// A shift below the first elastic eigenvalue: a tenth of the first free–free λ of a uniform beam with the
+/// vehicle's length, total mass and its largest bending stiffness — an upper bound on the order of λ₁.
+fn shift_estimate(vehicle: &Vehicle, rigid: &RigidBody) -> f64 {
+    let core = vehicle.core();
+    let ei = core
+        .stations
+        .iter()
+        .map(|s| s.bending_stiffness)
+        .fold(0.0, f64::max);
+    let beta_l = 4.730_040_744_9_f64;
+    let lambda1 = beta_l.powi(4) * ei / (rigid.mass / core.length * core.length.powi(4));
+    0.1 * lambda1
+}
+
+/// Remove rigid components, M-normalize, fix the sign, and characterize.
+fn finish_mode(vehicle: &Vehicle, model: &BeamModel, rigid: &RigidBody, mut phi: Vec<f64>, lambda: f64) -> ElasticMode {
+    for r in [&rigid.translation, &rigid.rotation] {
+        let mr = mat_vec(&model.mass, r);
+        let coef = dot(&phi, &mr) / dot(r, &mr);
+        phi.iter_mut().zip(r.iter()).for_each(|(p, ri)| *p -= coef * ri);
+    }
+    let norm = quadratic_form(&model.mass, &phi).sqrt();
+    phi.iter_mut().for_each(|p| *p /= norm);
+    let w_max = max_lateral(model, &phi);
+    if w_max.1 < 0.0 {
+        phi.iter_mut().for_each(|p| *p = -*p);
+    }
+    let energy_share: Vec<f64> = model.body_mass.iter().map(|mb| quadratic_form(mb, &phi)).collect();
+    let total: f64 = energy_share.iter().sum();
+    let energy_share: Vec<f64> = energy_share.iter().map(|e| e / total).collect();
+    let omega = lambda.max(0.0).sqrt();
+    ElasticMode {
+        angular_frequency: omega,
+        frequency_hz: omega / (2.0 * std::f64::consts::PI),
+        modal_mass: 1.0 / (w_max.0 * w_max.0),
+        character: characterize(vehicle, model, &phi, &energy_share),
+        energy_share,
+        shape: phi,
+    }
+}
+
+/// (largest |w| over every node of every body, its signed value).
+fn max_lateral(model: &BeamModel, phi: &[f64]) -> (f64, f64) {
+    let mut best = (0.0, 0.0);
+    for mesh in &model.bodies {
+        for [w, _] in &mesh.dofs {
+            let v = eval_row(w, phi);
+            if v.abs() > best.0 {
+                best = (v.abs(), v);
+            }
+        }
+    }
+    best
+}
+
+/// Name a mode by where its kinetic energy is and, for boosters, their relative phase.
+fn characterize(vehicle: &Vehicle, model: &BeamModel, phi: &[f64], share: &[f64]) -> String {
+    // Body shares above this take part in the mode's name; 10 % of the kinetic energy is visible in a plot.
+    const TAKES_PART: f64 = 0.1;
+    let boosters: Vec<usize> = (1..share.len()).filter(|&b| share[b] > TAKES_PART).collect();
+    let booster_total: f64 = share[1..].iter().sum();
+    let phase = |boosters: &[usize]| -> String {
+        if boosters.len() != 2 {
+            return boosters
+                .iter()
+                .map(|&b| vehicle.bodies[b].name.as_str())
+                .collect::<Vec<_>>()
+                .join("+");
+        }
+        let (a, b) = (boosters[0], boosters[1]);
+        let corr: f64 = model.bodies[a]
+            .nodes
+            .iter()
+            .map(|&x| eval_row(&model.point_rows(a, x).0, phi) * eval_row(&model.point_rows(b, x).0, phi))
+            .sum();
+        let words = if corr >= 0.0 { "in phase" } else { "out of phase" };
+        format!("{}+{} {words}", vehicle.bodies[a].name, vehicle.bodies[b].name)
+    };
+    if model.kind == BeamModelKind::Single || boosters.is_empty() {
+        "core bending".to_string()
+    } else if share[0] >= booster_total {
+        format!("core bending with {}", phase(&boosters))
+    } else {
+        format!("booster-local: {}", phase(&boosters))
+    }
+}
+
+impl ModalBasis {
+    /// (station m, w, slope) of elastic mode `mode_idx` (0-based) at every node of body `b`.
+    pub fn shape_at_nodes(&self, model: &BeamModel, mode_idx: usize, b: usize) -> Vec<(f64, f64, f64)> {
+        let phi = &self.modes[mode_idx].shape;
+        let mesh = &model.bodies[b];
+        mesh.nodes
+            .iter()
+            .zip(&mesh.dofs)
+            .map(|(&x, [w, th])| (x, eval_row(w, phi), eval_row(th, phi)))
+            .collect()
+    }
+}
