@@ -1,0 +1,311 @@
+//! Frequency response through a Hessenberg reduction, adaptive grids and resonance peaks.
+
+use nalgebra::DMatrix;
+use num_complex::Complex64;
+
+use crate::{LtiError, Pole, StateSpace};
+
+/// One input-to-output channel `G(s) = c (sI − A)⁻¹ b + d`, reduced once to upper Hessenberg form
+/// `A = Q H Qᵀ` (Householder, nalgebra), so that each evaluation costs O(n_states²).
+///
+/// Evaluation is Gaussian elimination with partial pivoting of the Hessenberg matrix `sI − H`,
+/// bordered by the row `cQ`: the Schur complement gives `cQ (sI − H)⁻¹ Qᵀb` without storing factors.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Siso {
+    n_states: usize,
+    /// H, row-major, `n_states × n_states`; entries below the subdiagonal are not read.
+    hessenberg: Vec<f64>,
+    /// `Qᵀ b`, `n_states`.
+    input: Vec<f64>,
+    /// `c Q`, `n_states`.
+    output: Vec<f64>,
+    feedthrough: f64,
+}
+
+/// The channel from input `input_idx` to output `output_idx` of `sys`, ready for evaluation.
+pub fn siso(sys: &StateSpace, input_idx: usize, output_idx: usize) -> Result<Siso, LtiError> {
+    sys.validate()?;
+    check_index("input", input_idx, sys.n_inputs())?;
+    check_index("output", output_idx, sys.n_outputs())?;
+    let n = sys.n_states();
+    let feedthrough = sys.d[(output_idx, input_idx)];
+    if n == 0 {
+        return Ok(Siso {
+            n_states: 0,
+            hessenberg: Vec::new(),
+            input: Vec::new(),
+            output: Vec::new(),
+            feedthrough,
+        });
+    }
+    let a = DMatrix::from_fn(n, n, |row, col| sys.a[(row, col)]);
+    let (q, h) = a.hessenberg().unpack();
+    let b = DMatrix::from_fn(n, 1, |row, _| sys.b[(row, input_idx)]);
+    let c = DMatrix::from_fn(1, n, |_, col| sys.c[(output_idx, col)]);
+    let input = (q.transpose() * b).iter().copied().collect();
+    let output = (c * q).iter().copied().collect();
+    let hessenberg = (0..n * n).map(|idx| h[(idx / n, idx % n)]).collect();
+    Ok(Siso {
+        n_states: n,
+        hessenberg,
+        input,
+        output,
+        feedthrough,
+    })
+}
+
+/// `G(jω)` of one channel at each frequency (rad/s, finite, ≥ 0), in order: `C (jωI − A)⁻¹ B + D`
+/// for column `input_idx` of B and D and row `output_idx` of C and D.
+///
+/// One Hessenberg reduction (O(n³)), then O(n²) per frequency.
+pub fn frequency_response(
+    sys: &StateSpace,
+    input_idx: usize,
+    output_idx: usize,
+    omegas: &[f64],
+) -> Result<Vec<Complex64>, LtiError> {
+    let channel = siso(sys, input_idx, output_idx)?;
+    omegas
+        .iter()
+        .map(|&omega| channel.response(omega))
+        .collect()
+}
+
+impl Siso {
+    /// Number of states of the channel's realization.
+    pub fn n_states(&self) -> usize {
+        self.n_states
+    }
+
+    /// The feedthrough `d = G(∞)`.
+    pub fn feedthrough(&self) -> f64 {
+        self.feedthrough
+    }
+
+    /// `G(jω)` at ω (rad/s, finite, ≥ 0).
+    pub fn response(&self, omega: f64) -> Result<Complex64, LtiError> {
+        if !(omega.is_finite() && omega >= 0.0) {
+            return Err(LtiError::InvalidFrequency { value: omega });
+        }
+        self.transfer(Complex64::new(0.0, omega))
+    }
+
+    /// `G(s)` at a complex s (finite real and imaginary parts, 1/s).
+    ///
+    /// Errors with [`LtiError::FrequencyAtPole`] when `sI − A` is exactly singular or the value
+    /// overflows.
+    pub fn transfer(&self, s: Complex64) -> Result<Complex64, LtiError> {
+        for part in [s.re, s.im] {
+            if !part.is_finite() {
+                return Err(LtiError::InvalidFrequency { value: part });
+            }
+        }
+        let n = self.n_states;
+        let at_pole = LtiError::FrequencyAtPole { re: s.re, im: s.im };
+        if n == 0 {
+            return Ok(Complex64::new(self.feedthrough, 0.0));
+        }
+        // row i of sI − H; only columns ≥ i − 1 are written (the rest is never read)
+        let fill_row = |row_idx: usize, row: &mut [Complex64]| {
+            let h_row = &self.hessenberg[row_idx * n..(row_idx + 1) * n];
+            for col in row_idx.saturating_sub(1)..n {
+                row[col] = Complex64::new(-h_row[col], 0.0);
+            }
+            row[row_idx] += s;
+        };
+        let mut pivot_row = vec![Complex64::new(0.0, 0.0); n];
+        let mut next_row = pivot_row.clone();
+        fill_row(0, &mut pivot_row);
+        let mut pivot_rhs = Complex64::new(self.input[0], 0.0);
+        let mut border: Vec<Complex64> = self
+            .output
+            .iter()
+            .map(|&value| Complex64::new(value, 0.0))
+            .collect();
+        let mut border_rhs = Complex64::new(0.0, 0.0);
+        for k in 0..n {
+            if k + 1 < n {
+                fill_row(k + 1, &mut next_row);
+                let mut next_rhs = Complex64::new(self.input[k + 1], 0.0);
+                if next_row[k].l1_norm() > pivot_row[k].l1_norm() {
+                    std::mem::swap(&mut pivot_row, &mut next_row);
+                    std::mem::swap(&mut pivot_rhs, &mut next_rhs);
+                }
+                if pivot_row[k] == Complex64::new(0.0, 0.0) {
+                    return Err(at_pole);
+                }
+                let next_factor = next_row[k] / pivot_row[k];
+                let border_factor = border[k] / pivot_row[k];
+                for col in k + 1..n {
+                    next_row[col] -= next_factor * pivot_row[col];
+                    border[col] -= border_factor * pivot_row[col];
+                }
+                next_rhs -= next_factor * pivot_rhs;
+                border_rhs -= border_factor * pivot_rhs;
+                std::mem::swap(&mut pivot_row, &mut next_row);
+                pivot_rhs = next_rhs;
+            } else {
+                if pivot_row[k] == Complex64::new(0.0, 0.0) {
+                    return Err(at_pole);
+                }
+                border_rhs -= border[k] / pivot_row[k] * pivot_rhs;
+            }
+        }
+        let value = Complex64::new(self.feedthrough, 0.0) - border_rhs;
+        if value.re.is_finite() && value.im.is_finite() {
+            Ok(value)
+        } else {
+            Err(at_pole)
+        }
+    }
+}
+
+/// Damping ratio below which a pole counts as lightly damped and gets grid points around it.
+pub const LIGHT_DAMPING_RATIO: f64 = 0.2;
+
+/// Points placed around each lightly damped pole by [`adaptive_grid`].
+pub const POINTS_PER_POLE: usize = 16;
+
+/// A frequency grid (rad/s, strictly increasing, within `[w_min, w_max]`, at most `n_points`):
+/// log-spaced points plus, around each pole with `im > 0` and `|ζ| < LIGHT_DAMPING_RATIO`,
+/// `POINTS_PER_POLE` points `ω = im + σ·sinh(u)` with u evenly spaced in `±asinh(20)` and
+/// `σ = max(|re|, 10⁻⁴ im)`: half the half-power bandwidth `2ζω_n`, so points lie within 20
+/// half-bandwidths, densest (spacing ≈ σ/2) at the peak, and never exactly on an undamped pole.
+///
+/// When poles would take more than half of the budget, each gets fewer (even) points.
+pub fn adaptive_grid(
+    poles: &[Pole],
+    w_min: f64,
+    w_max: f64,
+    n_points: usize,
+) -> Result<Vec<f64>, LtiError> {
+    if !(w_min.is_finite() && w_min > 0.0) {
+        return Err(LtiError::InvalidFrequency { value: w_min });
+    }
+    if !(w_max.is_finite() && w_max > w_min) || n_points < 2 {
+        return Err(LtiError::InvalidGrid {
+            index: 1,
+            value: w_max,
+            previous: w_min,
+        });
+    }
+    let light: Vec<&Pole> = poles.iter().filter(|pole| is_light(pole)).collect();
+    let per_pole = if light.is_empty() {
+        0
+    } else {
+        (POINTS_PER_POLE.min(n_points / 2 / light.len())) & !1
+    };
+    let n_base = n_points - per_pole * light.len();
+    let ratio = (w_max / w_min).ln();
+    let mut grid: Vec<f64> = (0..n_base)
+        .map(|idx| w_min * (ratio * idx as f64 / (n_base - 1) as f64).exp())
+        .collect();
+    grid[n_base - 1] = w_max;
+    for pole in light {
+        grid.extend(points_around(pole, per_pole));
+    }
+    grid.retain(|&omega| (w_min..=w_max).contains(&omega));
+    grid.sort_by(f64::total_cmp);
+    grid.dedup();
+    Ok(grid)
+}
+
+/// Whether a pole is oscillatory and lightly damped (see [`LIGHT_DAMPING_RATIO`]).
+pub(crate) fn is_light(pole: &Pole) -> bool {
+    pole.im > 0.0 && pole.damping_ratio.abs() < LIGHT_DAMPING_RATIO
+}
+
+/// `n` points `im + σ sinh(u)` around a pole (see [`adaptive_grid`]); n even keeps them off `im`.
+pub(crate) fn points_around(pole: &Pole, n: usize) -> impl Iterator<Item = f64> + '_ {
+    let sigma = pole.re.abs().max(1e-4 * pole.im);
+    let reach = 20.0_f64.asinh();
+    (0..n).map(move |idx| {
+        let u = -reach + 2.0 * reach * idx as f64 / (n - 1) as f64;
+        pole.im + sigma * u.sinh()
+    })
+}
+
+/// The largest gain of a response near one oscillatory pole.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ResonancePeak {
+    /// Frequency of the peak (rad/s).
+    pub omega: f64,
+    /// The response there (units of the channel).
+    pub response: Complex64,
+    /// `20 log10 |response|` (dB).
+    pub gain_db: f64,
+    /// `arg response` in degrees, in (−180, 180].
+    pub phase_deg: f64,
+}
+
+/// Finds the peak of `|G(jω)|` within 5 half-bandwidths `σ = max(|re|, 10⁻⁴ im)` of `pole.im`:
+/// 41 samples, then golden-section search between the neighbours of the best sample to a
+/// relative frequency tolerance of 1e-10.
+///
+/// For a loop transfer function this is the bending- or slosh-mode peak: a mode is gain-stabilized
+/// when `gain_db` is below the required attenuation (e.g. −6 dB), otherwise phase-stabilized, and
+/// then its distance from −180° (`phase_deg + 180` wrapped) is what keeps it stable.
+pub fn resonance_peak(
+    response: impl Fn(f64) -> Result<Complex64, LtiError>,
+    pole: &Pole,
+) -> Result<ResonancePeak, LtiError> {
+    if !(pole.im > 0.0 && pole.im.is_finite()) {
+        return Err(LtiError::PoleNotOscillatory {
+            re: pole.re,
+            im: pole.im,
+        });
+    }
+    let sigma = pole.re.abs().max(1e-4 * pole.im);
+    let low = (pole.im - 5.0 * sigma).max(0.5 * pole.im);
+    let high = pole.im + 5.0 * sigma;
+    const N_SAMPLES: usize = 41;
+    let sample = |idx: usize| low + (high - low) * idx as f64 / (N_SAMPLES - 1) as f64;
+    let gain = |omega: f64| response(omega).map(|value| value.norm());
+    let mut best_idx = 0;
+    let mut best_gain = f64::NEG_INFINITY;
+    for idx in 0..N_SAMPLES {
+        let value = gain(sample(idx))?;
+        if value > best_gain {
+            best_gain = value;
+            best_idx = idx;
+        }
+    }
+    let mut left = sample(best_idx.saturating_sub(1));
+    let mut right = sample((best_idx + 1).min(N_SAMPLES - 1));
+    let golden = (5.0_f64.sqrt() - 1.0) / 2.0;
+    let mut inner_left = right - golden * (right - left);
+    let mut inner_right = left + golden * (right - left);
+    let mut gain_left = gain(inner_left)?;
+    let mut gain_right = gain(inner_right)?;
+    while right - left > 1e-10 * pole.im {
+        if gain_left > gain_right {
+            right = inner_right;
+            inner_right = inner_left;
+            gain_right = gain_left;
+            inner_left = right - golden * (right - left);
+            gain_left = gain(inner_left)?;
+        } else {
+            left = inner_left;
+            inner_left = inner_right;
+            gain_left = gain_right;
+            inner_right = left + golden * (right - left);
+            gain_right = gain(inner_right)?;
+        }
+    }
+    let omega = 0.5 * (left + right);
+    let value = response(omega)?;
+    Ok(ResonancePeak {
+        omega,
+        response: value,
+        gain_db: 20.0 * value.norm().log10(),
+        phase_deg: value.arg().to_degrees(),
+    })
+}
+
+fn check_index(what: &'static str, index: usize, len: usize) -> Result<(), LtiError> {
+    if index < len {
+        Ok(())
+    } else {
+        Err(LtiError::IndexOutOfRange { what, index, len })
+    }
+}
