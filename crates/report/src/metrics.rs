@@ -24,7 +24,8 @@ pub struct SignalMetrics {
     pub peak_to_peak: f64,
     /// Frequency of the strongest oscillation (Hz, > 0); for a decaying oscillation the damped
     /// frequency. `None` for a constant signal, fewer than [`MIN_SAMPLES_FOR_FREQUENCY`] samples,
-    /// or a record holding less than about one cycle (no spectral peak above zero frequency).
+    /// no spectral peak above zero frequency, fewer than [`MIN_CYCLES`] cycles in the record, or
+    /// an oscillation explaining less than [`MIN_EXPLAINED`] of the variance.
     pub dominant_frequency_hz: Option<f64>,
     /// Root mean square of `y − mean(y)` (the population standard deviation), in the unit of `y`.
     pub rms: f64,
@@ -154,14 +155,33 @@ fn check_signal(t: &[f64], y: &[f64]) -> Result<f64, MetricsError> {
 fn dominant_frequency(dt: f64, y: &[f64], mean: f64) -> Option<f64> {
     let spectral_hz = spectral_peak_hz(dt, y, mean)?;
     let record_s = dt * (y.len() - 1) as f64;
-    let fitted_hz = fit_damped_sine_hz(dt, y, spectral_hz);
+    let fit = fit_damped_sine(dt, y, spectral_hz)?;
     let bin_hz = 1.0 / (dt * y.len() as f64);
-    match fitted_hz {
-        Some(f) if f > 0.0 && (f - spectral_hz).abs() <= 1.5 * bin_hz && f < 0.5 / dt => Some(f),
-        _ if record_s > 0.0 => Some(spectral_hz),
-        _ => None,
-    }
+    let (frequency_hz, explained) =
+        if (fit.hz - spectral_hz).abs() <= 1.5 * bin_hz && fit.hz < 0.5 / dt {
+            (fit.hz, fit.explained)
+        } else {
+            (spectral_hz, fit.start_explained)
+        };
+    (frequency_hz * record_s >= MIN_CYCLES && explained >= MIN_EXPLAINED).then_some(frequency_hz)
 }
+
+/// Least share of the variance (about the mean) that the fitted oscillation must explain for its
+/// frequency to be given; below it the "peak" is leakage of a trend (e.g. a parabola).
+pub const MIN_EXPLAINED: f64 = 0.1;
+
+/// Result of [`fit_damped_sine`].
+struct SineFit {
+    /// Fitted frequency (Hz).
+    hz: f64,
+    /// Share of the variance explained by the fitted damped sine.
+    explained: f64,
+    /// Share explained by an undamped sine at the start frequency.
+    start_explained: f64,
+}
+
+/// Fewest cycles of the dominant oscillation the record must hold for its frequency to be given.
+pub const MIN_CYCLES: f64 = 1.0;
 
 /// Peak of the Hann-windowed spectrum zero-padded to at least twice the length, with log-parabolic
 /// interpolation between bins (Hz). `None` if no bin above zero frequency is a local maximum.
@@ -233,8 +253,9 @@ fn fft_in_place(re: &mut [f64], im: &mut [f64]) {
 const MAX_FIT_SAMPLES: usize = 4000;
 
 /// Levenberg–Marquardt fit of `c + exp(−s u) (a cos wu + b sin wu)` in the normalized time
-/// `u = (t − t_mid) / h ∈ [−1, 1]`, started at `start_hz` with `s = 0`; returns `w / (2π h)` (Hz).
-fn fit_damped_sine_hz(dt: f64, y: &[f64], start_hz: f64) -> Option<f64> {
+/// `u = (t − t_mid) / h ∈ [−1, 1]`, started at `start_hz` with `s = 0`; the frequency is
+/// `w / (2π h)` (Hz).
+fn fit_damped_sine(dt: f64, y: &[f64], start_hz: f64) -> Option<SineFit> {
     let samples_per_cycle = 1.0 / (start_hz * dt);
     let stride = (y.len() / MAX_FIT_SAMPLES)
         .min((samples_per_cycle / 20.0) as usize)
@@ -248,6 +269,9 @@ fn fit_damped_sine_hz(dt: f64, y: &[f64], start_hz: f64) -> Option<f64> {
     let linear = least_squares(&u, &fit_y, |ui| [1.0, (w0 * ui).cos(), (w0 * ui).sin()])?;
     let mut params = [linear[0], linear[1], linear[2], 0.0, w0];
     let mut cost = fit_cost(&u, &fit_y, &params);
+    let mean = fit_y.iter().sum::<f64>() / fit_y.len() as f64;
+    let variance_sum: f64 = fit_y.iter().map(|v| (v - mean).powi(2)).sum();
+    let start_cost = cost;
     let mut lambda = 1e-3;
     for _ in 0..200 {
         let (normal, gradient) = fit_normal_equations(&u, &fit_y, &params);
@@ -277,7 +301,11 @@ fn fit_damped_sine_hz(dt: f64, y: &[f64], start_hz: f64) -> Option<f64> {
         }
     }
     let hz = params[4].abs() / (2.0 * PI * half_span);
-    hz.is_finite().then_some(hz)
+    (hz.is_finite() && variance_sum > 0.0).then(|| SineFit {
+        hz,
+        explained: 1.0 - cost / variance_sum,
+        start_explained: 1.0 - start_cost / variance_sum,
+    })
 }
 
 /// Model value and its derivatives with respect to `[c, a, b, s, w]` at `u`.
