@@ -212,15 +212,10 @@ fn check_bodies(ck: &mut Checker, spec: &VehicleSpec, flight: &FlightCondition) 
         .iter()
         .copied()
         .chain((0..spec.bodies.len()).filter(|&i| i != core_idx[0]));
-    let mut bodies = Vec::new();
-    let mut ok = true;
-    for idx in order {
-        match check_body(ck, spec, idx, flight) {
-            Some(b) => bodies.push(b),
-            None => ok = false,
-        }
-    }
-    let core_length = bodies.first().map(|b| b.length).unwrap_or(f64::INFINITY);
+    let checked: Vec<Option<Body>> = order.map(|idx| check_body(ck, spec, idx, flight)).collect();
+    let core_length = checked[0].as_ref().map_or(f64::INFINITY, |b| b.length);
+    let bodies: Vec<Body> = checked.iter().flatten().cloned().collect();
+    let ok = bodies.len() == checked.len();
     for b in &bodies {
         if let Placement::Booster { nose_at_core_x, .. } = b.placement {
             if nose_at_core_x + b.length > core_length + limits::STATION_MATCH {

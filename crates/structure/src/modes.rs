@@ -81,9 +81,11 @@ pub fn rigid_body(vehicle: &Vehicle, model: &BeamModel) -> RigidBody {
             }
         }
     }
+    // The field w = X (core station) has slope 1: its θ entries are 1.
+    let station_field: Vec<f64> = (0..n).map(|i| station[i] + slope_one[i]).collect();
     let mt = mat_vec(&model.mass, &translation);
     let mass = dot(&translation, &mt);
-    let cg = dot(&station, &mt) / mass;
+    let cg = dot(&station_field, &mt) / mass;
     let rotation: Vec<f64> = (0..n)
         .map(|i| if translation[i] != 0.0 { station[i] - cg } else { slope_one[i] })
         .collect();

@@ -1,0 +1,287 @@
+//! Free–free modes against analytic beams, matrix properties, connections, and RV-1.
+
+use clusterflex_model::{parse_vehicle, ConnectionKind, Vehicle};
+use clusterflex_structure::*;
+
+/// βₙL of the free–free beam, FORMULAS.md §1 (Thomson App. D).
+const FREE_FREE: [f64; 5] = [4.730_040_744_9, 7.853_204_624_1, 10.995_607_838_0, 14.137_165_491_3, 17.278_759_657_4];
+
+const FLIGHT: &str = r#"
+[flight]
+dynamic_pressure = 0.0
+velocity = 100.0
+mach = 0.3
+reference_area = 1.0
+axial_acceleration = 10.0
+structural_damping_ratio = 0.01
+slosh_damping_ratio = 0.005
+"#;
+
+/// A uniform free–free beam of length `l`, mass per length `m`, stiffness `ei`, with an optional mesh table.
+fn uniform_beam(l: f64, m: f64, ei: f64, mesh: &str) -> Vehicle {
+    let text = format!(
+        "name = \"beam\"\n{mesh}\n[[bodies]]\nname = \"core\"\nlength = {l}\n\
+         stations = [{{ x = 0.0, m = {m}, EI = {ei} }}, {{ x = {l}, m = {m}, EI = {ei} }}]\n{FLIGHT}"
+    );
+    parse_vehicle(&text, "beam.toml").expect("valid beam")
+}
+
+fn rv1() -> Vehicle {
+    parse_vehicle(include_str!("../../../examples/rv1.toml"), "rv1.toml").expect("RV-1 is valid")
+}
+
+fn modes_of(v: &Vehicle, kind: BeamModelKind, connection: Option<ConnectionKind>, n: usize) -> (BeamModel, ModalBasis) {
+    let mut options = StructureOptions::frozen(v, kind);
+    options.connection = connection;
+    let model = build_structure(v, &options).expect("structure builds");
+    let basis = free_free_modes(v, &model, n).expect("modes solve");
+    (model, basis)
+}
+
+fn analytic_omega(beta_l: f64, l: f64, m: f64, ei: f64) -> f64 {
+    beta_l * beta_l * (ei / (m * l.powi(4))).sqrt()
+}
+
+#[test]
+fn uniform_free_free_beam_matches_analytic_frequencies_at_default_mesh() {
+    let (l, m, ei) = (30.0, 400.0, 2.0e10);
+    let v = uniform_beam(l, m, ei, "");
+    let (_, basis) = modes_of(&v, BeamModelKind::Multi, None, 5);
+    for (k, mode) in basis.modes.iter().enumerate() {
+        let exact = analytic_omega(FREE_FREE[k], l, m, ei);
+        let rel = (mode.angular_frequency - exact) / exact;
+        // Issue 2's requirement: 1e-4 relative at the default mesh. Hermite elements converge from above.
+        assert!(rel.abs() < 1e-4, "mode {}: relative error {rel:e}", k + 1);
+        assert!(rel > -1e-10, "mode {} converges from above, error {rel:e}", k + 1);
+    }
+}
+
+#[test]
+fn frequency_error_converges_at_fourth_order() {
+    let (l, m, ei) = (10.0, 100.0, 1.0e8);
+    let error = |n_elements: usize| {
+        let v = uniform_beam(l, m, ei, &format!("[mesh]\nelements_per_metre = {}\nmin_elements_per_body = 1", n_elements as f64 / l));
+        let (_, basis) = modes_of(&v, BeamModelKind::Multi, None, 3);
+        let exact = analytic_omega(FREE_FREE[2], l, m, ei);
+        (basis.modes[2].angular_frequency - exact) / exact
+    };
+    let (e1, e2) = (error(8), error(16));
+    let order = (e1 / e2).log2();
+    println!("mode 3 errors {e1:e} (8 elements), {e2:e} (16): observed order {order:.3}");
+    // Strang & Fix: the eigenvalue error of cubic Hermite elements is O(h⁴); issue 2 asks for 3.5–4.5.
+    assert!((3.5..=4.5).contains(&order), "observed order {order}");
+}
+
+#[test]
+fn mode_shapes_match_the_analytic_free_free_shape() {
+    let (l, m, ei) = (20.0, 250.0, 5.0e9);
+    let v = uniform_beam(l, m, ei, "");
+    let (model, basis) = modes_of(&v, BeamModelKind::Multi, None, 3);
+    for k in 0..3 {
+        let beta = FREE_FREE[k] / l;
+        let bl = FREE_FREE[k];
+        let sigma = (bl.cosh() - bl.cos()) / (bl.sinh() - bl.sin());
+        // φ with ∫φ² dx = L (FORMULAS §1), so φ/√(mL) is mass-normalized like the FE mode.
+        let phi = |x: f64| {
+            ((beta * x).cosh() + (beta * x).cos() - sigma * ((beta * x).sinh() + (beta * x).sin())) / (m * l).sqrt()
+        };
+        let nodes = basis.shape_at_nodes(&model, k, 0);
+        let sign = (nodes[0].1 * phi(0.0)).signum();
+        let peak = 2.0 / (m * l).sqrt();
+        let worst = nodes
+            .iter()
+            .map(|&(x, w, _)| (sign * w - phi(x)).abs() / peak)
+            .fold(0.0, f64::max);
+        // Displacement error of the Hermite interpolant is O(h⁴) too; at the default 40 elements the
+        // observed error is ~1e-7 of the peak, so 1e-5 leaves margin and still catches a wrong shape.
+        assert!(worst < 1e-5, "mode {}: shape error {worst:e} of the peak", k + 1);
+    }
+}
+
+#[test]
+fn modes_are_mass_orthonormal_stiffness_orthogonal_and_rigid_modes_strain_free() {
+    let v = rv1();
+    for kind in [BeamModelKind::Multi, BeamModelKind::Single] {
+        for connection in [ConnectionKind::Rigid, ConnectionKind::Elastic] {
+            let (model, basis) = modes_of(&v, kind, Some(connection), 12);
+            let n = model.n_dof;
+            let k = dense(n, &model.stiffness);
+            let m = dense(n, &model.mass);
+            let mv = |a: &faer::Mat<f64>, x: &[f64]| -> Vec<f64> { (0..n).map(|i| (0..n).map(|j| a[(i, j)] * x[j]).sum()).collect() };
+            let dot = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| x * y).sum() };
+            let omega_max = basis.modes.last().unwrap().angular_frequency;
+            for (i, mi) in basis.modes.iter().enumerate() {
+                let m_phi = mv(&m, &mi.shape);
+                let k_phi = mv(&k, &mi.shape);
+                for (j, mj) in basis.modes.iter().enumerate() {
+                    let mass_ij = dot(&mj.shape, &m_phi);
+                    let expected = if i == j { 1.0 } else { 0.0 };
+                    // Dense symmetric eigensolver: orthogonality to ~1e-12; issue 2 asks for 1e-9.
+                    assert!((mass_ij - expected).abs() < 1e-9, "{kind:?} {connection:?} φ{j}ᵀMφ{i} = {mass_ij}");
+                    let stiff_ij = dot(&mj.shape, &k_phi) / omega_max.powi(2);
+                    let expected = if i == j { (mi.angular_frequency / omega_max).powi(2) } else { 0.0 };
+                    assert!((stiff_ij - expected).abs() < 1e-9, "{kind:?} {connection:?} φ{j}ᵀKφ{i}/ω²max = {stiff_ij}");
+                }
+                // Eigen-residual relative to the size of Kφ.
+                let res: f64 = (0..n).map(|r| (k_phi[r] - mi.angular_frequency.powi(2) * m_phi[r]).powi(2)).sum::<f64>().sqrt();
+                let scale: f64 = k_phi.iter().map(|x| x * x).sum::<f64>().sqrt();
+                assert!(res < 1e-8 * scale, "{kind:?} {connection:?} mode {i} residual {res:e} of {scale:e}");
+                for r in [&basis.rigid.translation, &basis.rigid.rotation] {
+                    assert!(dot(r, &m_phi).abs() < 1e-9 * dot(r, &mv(&m, r)).sqrt(), "elastic mode not M-orthogonal to a rigid mode");
+                }
+            }
+            for r in [&basis.rigid.translation, &basis.rigid.rotation] {
+                let strain = dot(r, &mv(&k, r));
+                let kinetic = dot(r, &mv(&m, r));
+                // Zero strain energy: relative to ω₁² × kinetic, round-off of K's large entries only.
+                let omega1 = basis.modes[0].angular_frequency;
+                assert!(strain.abs() < 1e-9 * omega1 * omega1 * kinetic, "{kind:?} {connection:?} rigid strain {strain:e}");
+            }
+        }
+    }
+}
+
+/// A core and an identical booster beside it, pinned together at both ends. Symmetric modes are those of
+/// one beam of doubled m and EI (same frequencies); antisymmetric ones have w = 0 at both ends, so they are
+/// the pinned–pinned modes of one beam (βL = kπ).
+#[test]
+fn two_identical_beams_pinned_at_their_ends_move_as_one_beam() {
+    let (l, m, ei) = (20.0, 300.0, 4.0e9);
+    let table = format!("[{{ x = 0.0, m = {m}, EI = {ei} }}, {{ x = {l}, m = {m}, EI = {ei} }}]");
+    let text = format!(
+        "name = \"twin\"\n\
+         [[bodies]]\nname = \"core\"\nlength = {l}\nstations = {table}\n\
+         [[bodies]]\nname = \"b\"\nside = 1\nnose_at_core_x = 0.0\nlength = {l}\nstations = {table}\n\
+         [[connections]]\nname = \"B\"\ncore_x = 0.0\nbooster = \"b\"\nbooster_x = 0.0\n\
+         [[connections]]\nname = \"H\"\ncore_x = {l}\nbooster = \"b\"\nbooster_x = {l}\n{FLIGHT}"
+    );
+    let v = parse_vehicle(&text, "twin.toml").unwrap();
+    let (_, basis) = modes_of(&v, BeamModelKind::Multi, None, 6);
+    let mut expected: Vec<f64> = FREE_FREE
+        .iter()
+        .copied()
+        .chain((1..=5).map(|k| k as f64 * std::f64::consts::PI))
+        .map(|bl| analytic_omega(bl, l, m, ei))
+        .collect();
+    expected.sort_by(f64::total_cmp);
+    for (mode, exact) in basis.modes.iter().zip(&expected) {
+        let rel = (mode.angular_frequency - exact) / exact;
+        // Same discretization error bound as the single free–free beam.
+        assert!(rel.abs() < 1e-4, "{} Hz against {} Hz", mode.frequency_hz, exact / std::f64::consts::TAU);
+    }
+    // The symmetric ones carry half the energy in each beam; the antisymmetric ones too, out of phase.
+    assert!(basis.modes.iter().all(|md| (md.energy_share[0] - 0.5).abs() < 1e-6));
+    assert!(basis.modes[0].character.contains("booster") || basis.modes[0].character.contains("core"));
+}
+
+#[test]
+fn stiff_elastic_connections_approach_rigid_ones() {
+    let v = rv1();
+    let (_, rigid) = modes_of(&v, BeamModelKind::Multi, Some(ConnectionKind::Rigid), 4);
+    let mut previous = f64::INFINITY;
+    for k in [1e9, 1e10, 1e11] {
+        let mut stiff = v.clone();
+        stiff.connections.iter_mut().for_each(|c| c.lateral_stiffness = Some(k));
+        let (_, elastic) = modes_of(&stiff, BeamModelKind::Multi, Some(ConnectionKind::Elastic), 4);
+        let gap = elastic
+            .modes
+            .iter()
+            .zip(&rigid.modes)
+            .map(|(e, r)| (r.frequency_hz - e.frequency_hz) / r.frequency_hz)
+            .fold(0.0, f64::max);
+        println!("k = {k:e} N/m: largest frequency gap to rigid {gap:e}");
+        // Springs in series with the structure lower every frequency, and the gap shrinks like 1/k.
+        assert!(gap > 0.0 && gap < previous / 5.0, "gap {gap} after {previous}");
+        previous = gap;
+    }
+}
+
+/// Mass properties by hand: trapezoid moments of each linear segment, uniform liquid columns, point masses.
+fn rv1_by_hand(v: &Vehicle) -> (f64, f64, f64) {
+    let mut items: Vec<(f64, f64, f64)> = Vec::new(); // (mass, centroid, own inertia)
+    for body in &v.bodies {
+        let x0 = body.core_station(0.0);
+        for w in body.stations.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let len = b.x - a.x;
+            if len == 0.0 {
+                continue;
+            }
+            let (ma, mb) = (a.mass_per_length, b.mass_per_length);
+            let mass = 0.5 * (ma + mb) * len;
+            // Centroid of a trapezoid density from a: len (ma + 2 mb) / (3 (ma + mb)).
+            let c = len * (ma + 2.0 * mb) / (3.0 * (ma + mb));
+            // Second moment about a: len³ (ma + 3 mb)/12; shift to the centroid.
+            let j = len.powi(3) * (ma + 3.0 * mb) / 12.0 - mass * c * c;
+            items.push((mass, x0 + a.x + c, j));
+        }
+        for p in &body.point_masses {
+            items.push((p.mass, x0 + p.x, p.pitch_inertia));
+        }
+        for t in &body.tanks {
+            let h = t.liquid_mass / (t.density * std::f64::consts::PI * t.radius.powi(2));
+            items.push((t.liquid_mass, x0 + t.bottom - h / 2.0, t.liquid_mass * h * h / 12.0));
+        }
+    }
+    let mass: f64 = items.iter().map(|i| i.0).sum();
+    let cg = items.iter().map(|i| i.0 * i.1).sum::<f64>() / mass;
+    let inertia = items.iter().map(|i| i.2 + i.0 * (i.1 - cg).powi(2)).sum();
+    (mass, cg, inertia)
+}
+
+#[test]
+fn rv1_mass_properties_equal_a_hand_computation_in_model_and_structure() {
+    let v = rv1();
+    let (mass, cg, inertia) = rv1_by_hand(&v);
+    println!("RV-1 by hand: {mass:.3} kg, CG {cg:.6} m, I {inertia:.6e} kg m²");
+    let mp = clusterflex_model::mass_properties(&v);
+    for kind in [BeamModelKind::Multi, BeamModelKind::Single] {
+        let (_, basis) = modes_of(&v, kind, None, 1);
+        let r = &basis.rigid;
+        // Exact integrations on both sides: agreement to round-off (1e-10 relative).
+        for (got, want, what) in [
+            (mp.mass, mass, "model mass"),
+            (mp.cg_core_x, cg, "model CG"),
+            (mp.pitch_inertia, inertia, "model inertia"),
+            (r.mass, mass, "FE mass"),
+            (r.cg_core_x, cg, "FE CG"),
+            (r.pitch_inertia, inertia, "FE inertia"),
+        ] {
+            assert!((got - want).abs() < 1e-10 * want.abs(), "{kind:?} {what}: {got} vs {want}");
+        }
+    }
+}
+
+#[test]
+fn rv1_frequencies_change_less_than_a_tenth_of_a_percent_when_the_mesh_is_doubled() {
+    let v = rv1();
+    let mut fine = v.clone();
+    fine.mesh.elements_per_metre *= 2.0;
+    fine.mesh.min_elements_per_body *= 2;
+    for connection in [ConnectionKind::Rigid, ConnectionKind::Elastic] {
+        let (_, a) = modes_of(&v, BeamModelKind::Multi, Some(connection), 10);
+        let (_, b) = modes_of(&fine, BeamModelKind::Multi, Some(connection), 10);
+        for (ma, mb) in a.modes.iter().zip(&b.modes) {
+            let rel = (ma.frequency_hz - mb.frequency_hz) / mb.frequency_hz;
+            // Issue 2's requirement; Hermite elements converge from above, so the coarse one is higher.
+            assert!((0.0..1e-3).contains(&(rel + 1e-12)), "{connection:?}: {} vs {} Hz", ma.frequency_hz, mb.frequency_hz);
+        }
+    }
+}
+
+#[test]
+fn rv1_single_and_multi_beam_differ_and_boosters_have_local_modes() {
+    let v = rv1();
+    let (_, multi) = modes_of(&v, BeamModelKind::Multi, None, 4);
+    let (_, single) = modes_of(&v, BeamModelKind::Single, None, 4);
+    for (k, (m, s)) in multi.modes.iter().zip(&single.modes).enumerate() {
+        println!("mode {}: multi {:.4} Hz ({}), single {:.4} Hz", k + 1, m.frequency_hz, m.character, s.frequency_hz);
+    }
+    // The second multi-beam mode is the boosters bending against each other with the core still: no
+    // single-beam mode can represent it, so the two sets differ by far more than discretization (1e-4).
+    let out_of_phase = &multi.modes[1];
+    assert!(out_of_phase.character.contains("out of phase"), "{}", out_of_phase.character);
+    assert!(out_of_phase.energy_share[0] < 1e-6);
+    let rel = (multi.modes[1].frequency_hz - single.modes[1].frequency_hz).abs() / single.modes[1].frequency_hz;
+    assert!(rel > 0.1);
+}
