@@ -54,7 +54,9 @@ pub fn fixed_beam_layout(model: &SloshModel) -> Result<FixedBeamLayout, SloshErr
     let fixed = &model.fixed;
     let depth = model.liquid_depth;
     if fixed.pitch_inertia < 0.0 {
-        return Err(SloshError::NegativeFixedInertia { pitch_inertia: fixed.pitch_inertia });
+        return Err(SloshError::NegativeFixedInertia {
+            pitch_inertia: fixed.pitch_inertia,
+        });
     }
     let point_only = FixedBeamLayout {
         column_length: depth,

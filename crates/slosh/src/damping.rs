@@ -41,25 +41,56 @@ pub(crate) fn damping_ratio(
     axial_acceleration: f64,
 ) -> Result<f64, SloshError> {
     let zeta = match *model {
-        DampingModel::Given(zeta) => check(Quantity::DampingRatio, zeta, AllowedRange::closed_open(0.0, 1.0))?,
-        DampingModel::SmoothWall { kinematic_viscosity } => {
-            let nu = check(Quantity::KinematicViscosity, kinematic_viscosity, AllowedRange::POSITIVE)?;
+        DampingModel::Given(zeta) => check(
+            Quantity::DampingRatio,
+            zeta,
+            AllowedRange::closed_open(0.0, 1.0),
+        )?,
+        DampingModel::SmoothWall {
+            kinematic_viscosity,
+        } => {
+            let nu = check(
+                Quantity::KinematicViscosity,
+                kinematic_viscosity,
+                AllowedRange::POSITIVE,
+            )?;
             smooth_wall(nu, axial_acceleration, radius, depth)
         }
-        DampingModel::RingBaffles { width, depth_below_surface, wave_amplitude } => {
+        DampingModel::RingBaffles {
+            width,
+            depth_below_surface,
+            wave_amplitude,
+        } => {
             if !matches!(shape, TankShape::Cylinder { .. }) {
                 return Err(unsupported("ring-baffle damping", shape));
             }
-            let width = check(Quantity::BaffleWidth, width, AllowedRange::open(0.0, radius))?;
-            let baffle_depth =
-                check(Quantity::BaffleDepth, depth_below_surface, AllowedRange::closed(0.0, liquid_depth))?;
-            let amplitude = check(Quantity::WaveAmplitude, wave_amplitude, AllowedRange::open_closed(0.0, radius))?;
+            let width = check(
+                Quantity::BaffleWidth,
+                width,
+                AllowedRange::open(0.0, radius),
+            )?;
+            let baffle_depth = check(
+                Quantity::BaffleDepth,
+                depth_below_surface,
+                AllowedRange::closed(0.0, liquid_depth),
+            )?;
+            let amplitude = check(
+                Quantity::WaveAmplitude,
+                wave_amplitude,
+                AllowedRange::open_closed(0.0, radius),
+            )?;
             ring_baffle(width, baffle_depth, amplitude, radius)
         }
     };
-    check(Quantity::EstimatedDampingRatio, zeta, AllowedRange::closed_open(0.0, 1.0))
+    check(
+        Quantity::EstimatedDampingRatio,
+        zeta,
+        AllowedRange::closed_open(0.0, 1.0),
+    )
 }
 
+// 0.318 is the published coefficient as quoted by Dodge 2000 (≈ 1/π), kept as printed.
+#[allow(clippy::approx_constant)]
 fn smooth_wall(nu: f64, accel: f64, radius: f64, depth: f64) -> f64 {
     let depth_ratio = depth / radius;
     let x = 1.84 * depth_ratio;
@@ -69,5 +100,7 @@ fn smooth_wall(nu: f64, accel: f64, radius: f64, depth: f64) -> f64 {
 
 fn ring_baffle(width: f64, baffle_depth: f64, amplitude: f64, radius: f64) -> f64 {
     let blocked_fraction = 1.0 - (1.0 - width / radius).powi(2);
-    2.83 * (-4.6 * baffle_depth / radius).exp() * blocked_fraction.powf(1.5) * (amplitude / radius).sqrt()
+    2.83 * (-4.6 * baffle_depth / radius).exp()
+        * blocked_fraction.powf(1.5)
+        * (amplitude / radius).sqrt()
 }

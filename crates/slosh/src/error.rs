@@ -135,29 +135,57 @@ impl AllowedRange {
 
     /// The open interval (min, max).
     pub const fn open(min: f64, max: f64) -> Self {
-        AllowedRange { min, max, min_inclusive: false, max_inclusive: false }
+        AllowedRange {
+            min,
+            max,
+            min_inclusive: false,
+            max_inclusive: false,
+        }
     }
 
     /// The closed interval [min, max].
     pub const fn closed(min: f64, max: f64) -> Self {
-        AllowedRange { min, max, min_inclusive: true, max_inclusive: true }
+        AllowedRange {
+            min,
+            max,
+            min_inclusive: true,
+            max_inclusive: true,
+        }
     }
 
     /// The interval [min, max).
     pub const fn closed_open(min: f64, max: f64) -> Self {
-        AllowedRange { min, max, min_inclusive: true, max_inclusive: false }
+        AllowedRange {
+            min,
+            max,
+            min_inclusive: true,
+            max_inclusive: false,
+        }
     }
 
     /// The interval (min, max].
     pub const fn open_closed(min: f64, max: f64) -> Self {
-        AllowedRange { min, max, min_inclusive: false, max_inclusive: true }
+        AllowedRange {
+            min,
+            max,
+            min_inclusive: false,
+            max_inclusive: true,
+        }
     }
 
     /// Whether `value` lies in the range (NaN never does; infinite values only if an end is infinite and
     /// inclusive, which no range of this crate is).
     pub fn contains(&self, value: f64) -> bool {
-        let above = if self.min_inclusive { value >= self.min } else { value > self.min };
-        let below = if self.max_inclusive { value <= self.max } else { value < self.max };
+        let above = if self.min_inclusive {
+            value >= self.min
+        } else {
+            value > self.min
+        };
+        let below = if self.max_inclusive {
+            value <= self.max
+        } else {
+            value < self.max
+        };
         above && below && value.is_finite()
     }
 }
@@ -228,10 +256,18 @@ pub enum SloshError {
 }
 
 /// `Ok(value)` if `allowed` contains it, else the [`SloshError::OutOfRange`] naming it.
-pub(crate) fn check(quantity: Quantity, value: f64, allowed: AllowedRange) -> Result<f64, SloshError> {
+pub(crate) fn check(
+    quantity: Quantity,
+    value: f64,
+    allowed: AllowedRange,
+) -> Result<f64, SloshError> {
     if allowed.contains(value) {
         Ok(value)
     } else {
-        Err(SloshError::OutOfRange { quantity, value, allowed })
+        Err(SloshError::OutOfRange {
+            quantity,
+            value,
+            allowed,
+        })
     }
 }

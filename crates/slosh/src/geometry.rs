@@ -94,7 +94,10 @@ pub fn liquid_depth(
         AllowedRange::open(f64::NEG_INFINITY, f64::INFINITY),
     )?;
     if liquid_mass <= 0.0 {
-        return Err(SloshError::EmptyTank { liquid_mass, capacity_mass });
+        return Err(SloshError::EmptyTank {
+            liquid_mass,
+            capacity_mass,
+        });
     }
     let radius = shape.radius();
     match shape {
@@ -107,7 +110,11 @@ pub fn liquid_depth(
         _ => Err(SloshError::OverFullTank {
             liquid_mass,
             capacity_mass,
-            close: if matches!(shape, TankShape::Cylinder { .. }) { ']' } else { ')' },
+            close: if matches!(shape, TankShape::Cylinder { .. }) {
+                ']'
+            } else {
+                ')'
+            },
         }),
     }
 }
@@ -164,14 +171,24 @@ pub(crate) fn rigid_liquid(shape: &TankShape, depth: f64, liquid_mass: f64) -> R
             let nodes = [-(0.6f64.sqrt()), 0.0, 0.6f64.sqrt()];
             let weights = [5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0];
             let half = depth / 2.0;
-            let integral: f64 =
-                nodes.iter().zip(weights).map(|(t, w)| w * integrand(half * (1.0 + t))).sum::<f64>() * half;
-            RigidLiquid { cg_height, pitch_inertia: density * PI * integral }
+            let integral: f64 = nodes
+                .iter()
+                .zip(weights)
+                .map(|(t, w)| w * integrand(half * (1.0 + t)))
+                .sum::<f64>()
+                * half;
+            RigidLiquid {
+                cg_height,
+                pitch_inertia: density * PI * integral,
+            }
         }
     }
 }
 
 /// The error for a feature that a shape does not support.
 pub(crate) fn unsupported(feature: &'static str, shape: &TankShape) -> SloshError {
-    SloshError::Unsupported { feature, shape: shape.name() }
+    SloshError::Unsupported {
+        feature,
+        shape: shape.name(),
+    }
 }

@@ -53,6 +53,6 @@ pub use damping::DampingModel;
 pub use error::{AllowedRange, FixedField, ModeField, Quantity, SloshError};
 pub use geometry::{liquid_depth, liquid_mass_from_fill, tank_volume, TankShape};
 pub use model::{
-    slosh_model, station_of_height, FixedMass, FixedOverride, ModeOverride, ModeSources, ParameterSource,
-    SloshInput, SloshMode, SloshModel, SloshOverrides, MAX_MODES,
+    slosh_model, station_of_height, FixedMass, FixedOverride, ModeOverride, ModeSources,
+    ParameterSource, SloshInput, SloshMode, SloshModel, SloshOverrides, MAX_MODES,
 };

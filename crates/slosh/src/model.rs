@@ -182,7 +182,11 @@ struct EquivalentCylinder {
 
 fn equivalent_cylinder(shape: &TankShape, depth: f64) -> EquivalentCylinder {
     match *shape {
-        TankShape::Cylinder { radius } => EquivalentCylinder { radius, depth, bottom_height: 0.0 },
+        TankShape::Cylinder { radius } => EquivalentCylinder {
+            radius,
+            depth,
+            bottom_height: 0.0,
+        },
         TankShape::Sphere { radius } => {
             let surface_radius_sq = depth * (2.0 * radius - depth);
             let equivalent_depth = sphere_cap_volume(radius, depth) / (PI * surface_radius_sq);
@@ -208,7 +212,11 @@ fn frequency_factor(shape: &TankShape, mode_idx: usize, xi: f64) -> f64 {
 /// Derived (ω², m_n / m_L, height above the equivalent bottom) of the cylinder mode with root ξ:
 /// ω² = (a ξ/R) tanh(ξh/R), m_n/m_L = 2 tanh(ξh/R) / (ξ (ξ² − 1) h/R),
 /// height = h/2 + ℓ_n = h − (2R/ξ) tanh(ξh/(2R)).
-fn cylinder_mode(cylinder: &EquivalentCylinder, xi: f64, axial_acceleration: f64) -> (f64, f64, f64) {
+fn cylinder_mode(
+    cylinder: &EquivalentCylinder,
+    xi: f64,
+    axial_acceleration: f64,
+) -> (f64, f64, f64) {
     let (radius, depth) = (cylinder.radius, cylinder.depth);
     let depth_ratio = depth / radius;
     let t = (xi * depth_ratio).tanh();
@@ -224,8 +232,17 @@ fn cylinder_mode(cylinder: &EquivalentCylinder, xi: f64, axial_acceleration: f64
 /// (empty, over-full), acceleration, `n_modes`, damping inputs, overrides, or slosh masses that leave no
 /// positive fixed mass.
 pub fn slosh_model(input: &SloshInput) -> Result<SloshModel, SloshError> {
-    let depth = liquid_depth(&input.shape, input.tank_height, input.density, input.liquid_mass)?;
-    let accel = check(Quantity::AxialAcceleration, input.axial_acceleration, AllowedRange::POSITIVE)?;
+    let depth = liquid_depth(
+        &input.shape,
+        input.tank_height,
+        input.density,
+        input.liquid_mass,
+    )?;
+    let accel = check(
+        Quantity::AxialAcceleration,
+        input.axial_acceleration,
+        AllowedRange::POSITIVE,
+    )?;
     let n_modes = input.n_modes;
     if !(1..=MAX_MODES).contains(&n_modes) {
         return Err(SloshError::OutOfRange {
@@ -244,16 +261,32 @@ pub fn slosh_model(input: &SloshInput) -> Result<SloshModel, SloshError> {
     let liquid_mass = input.liquid_mass;
     let rigid = rigid_liquid(&input.shape, depth, liquid_mass);
     let cylinder = equivalent_cylinder(&input.shape, depth);
-    let derived_damping = damping_ratio(&input.damping, &input.shape, cylinder.radius, cylinder.depth, depth, accel)?;
+    let derived_damping = damping_ratio(
+        &input.damping,
+        &input.shape,
+        cylinder.radius,
+        cylinder.depth,
+        depth,
+        accel,
+    )?;
 
     let mut modes: Vec<SloshMode> = Vec::with_capacity(n_modes);
     for (mode_idx, xi) in j1_prime_roots(n_modes).into_iter().enumerate() {
-        let given = input.overrides.modes.get(mode_idx).copied().unwrap_or_default();
+        let given = input
+            .overrides
+            .modes
+            .get(mode_idx)
+            .copied()
+            .unwrap_or_default();
         let (omega_sq, mass_fraction, height) = cylinder_mode(&cylinder, xi, accel);
         let derived_omega = (omega_sq * frequency_factor(&input.shape, mode_idx, xi)).sqrt();
         let field = |field| Quantity::ModeOverride { mode_idx, field };
-        let (angular_frequency, frequency_source) =
-            pick(given.angular_frequency, derived_omega, field(ModeField::AngularFrequency), AllowedRange::POSITIVE)?;
+        let (angular_frequency, frequency_source) = pick(
+            given.angular_frequency,
+            derived_omega,
+            field(ModeField::AngularFrequency),
+            AllowedRange::POSITIVE,
+        )?;
         let (mass, mass_source) = pick(
             given.mass,
             mass_fraction * liquid_mass,
@@ -266,8 +299,12 @@ pub fn slosh_model(input: &SloshInput) -> Result<SloshModel, SloshError> {
             field(ModeField::Height),
             AllowedRange::closed(0.0, input.tank_height),
         )?;
-        let (damping_ratio, damping_source) =
-            pick(given.damping_ratio, derived_damping, field(ModeField::DampingRatio), AllowedRange::closed_open(0.0, 1.0))?;
+        let (damping_ratio, damping_source) = pick(
+            given.damping_ratio,
+            derived_damping,
+            field(ModeField::DampingRatio),
+            AllowedRange::closed_open(0.0, 1.0),
+        )?;
         if let Some(previous) = modes.last() {
             if angular_frequency <= previous.angular_frequency {
                 return Err(SloshError::OutOfRange {
@@ -295,7 +332,14 @@ pub fn slosh_model(input: &SloshInput) -> Result<SloshModel, SloshError> {
             },
         });
     }
-    let fixed = fixed_mass(&modes, liquid_mass, rigid.cg_height, rigid.pitch_inertia, &input.overrides.fixed, input.tank_height)?;
+    let fixed = fixed_mass(
+        &modes,
+        liquid_mass,
+        rigid.cg_height,
+        rigid.pitch_inertia,
+        &input.overrides.fixed,
+        input.tank_height,
+    )?;
     Ok(SloshModel {
         liquid_mass,
         liquid_depth: depth,
@@ -333,9 +377,19 @@ fn fixed_mass(
     let slosh_mass: f64 = modes.iter().map(|mode| mode.mass).sum();
     let field = Quantity::FixedOverride;
     let (mass, mass_source) = match given.mass {
-        Some(value) => pick(Some(value), 0.0, field(FixedField::Mass), AllowedRange::open_closed(0.0, liquid_mass))?,
+        Some(value) => pick(
+            Some(value),
+            0.0,
+            field(FixedField::Mass),
+            AllowedRange::open_closed(0.0, liquid_mass),
+        )?,
         None if slosh_mass < liquid_mass => (liquid_mass - slosh_mass, ParameterSource::Derived),
-        None => return Err(SloshError::SloshMassExceedsLiquid { slosh_mass, liquid_mass }),
+        None => {
+            return Err(SloshError::SloshMassExceedsLiquid {
+                slosh_mass,
+                liquid_mass,
+            })
+        }
     };
     let slosh_moment: f64 = modes.iter().map(|mode| mode.mass * mode.height).sum();
     let (cg_height, cg_height_source) = pick(
@@ -344,12 +398,22 @@ fn fixed_mass(
         field(FixedField::CgHeight),
         AllowedRange::closed(0.0, tank_height),
     )?;
-    let slosh_inertia: f64 = modes.iter().map(|mode| mode.mass * (mode.height - liquid_cg).powi(2)).sum();
+    let slosh_inertia: f64 = modes
+        .iter()
+        .map(|mode| mode.mass * (mode.height - liquid_cg).powi(2))
+        .sum();
     let (pitch_inertia, pitch_inertia_source) = pick(
         given.pitch_inertia,
         frozen_inertia - mass * (cg_height - liquid_cg).powi(2) - slosh_inertia,
         field(FixedField::PitchInertia),
         AllowedRange::closed_open(0.0, f64::INFINITY),
     )?;
-    Ok(FixedMass { mass, cg_height, pitch_inertia, mass_source, cg_height_source, pitch_inertia_source })
+    Ok(FixedMass {
+        mass,
+        cg_height,
+        pitch_inertia,
+        mass_source,
+        cg_height_source,
+        pitch_inertia_source,
+    })
 }

@@ -36,10 +36,15 @@ const DENSITY: f64 = 1000.0;
 
 /// Exact (force, moment) amplitudes of the sin Ωt response, with `n_terms` terms of the series.
 fn exact_response(case: &Case, omega: f64, roots: &[f64]) -> (f64, f64) {
-    let Case { radius: r, depth: h, accel: a, amplitude: x } = *case;
+    let Case {
+        radius: r,
+        depth: h,
+        accel: a,
+        amplitude: x,
+    } = *case;
     let rho = DENSITY;
     let xddot = -x * omega * omega; // ẍ amplitude (sin Ωt)
-    // Rigid part ẋ r cos θ: Φ_t = ẍ r cos θ.
+                                    // Rigid part ẋ r cos θ: Φ_t = ẍ r cos θ.
     let mut force = -rho * xddot * PI * r * r * h;
     let mut moment = -rho * xddot * (PI * r * r * h * h / 2.0 + PI * r.powi(4) / 4.0);
     for &xi in roots {
@@ -56,7 +61,7 @@ fn exact_response(case: &Case, omega: f64, roots: &[f64]) -> (f64, f64) {
         let adot = -omega * a_hat;
         let c_int = (k * h).tanh() / k; // ∫₀ʰ C dz
         let c_bottom = 1.0 / (k * h).cosh(); // C(0); → 0 without overflow trouble for large ξ h/R
-        // ∫₀ʰ z C dz = [h sinh(kh)/k − (cosh(kh) − 1)/k²] / cosh(kh), written without cosh overflow.
+                                             // ∫₀ʰ z C dz = [h sinh(kh)/k − (cosh(kh) − 1)/k²] / cosh(kh), written without cosh overflow.
         let zc_int = h * (k * h).tanh() / k - (1.0 - c_bottom) / (k * k);
         force += -rho * adot * j1 * PI * r * c_int;
         moment += -rho * adot * (j1 * PI * r * zc_int + PI * r2_j1 * c_bottom);
@@ -64,21 +69,26 @@ fn exact_response(case: &Case, omega: f64, roots: &[f64]) -> (f64, f64) {
     (force, moment)
 }
 
-/// Which way the equivalent model applies the slosh forces to the tank.
+/// Where the equivalent model applies each spring force to the tank, and whether it adds m_n a u_n.
 #[derive(Clone, Copy)]
 enum Convention {
     /// Spring at the slosh-mass height, plus the moment m_n a u_n (this crate's convention).
-    SpringAtHeightWithAxialLoad,
+    HeightPlusAxialLoad,
     /// Spring force applied at height + L_n (the pendulum hinge), no m_n a u_n term.
-    SpringAtHingeWithoutAxialLoad,
+    AtHinge,
     /// Spring at the slosh-mass height and no m_n a u_n term: wrong, must fail.
-    SpringAtHeightWithoutAxialLoad,
+    HeightOnly,
 }
 
 /// Model (force, moment) amplitudes: the fixed mass moves with the tank (force −m₀ ẍ at z₀); each slosh
 /// mass obeys m_n (ẍ + ü_n) + k_n u_n = 0, so u_n = U sin Ωt with U = Ω² X / (ω_n² − Ω²), and pulls the
 /// tank with k_n u_n.
-fn model_response(model: &SloshModel, case: &Case, omega: f64, convention: Convention) -> (f64, f64) {
+fn model_response(
+    model: &SloshModel,
+    case: &Case,
+    omega: f64,
+    convention: Convention,
+) -> (f64, f64) {
     let xddot = -case.amplitude * omega * omega;
     let fixed = &model.fixed;
     let mut force = -fixed.mass * xddot;
@@ -88,9 +98,11 @@ fn model_response(model: &SloshModel, case: &Case, omega: f64, convention: Conve
         let spring = mode.stiffness * u;
         force += spring;
         moment += match convention {
-            Convention::SpringAtHeightWithAxialLoad => spring * mode.height + mode.mass * model.axial_acceleration * u,
-            Convention::SpringAtHingeWithoutAxialLoad => spring * mode.pendulum_hinge_height,
-            Convention::SpringAtHeightWithoutAxialLoad => spring * mode.height,
+            Convention::HeightPlusAxialLoad => {
+                spring * mode.height + mode.mass * model.axial_acceleration * u
+            }
+            Convention::AtHinge => spring * mode.pendulum_hinge_height,
+            Convention::HeightOnly => spring * mode.height,
         };
     }
     (force, moment)
@@ -107,9 +119,20 @@ const MODEL_MODES: usize = 200;
 
 #[test]
 fn slosh_force_and_moment_about_the_bottom_equal_potential_flow() {
-    let case = Case { radius: 1.3, depth: 1.7, accel: 13.1, amplitude: 0.01 };
+    let case = Case {
+        radius: 1.3,
+        depth: 1.7,
+        accel: 13.1,
+        amplitude: 0.01,
+    };
     let roots: Vec<f64> = (1..=400).map(j1_prime_root).collect();
-    let model = slosh_model(&cylinder_input(case.radius, case.depth, case.accel, MODEL_MODES)).unwrap();
+    let model = slosh_model(&cylinder_input(
+        case.radius,
+        case.depth,
+        case.accel,
+        MODEL_MODES,
+    ))
+    .unwrap();
     let omega_1 = model.modes[0].angular_frequency;
     let omega_2 = model.modes[1].angular_frequency;
     // Below the first mode, and between modes 1 and 2 (geometric mean): both far from resonance.
@@ -126,18 +149,29 @@ fn slosh_force_and_moment_about_the_bottom_equal_potential_flow() {
         // The slosh part is a large share of the response, so the comparison can fail: frozen liquid would
         // give F = m_L Ω² X, M = m_L Ω² X h/2.
         let frozen = model.liquid_mass * omega * omega * case.amplitude;
-        assert!(relative(frozen, force) > 0.05 && relative(frozen * case.depth / 2.0, moment) > 0.05);
+        assert!(
+            relative(frozen, force) > 0.05 && relative(frozen * case.depth / 2.0, moment) > 0.05
+        );
 
-        for convention in [Convention::SpringAtHeightWithAxialLoad, Convention::SpringAtHingeWithoutAxialLoad] {
+        for convention in [Convention::HeightPlusAxialLoad, Convention::AtHinge] {
             let (model_force, model_moment) = model_response(&model, &case, omega, convention);
             // 1e-6: the model's 200-mode truncation (~4e-8) plus the series tail (~4e-9), with margin.
-            assert!(relative(model_force, force) < 1e-6, "force {model_force} vs {force}");
-            assert!(relative(model_moment, moment) < 1e-6, "moment {model_moment} vs {moment}");
+            assert!(
+                relative(model_force, force) < 1e-6,
+                "force {model_force} vs {force}"
+            );
+            assert!(
+                relative(model_moment, moment) < 1e-6,
+                "moment {model_moment} vs {moment}"
+            );
         }
         // Dropping the axial-load term while keeping the spring at the slosh-mass height is wrong by
         // Σ m_n a U_n: 29 % and 300 % of the moment at the two frequencies here; asserted > 1 %.
-        let (_, wrong) = model_response(&model, &case, omega, Convention::SpringAtHeightWithoutAxialLoad);
-        assert!(relative(wrong, moment) > 1e-2, "wrong convention {wrong} vs {moment}");
+        let (_, wrong) = model_response(&model, &case, omega, Convention::HeightOnly);
+        assert!(
+            relative(wrong, moment) > 1e-2,
+            "wrong convention {wrong} vs {moment}"
+        );
     }
 }
 
@@ -146,16 +180,31 @@ fn one_mode_model_is_accurate_to_its_truncation() {
     // With the customary 1–3 modes the model misses modes > N; below ω₁ that error is small and shrinks
     // with N (measured: 2.8e-3 at N = 1, 5.1e-4 at N = 2, 1.7e-4 at N = 3); asserted: below 1e-2 and at
     // least halving with each added mode.
-    let case = Case { radius: 2.5, depth: 5.0, accel: 13.1, amplitude: 0.01 };
+    let case = Case {
+        radius: 2.5,
+        depth: 5.0,
+        accel: 13.1,
+        amplitude: 0.01,
+    };
     let roots: Vec<f64> = (1..=400).map(j1_prime_root).collect();
     let mut previous_error = f64::INFINITY;
     for n_modes in [1, 2, 3] {
-        let model = slosh_model(&cylinder_input(case.radius, case.depth, case.accel, n_modes)).unwrap();
+        let model = slosh_model(&cylinder_input(
+            case.radius,
+            case.depth,
+            case.accel,
+            n_modes,
+        ))
+        .unwrap();
         let omega = 0.6 * model.modes[0].angular_frequency;
         let (_, moment) = exact_response(&case, omega, &roots);
-        let (_, model_moment) = model_response(&model, &case, omega, Convention::SpringAtHeightWithAxialLoad);
+        let (_, model_moment) =
+            model_response(&model, &case, omega, Convention::HeightPlusAxialLoad);
         let error = relative(model_moment, moment);
-        assert!(error < previous_error / 2.0 && error < 1e-2, "{n_modes} modes: {error:e}");
+        assert!(
+            error < previous_error / 2.0 && error < 1e-2,
+            "{n_modes} modes: {error:e}"
+        );
         previous_error = error;
     }
 }

@@ -12,10 +12,15 @@ fn split_totals(model: &SloshModel) -> (f64, f64, f64) {
     let zbar = model.liquid_cg_height;
     let fixed = &model.fixed;
     let mass = fixed.mass + model.modes.iter().map(|m| m.mass).sum::<f64>();
-    let moment = fixed.mass * fixed.cg_height + model.modes.iter().map(|m| m.mass * m.height).sum::<f64>();
+    let moment =
+        fixed.mass * fixed.cg_height + model.modes.iter().map(|m| m.mass * m.height).sum::<f64>();
     let inertia = fixed.pitch_inertia
         + fixed.mass * (fixed.cg_height - zbar).powi(2)
-        + model.modes.iter().map(|m| m.mass * (m.height - zbar).powi(2)).sum::<f64>();
+        + model
+            .modes
+            .iter()
+            .map(|m| m.mass * (m.height - zbar).powi(2))
+            .sum::<f64>();
     (mass, moment, inertia)
 }
 
@@ -30,7 +35,12 @@ fn split_preserves_mass_cg_and_rigid_inertia_for_one_two_three_modes() {
             // Reference values computed here: uniform column CG h/2, rigid inertia m (3R² + h²)/12.
             let rigid_inertia = m_l * (3.0 * radius * radius + depth * depth) / 12.0;
             assert_rel("liquid cg", model.liquid_cg_height, depth / 2.0, 1e-15);
-            assert_rel("frozen inertia", model.frozen_pitch_inertia, rigid_inertia, 1e-15);
+            assert_rel(
+                "frozen inertia",
+                model.frozen_pitch_inertia,
+                rigid_inertia,
+                1e-15,
+            );
             let (mass, moment, inertia) = split_totals(&model);
             assert_rel("mass", mass, m_l, PRESERVATION_TOL);
             assert_rel("cg", moment / mass, depth / 2.0, PRESERVATION_TOL);
@@ -44,7 +54,10 @@ fn split_preserves_mass_cg_and_rigid_inertia_for_one_two_three_modes() {
 /// Simpson's rule (exact for the cubic integrands of a linear density).
 fn layout_totals(layout: &FixedBeamLayout, about: f64) -> (f64, f64, f64) {
     let h = layout.column_length;
-    let q = |s: f64| layout.line_density_bottom + (layout.line_density_surface - layout.line_density_bottom) * s / h;
+    let q = |s: f64| {
+        layout.line_density_bottom
+            + (layout.line_density_surface - layout.line_density_bottom) * s / h
+    };
     let simpson = |f: &dyn Fn(f64) -> f64| h / 6.0 * (f(0.0) + 4.0 * f(h / 2.0) + f(h));
     let mass = simpson(&|s| q(s)) + layout.point_mass;
     let moment = simpson(&|s| q(s) * s) + layout.point_mass * layout.point_height;
@@ -60,9 +73,14 @@ fn beam_layout_preserves_the_fixed_part_in_all_three_regimes() {
     // h/R = 1.5: fixed CG in the middle third and enough inertia → Linear. h/R = 12: the linear shape
     // alone has too much pitch inertia → LinearPlusPoint. h/R = 0.4: fixed CG above 2/3 of the column
     // (even above the free surface) → Point.
-    for (depth_ratio, kind) in [(1.5, LayoutKind::Linear), (12.0, LayoutKind::LinearPlusPoint), (0.4, LayoutKind::Point)] {
+    for (depth_ratio, kind) in [
+        (1.5, LayoutKind::Linear),
+        (12.0, LayoutKind::LinearPlusPoint),
+        (0.4, LayoutKind::Point),
+    ] {
         for n_modes in [1, 2, 3] {
-            let model = slosh_model(&cylinder_input(radius, depth_ratio * radius, 13.1, n_modes)).unwrap();
+            let model =
+                slosh_model(&cylinder_input(radius, depth_ratio * radius, 13.1, n_modes)).unwrap();
             let layout = fixed_beam_layout(&model).unwrap();
             assert_eq!(layout.kind, kind, "h/R = {depth_ratio}");
             assert!(layout.line_density_bottom >= 0.0 && layout.line_density_surface >= 0.0);
@@ -70,8 +88,18 @@ fn beam_layout_preserves_the_fixed_part_in_all_three_regimes() {
             let fixed = &model.fixed;
             let (mass, moment, inertia) = layout_totals(&layout, fixed.cg_height);
             assert_rel("layout mass", mass, fixed.mass, PRESERVATION_TOL);
-            assert_rel("layout cg", moment / mass, fixed.cg_height, PRESERVATION_TOL);
-            assert_rel("layout inertia", inertia, fixed.pitch_inertia, PRESERVATION_TOL);
+            assert_rel(
+                "layout cg",
+                moment / mass,
+                fixed.cg_height,
+                PRESERVATION_TOL,
+            );
+            assert_rel(
+                "layout inertia",
+                inertia,
+                fixed.pitch_inertia,
+                PRESERVATION_TOL,
+            );
         }
     }
 }
@@ -83,5 +111,8 @@ fn shallow_fixed_mass_sits_above_the_column_and_is_lumped() {
     // fixed CG lies above the free surface.
     assert!(model.fixed.cg_height > model.liquid_depth);
     let layout = fixed_beam_layout(&model).unwrap();
-    assert_eq!((layout.kind, layout.point_mass), (LayoutKind::Point, model.fixed.mass));
+    assert_eq!(
+        (layout.kind, layout.point_mass),
+        (LayoutKind::Point, model.fixed.mass)
+    );
 }

@@ -2,7 +2,9 @@
 //! known limitation of the equivalent-cylinder approximation near empty.
 
 mod common;
-use clusterflex_slosh::{slosh_model, DampingModel, SloshInput, SloshModel, SloshOverrides, TankShape};
+use clusterflex_slosh::{
+    slosh_model, DampingModel, SloshInput, SloshModel, SloshOverrides, TankShape,
+};
 use common::assert_rel;
 use std::f64::consts::PI;
 
@@ -31,7 +33,12 @@ fn half_full_sphere_has_budiansky_frequencies() {
     // FORMULAS.md §2 (Budiansky 1960): ω² R/a = 1.565, 5.34, 8.66. The approximation is calibrated to
     // these, so this checks the calibration is applied to the right modes (round-off).
     for (mode, published) in model.modes.iter().zip([1.565, 5.34, 8.66]) {
-        assert_rel("sphere omega", mode.angular_frequency.powi(2) * radius / 9.81, published, 1e-12);
+        assert_rel(
+            "sphere omega",
+            mode.angular_frequency.powi(2) * radius / 9.81,
+            published,
+            1e-12,
+        );
     }
 }
 
@@ -41,23 +48,52 @@ fn sphere_liquid_mass_properties_are_exact() {
     let half = sphere_model(radius, 0.5, 1);
     // Hemisphere: CG 3R/8 from the flat face, i.e. 5R/8 above the bottom; pitch inertia about the CG,
     // axis parallel to the face: (83/320) m R² (standard results). Gauss quadrature is exact: round-off.
-    assert_rel("hemisphere cg", half.liquid_cg_height, 5.0 * radius / 8.0, 1e-14);
-    assert_rel("hemisphere inertia", half.frozen_pitch_inertia, 83.0 / 320.0 * half.liquid_mass * radius * radius, 1e-13);
+    assert_rel(
+        "hemisphere cg",
+        half.liquid_cg_height,
+        5.0 * radius / 8.0,
+        1e-14,
+    );
+    assert_rel(
+        "hemisphere inertia",
+        half.frozen_pitch_inertia,
+        83.0 / 320.0 * half.liquid_mass * radius * radius,
+        1e-13,
+    );
     // Nearly full: a solid sphere, CG at R, inertia (2/5) m R²; 1 − 1e-9 of the volume leaves a cap
     // of height ~ 1e-3 R missing, changing the inertia by ~ 1e-9 relative.
     let full = sphere_model(radius, 1.0 - 1e-9, 1);
     assert_rel("sphere cg", full.liquid_cg_height, radius, 1e-8);
-    assert_rel("sphere inertia", full.frozen_pitch_inertia, 0.4 * full.liquid_mass * radius * radius, 1e-8);
+    assert_rel(
+        "sphere inertia",
+        full.frozen_pitch_inertia,
+        0.4 * full.liquid_mass * radius * radius,
+        1e-8,
+    );
     // The split still preserves mass, CG and inertia (exact algebra: round-off, 1e-9 required).
-    for model in [&half, &sphere_model(radius, 0.25, 3), &sphere_model(radius, 0.8, 2)] {
+    for model in [
+        &half,
+        &sphere_model(radius, 0.25, 3),
+        &sphere_model(radius, 0.8, 2),
+    ] {
         let zbar = model.liquid_cg_height;
         let slosh_mass: f64 = model.modes.iter().map(|m| m.mass).sum();
-        assert_rel("mass", model.fixed.mass + slosh_mass, model.liquid_mass, 1e-9);
-        let moment = model.fixed.mass * model.fixed.cg_height + model.modes.iter().map(|m| m.mass * m.height).sum::<f64>();
+        assert_rel(
+            "mass",
+            model.fixed.mass + slosh_mass,
+            model.liquid_mass,
+            1e-9,
+        );
+        let moment = model.fixed.mass * model.fixed.cg_height
+            + model.modes.iter().map(|m| m.mass * m.height).sum::<f64>();
         assert_rel("cg", moment / model.liquid_mass, zbar, 1e-9);
         let inertia = model.fixed.pitch_inertia
             + model.fixed.mass * (model.fixed.cg_height - zbar).powi(2)
-            + model.modes.iter().map(|m| m.mass * (m.height - zbar).powi(2)).sum::<f64>();
+            + model
+                .modes
+                .iter()
+                .map(|m| m.mass * (m.height - zbar).powi(2))
+                .sum::<f64>();
         assert_rel("inertia", inertia, model.frozen_pitch_inertia, 1e-9);
     }
 }

@@ -63,5 +63,8 @@ pub fn cylinder_input(radius: f64, depth: f64, accel: f64, n_modes: usize) -> Sl
 #[track_caller]
 pub fn assert_rel(what: &str, actual: f64, expected: f64, tol: f64) {
     let err = (actual - expected).abs() / expected.abs();
-    assert!(err <= tol, "{what}: {actual} vs {expected}, relative error {err:e} > {tol:e}");
+    assert!(
+        err <= tol,
+        "{what}: {actual} vs {expected}, relative error {err:e} > {tol:e}"
+    );
 }
