@@ -378,7 +378,9 @@ fn finite_segments(series: &Series) -> Vec<Vec<(f64, f64)>> {
     let mut segments = vec![Vec::new()];
     for (&x, &y) in series.x.iter().zip(&series.y) {
         if x.is_finite() && y.is_finite() {
-            segments.last_mut().map(|s| s.push((x, y)));
+            if let Some(segment) = segments.last_mut() {
+                segment.push((x, y));
+            }
         } else if segments.last().is_some_and(|s| !s.is_empty()) {
             segments.push(Vec::new());
         }
@@ -437,8 +439,11 @@ fn text(svg: &mut String, (x, y): (f64, f64), anchor: &str, size: f64, bold: boo
     );
 }
 
+/// A closed interval `(lo, hi)`.
+type Range = (f64, f64);
+
 /// Smallest and largest finite x and y over all series; `None` without finite points.
-fn data_ranges(figure: &Figure) -> (Option<(f64, f64)>, Option<(f64, f64)>) {
+fn data_ranges(figure: &Figure) -> (Option<Range>, Option<Range>) {
     let grow = |range: Option<(f64, f64)>, v: f64| {
         Some(range.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))))
     };
@@ -459,7 +464,7 @@ pub fn decimate_min_max(
     n_buckets: usize,
 ) -> Vec<(f64, f64)> {
     let span = x_range.1 - x_range.0;
-    if points.len() <= 4 * n_buckets || !(span > 0.0) {
+    if points.len() <= 4 * n_buckets || span.is_nan() || span <= 0.0 {
         return points.to_vec();
     }
     let bucket =
@@ -552,7 +557,7 @@ fn nice_axis(range: Option<(f64, f64)>, n_ticks: usize) -> Axis {
         .map(|v| if v.abs() < 1e-9 * step { 0.0 } else { v })
         .collect();
     let largest = lo.abs().max(hi.abs());
-    let exponent = if largest >= 1e4 || largest < 1e-2 {
+    let exponent = if !(1e-2..1e4).contains(&largest) {
         largest.log10().floor() as i32
     } else {
         0

@@ -140,7 +140,7 @@ fn check_signal(t: &[f64], y: &[f64]) -> Result<f64, MetricsError> {
     let expected = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     for (index, pair) in t.windows(2).enumerate() {
         let step = pair[1] - pair[0];
-        if !(step > 0.0) || (step - expected).abs() > STEP_TOLERANCE * expected {
+        if step.is_nan() || step <= 0.0 || (step - expected).abs() > STEP_TOLERANCE * expected {
             return Err(MetricsError::NonUniformStep {
                 index,
                 step,
@@ -371,15 +371,16 @@ fn least_squares<const N: usize>(
 fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
     for col in 0..N {
         let pivot = (col..N).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        if !(a[pivot][col].abs() > 0.0) {
+        if a[pivot][col] == 0.0 || a[pivot][col].is_nan() {
             return None;
         }
         a.swap(col, pivot);
         b.swap(col, pivot);
         for row in col + 1..N {
             let factor = a[row][col] / a[col][col];
-            for k in col..N {
-                a[row][k] -= factor * a[col][k];
+            let pivot_row = a[col];
+            for (entry, pivot_entry) in a[row].iter_mut().zip(pivot_row).skip(col) {
+                *entry -= factor * pivot_entry;
             }
             b[row] -= factor * b[col];
         }

@@ -36,8 +36,8 @@ pub enum CsvError {
 /// CSV text (RFC 4180, `\n` line ends): one header row, then one row per sample.
 ///
 /// `header` has one name per column, with its unit (e.g. `"time_s"`); all `columns` have the same
-/// length `n_rows`. Values are written in Rust's shortest round-trip form; a non-finite value is
-/// written as an empty field.
+/// length `n_rows`. Values are written in Rust's shortest round-trip form (exponent notation below
+/// 1e-4 and from 1e16, e.g. `1e-7`); a non-finite value is written as an empty field.
 pub fn csv_table<H: AsRef<str>, C: AsRef<[f64]>>(
     header: &[H],
     columns: &[C],
@@ -67,7 +67,7 @@ pub fn csv_table<H: AsRef<str>, C: AsRef<[f64]>>(
         writer.write_record(columns.iter().map(|c| {
             let value = c.as_ref()[row_idx];
             if value.is_finite() {
-                value.to_string()
+                format!("{value:?}")
             } else {
                 String::new()
             }

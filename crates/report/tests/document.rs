@@ -1,11 +1,16 @@
 //! HTML and Markdown reports: self-contained, escaped, and visible in headless Chromium.
 use clusterflex_report::browser::{non_white_fraction, screenshot_html, ScreenshotOptions};
-use clusterflex_report::document::{figure_files, report_html, report_markdown, Block, Report, Section};
-use clusterflex_report::figure::{figure_svg, panel_figure_svg, Figure, PanelFigure, Series, Style};
+use clusterflex_report::document::{
+    figure_files, report_html, report_markdown, Block, Report, Section,
+};
+use clusterflex_report::figure::{
+    figure_svg, panel_figure_svg, Figure, PanelFigure, Series, Style,
+};
 use std::path::PathBuf;
 
 fn fresh_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("clusterflex-report-{name}-{}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("clusterflex-report-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
@@ -13,14 +18,28 @@ fn fresh_dir(name: &str) -> PathBuf {
 
 fn synthetic_report() -> Report {
     let t: Vec<f64> = (0..10_000).map(|i| i as f64 * 1e-3).collect();
-    let response = |a: f64, f: f64| t.iter().map(|t| a * (-0.2 * t).exp() * (2.0 * std::f64::consts::PI * f * t).sin()).collect();
+    let response = |a: f64, f: f64| {
+        t.iter()
+            .map(|t| a * (-0.2 * t).exp() * (2.0 * std::f64::consts::PI * f * t).sin())
+            .collect()
+    };
     let time_figure = Figure {
         title: "Core vertex displacement".into(),
         x_label: "time (s)".into(),
         y_label: "displacement (m)".into(),
         series: vec![
-            Series { label: "single beam".into(), x: t.clone(), y: response(1e-3, 1.2), style: Style::Solid },
-            Series { label: "multi-beam".into(), x: t.clone(), y: response(1.2e-3, 1.1), style: Style::Dashed },
+            Series {
+                label: "single beam".into(),
+                x: t.clone(),
+                y: response(1e-3, 1.2),
+                style: Style::Solid,
+            },
+            Series {
+                label: "multi-beam".into(),
+                x: t.clone(),
+                y: response(1.2e-3, 1.1),
+                style: Style::Dashed,
+            },
         ],
     };
     let x: Vec<f64> = (0..=30).map(f64::from).collect();
@@ -32,7 +51,12 @@ fn synthetic_report() -> Report {
                 title: format!("mode {mode}"),
                 x_label: "station (m)".into(),
                 y_label: "shape (1)".into(),
-                series: vec![Series { label: "core".into(), x: x.clone(), y: x.iter().map(|x| (mode as f64 * x / 9.0).sin()).collect(), style: Style::SolidWithMarkers }],
+                series: vec![Series {
+                    label: "core".into(),
+                    x: x.clone(),
+                    y: x.iter().map(|x| (mode as f64 * x / 9.0).sin()).collect(),
+                    style: Style::SolidWithMarkers,
+                }],
             })
             .collect(),
     };
@@ -43,14 +67,25 @@ fn synthetic_report() -> Report {
                 heading: "Modes".into(),
                 blocks: vec![
                     Block::Paragraph("Frequencies where a < b & c > d.".into()),
-                    Block::Table { header: vec!["mode".into(), "frequency (Hz)".into()], rows: vec![vec!["1".into(), "2.5".into()], vec!["2 <rigid>".into()]] },
-                    Block::Figure { name: "fig4".into(), svg: panel_figure_svg(&panels), caption: "Fig. 4 <mode shapes>".into() },
+                    Block::Table {
+                        header: vec!["mode".into(), "frequency (Hz)".into()],
+                        rows: vec![vec!["1".into(), "2.5".into()], vec!["2 <rigid>".into()]],
+                    },
+                    Block::Figure {
+                        name: "fig4".into(),
+                        svg: panel_figure_svg(&panels),
+                        caption: "Fig. 4 <mode shapes>".into(),
+                    },
                 ],
             },
             Section {
                 heading: "Responses".into(),
                 blocks: vec![
-                    Block::Figure { name: "fig5 core".into(), svg: figure_svg(&time_figure), caption: "Fig. 5".into() },
+                    Block::Figure {
+                        name: "fig5 core".into(),
+                        svg: figure_svg(&time_figure),
+                        caption: "Fig. 5".into(),
+                    },
                     Block::Preformatted("amplitude +20 %\n```code``` <pre>".into()),
                 ],
             },
@@ -61,10 +96,18 @@ fn synthetic_report() -> Report {
 #[test]
 fn html_is_self_contained_and_escaped() {
     let html = report_html(&synthetic_report());
-    for forbidden in ["http://", "https://", "src=", "<script", "<link", "@import", "url(", "NaN"] {
+    for forbidden in [
+        "http://", "https://", "src=", "<script", "<link", "@import", "url(", "NaN",
+    ] {
         assert!(!html.contains(forbidden), "HTML contains {forbidden:?}");
     }
-    for escaped in ["Study &lt;RV-1&gt; &amp; friends", "a &lt; b &amp; c &gt; d", "2 &lt;rigid&gt;", "Fig. 4 &lt;mode shapes&gt;", "&lt;pre&gt;"] {
+    for escaped in [
+        "Study &lt;RV-1&gt; &amp; friends",
+        "a &lt; b &amp; c &gt; d",
+        "2 &lt;rigid&gt;",
+        "Fig. 4 &lt;mode shapes&gt;",
+        "&lt;pre&gt;",
+    ] {
         assert!(html.contains(escaped), "missing escaped text {escaped:?}");
     }
     assert_eq!(html.matches("<svg").count(), 2);
@@ -76,13 +119,18 @@ fn markdown_references_figure_files() {
     let report = synthetic_report();
     let markdown = report_markdown(&report);
     assert!(markdown.starts_with("# Study \\<RV-1\\> & friends\n"));
-    assert!(markdown.contains("](figures/fig4.svg)") && markdown.contains("](figures/fig5_core.svg)"));
-    assert!(markdown.contains("| mode | frequency (Hz) |\n| --- | --- |\n| 1 | 2.5 |\n| 2 \\<rigid\\> |  |\n"));
+    assert!(
+        markdown.contains("](figures/fig4.svg)") && markdown.contains("](figures/fig5_core.svg)")
+    );
+    assert!(markdown
+        .contains("| mode | frequency (Hz) |\n| --- | --- |\n| 1 | 2.5 |\n| 2 \\<rigid\\> |  |\n"));
     assert!(markdown.contains("````\namplitude +20 %\n```code``` <pre>\n````"));
     let files = figure_files(&report);
     let names: Vec<&str> = files.iter().map(|(p, _)| p.as_str()).collect();
     assert_eq!(names, ["figures/fig4.svg", "figures/fig5_core.svg"]);
-    assert!(files.iter().all(|(_, svg)| roxmltree::Document::parse(std::str::from_utf8(svg).unwrap()).is_ok()));
+    assert!(files
+        .iter()
+        .all(|(_, svg)| roxmltree::Document::parse(std::str::from_utf8(svg).unwrap()).is_ok()));
 }
 
 #[test]

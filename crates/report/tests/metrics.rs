@@ -51,8 +51,15 @@ fn sine_of_known_amplitude_and_frequency() {
 #[test]
 fn sine_with_few_and_non_integer_cycles() {
     // Short records bias a plain spectral peak by up to a bin (here ~20 %); the fit removes it.
-    for (duration_s, f_hz, phase) in [(1.0, 1.3, 0.4), (1.0, 2.3, 2.0), (2.0, 1.0, 0.0), (0.75, 2.0, 1.0)] {
-        let m = metrics_of(duration_s, 1e-3, |t| 0.7 * (2.0 * PI * f_hz * t + phase).sin());
+    for (duration_s, f_hz, phase) in [
+        (1.0, 1.3, 0.4),
+        (1.0, 2.3, 2.0),
+        (2.0, 1.0, 0.0),
+        (0.75, 2.0, 1.0),
+    ] {
+        let m = metrics_of(duration_s, 1e-3, |t| {
+            0.7 * (2.0 * PI * f_hz * t + phase).sin()
+        });
         check_frequency(&m, f_hz, EXACT_MODEL_FREQUENCY_TOLERANCE);
     }
 }
@@ -60,7 +67,9 @@ fn sine_with_few_and_non_integer_cycles() {
 #[test]
 fn decaying_sine_gives_the_damped_frequency() {
     let (damped_hz, decay_rate) = (1.5, 0.8);
-    let m = metrics_of(4.0, 1e-3, |t| (-decay_rate * t).exp() * (2.0 * PI * damped_hz * t).sin());
+    let m = metrics_of(4.0, 1e-3, |t| {
+        (-decay_rate * t).exp() * (2.0 * PI * damped_hz * t).sin()
+    });
     check_frequency(&m, damped_hz, EXACT_MODEL_FREQUENCY_TOLERANCE);
     // First crest of e^{-σt} sin(ω t): at tan(ω t) = ω/σ.
     let omega = 2.0 * PI * damped_hz;
@@ -73,7 +82,9 @@ fn decaying_sine_gives_the_damped_frequency() {
 #[test]
 fn sine_plus_offset() {
     let (offset, amplitude, f_hz, dt) = (5.0, 0.5, 1.0, 1e-3);
-    let m = metrics_of(10.0, dt, |t| offset + amplitude * (2.0 * PI * f_hz * t).sin());
+    let m = metrics_of(10.0, dt, |t| {
+        offset + amplitude * (2.0 * PI * f_hz * t).sin()
+    });
     assert!((m.max - (offset + amplitude)).abs() <= crest_tolerance(amplitude, f_hz, dt));
     assert!((m.min - (offset - amplitude)).abs() <= crest_tolerance(amplitude, f_hz, dt));
     check_frequency(&m, f_hz, EXACT_MODEL_FREQUENCY_TOLERANCE);
@@ -83,7 +94,9 @@ fn sine_plus_offset() {
 
 #[test]
 fn dominant_of_two_components_is_the_stronger() {
-    let m = metrics_of(4.0, 1e-3, |t| (2.0 * PI * 1.5 * t).sin() + 0.3 * (2.0 * PI * 7.0 * t).sin());
+    let m = metrics_of(4.0, 1e-3, |t| {
+        (2.0 * PI * 1.5 * t).sin() + 0.3 * (2.0 * PI * 7.0 * t).sin()
+    });
     // The weaker component, 22 bins away, leaks into the one-component fit; observed 0.11 %,
     // allowed 0.5 %.
     check_frequency(&m, 1.5, 5e-3);
@@ -103,22 +116,36 @@ fn constant_and_short_signals_have_no_frequency() {
         }
     );
     let single = signal_metrics(&[0.0], &[-1.5]).unwrap();
-    assert_eq!((single.max, single.min, single.dominant_frequency_hz), (-1.5, -1.5, None));
+    assert_eq!(
+        (single.max, single.min, single.dominant_frequency_hz),
+        (-1.5, -1.5, None)
+    );
     let short = metrics_of(4e-3, 1e-3, |t| (2.0 * PI * 100.0 * t).sin());
     assert_eq!(short.dominant_frequency_hz, None);
     // A ramp, a parabola and a fifth of a cycle hold less than one cycle.
-    for f in [|t: f64| 2.0 * t, |t: f64| (t - 0.5).powi(2), |t: f64| (PI * 0.4 * t).sin()] {
+    for f in [
+        |t: f64| 2.0 * t,
+        |t: f64| (t - 0.5).powi(2),
+        |t: f64| (PI * 0.4 * t).sin(),
+    ] {
         assert_eq!(metrics_of(1.0, 1e-3, f).dominant_frequency_hz, None);
     }
 }
 
 #[test]
 fn bad_signals_are_typed_errors() {
-    assert_eq!(signal_metrics(&[0.0, 1.0], &[1.0]), Err(MetricsError::LengthMismatch { n_t: 2, n_y: 1 }));
+    assert_eq!(
+        signal_metrics(&[0.0, 1.0], &[1.0]),
+        Err(MetricsError::LengthMismatch { n_t: 2, n_y: 1 })
+    );
     assert_eq!(signal_metrics(&[], &[]), Err(MetricsError::Empty));
     assert!(matches!(
         signal_metrics(&[0.0, 1.0, 2.0], &[0.0, f64::NAN, 1.0]),
-        Err(MetricsError::NonFinite { quantity: "y", index: 1, .. })
+        Err(MetricsError::NonFinite {
+            quantity: "y",
+            index: 1,
+            ..
+        })
     ));
     assert!(matches!(
         signal_metrics(&[0.0, 1.0, 3.0], &[0.0, 1.0, 0.0]),
@@ -141,10 +168,27 @@ fn check_finding(max: f64, min: f64, peak_to_peak: f64, frequency: f64, expected
 fn findings_are_worded_as_in_the_paper() {
     check_finding(20.0, 20.0, 20.0, 0.0, "amplitude +20 %");
     check_finding(10.0, -30.0, -10.0, 0.2, "maximum +10 %, minimum −30 %");
-    check_finding(0.3, -0.2, 0.1, -4.2, "amplitude about the same (<1 %), frequency lower (−4.2 %)");
-    check_finding(12.0, 14.0, 13.0, 3.14, "amplitude +13 %, frequency higher (+3.1 %)");
+    check_finding(
+        0.3,
+        -0.2,
+        0.1,
+        -4.2,
+        "amplitude about the same (<1 %), frequency lower (−4.2 %)",
+    );
+    check_finding(
+        12.0,
+        14.0,
+        13.0,
+        3.12,
+        "amplitude +13 %, frequency higher (+3.1 %)",
+    );
     check_finding(0.5, -0.4, 0.1, 0.9, "about the same (<1 %)");
-    let no_baseline = ChangePercent { max: None, min: Some(1.0), peak_to_peak: None, dominant_frequency: None };
+    let no_baseline = ChangePercent {
+        max: None,
+        min: Some(1.0),
+        peak_to_peak: None,
+        dominant_frequency: None,
+    };
     assert!(finding(&no_baseline).starts_with("not comparable"));
 }
 
@@ -161,11 +205,17 @@ fn comparison_of_signals() {
         assert!((value.unwrap() - 20.0).abs() < 1e-3);
     }
     assert_eq!(finding(&change), "amplitude +20 %");
-    assert_eq!(finding(&compare(&baseline, &shifted).change_percent), "maximum +10 %, minimum −30 %");
+    assert_eq!(
+        finding(&compare(&baseline, &shifted).change_percent),
+        "maximum +10 %, minimum −30 %"
+    );
     let change = compare(&baseline, &slower).change_percent;
     // Frequencies are exact to ~1e-8 (see EXACT_MODEL_FREQUENCY_TOLERANCE).
     assert!((change.dominant_frequency.unwrap() + 4.2).abs() < 1e-5);
     assert!(finding(&change).ends_with("frequency lower (−4.2 %)"));
     let constant = metrics_of(duration_s, dt, |_| 0.0);
-    assert_eq!(compare(&constant, &louder).change_percent.peak_to_peak, None);
+    assert_eq!(
+        compare(&constant, &louder).change_percent.peak_to_peak,
+        None
+    );
 }
