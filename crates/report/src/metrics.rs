@@ -1,9 +1,10 @@
 //! Scalar metrics of a sampled signal and their per-cent changes between two model variants.
 //!
 //! The dominant frequency is found in two steps (see `docs/report.md`):
-//! 1. the peak of the Hann-windowed, zero-padded (×2 or more) spectrum of the mean-removed signal,
-//!    refined by a parabola through the logarithms of the three largest bins (sub-bin accuracy);
-//! 2. a Levenberg–Marquardt least-squares fit of `c + exp(−σ t) (a cos ωt + b sin ωt)` started there,
+//! 1. the peak of the Hann-windowed, zero-padded (×2 or more) spectrum of the signal with its mean
+//!    and linear trend removed, refined by a parabola through the logarithms of the three largest
+//!    bins (sub-bin accuracy);
+//! 2. a Levenberg–Marquardt least-squares fit of `c + d t + exp(−σ t) (a cos ωt + b sin ωt)` started there,
 //!    which removes the bias of the spectral peak for short records (few cycles, leakage from the
 //!    negative-frequency image) and gives the damped frequency of a decaying oscillation.
 //!    The fit is kept only if it stays within 1.5 spectral bins of the spectral estimate;
@@ -24,7 +25,8 @@ pub struct SignalMetrics {
     pub peak_to_peak: f64,
     /// Frequency of the strongest oscillation (Hz, > 0); for a decaying oscillation the damped
     /// frequency. `None` for a constant signal, fewer than [`MIN_SAMPLES_FOR_FREQUENCY`] samples,
-    /// no spectral peak above zero frequency, fewer than [`MIN_CYCLES`] cycles in the record, or
+    /// a straight line, no spectral peak above zero frequency, fewer than [`MIN_CYCLES`] cycles in
+    /// the record, or
     /// an oscillation explaining less than [`MIN_EXPLAINED`] of the variance.
     pub dominant_frequency_hz: Option<f64>,
     /// Root mean square of `y − mean(y)` (the population standard deviation), in the unit of `y`.
@@ -103,7 +105,7 @@ pub fn signal_metrics(t: &[f64], y: &[f64]) -> Result<SignalMetrics, MetricsErro
     let dominant_frequency_hz = if is_constant || y.len() < MIN_SAMPLES_FOR_FREQUENCY {
         None
     } else {
-        dominant_frequency(dt, y, mean)
+        dominant_frequency(dt, y)
     };
     Ok(SignalMetrics {
         max,
@@ -152,8 +154,13 @@ fn check_signal(t: &[f64], y: &[f64]) -> Result<f64, MetricsError> {
 }
 
 /// Dominant frequency (Hz) of `y` sampled every `dt` seconds, or `None` without a spectral peak.
-fn dominant_frequency(dt: f64, y: &[f64], mean: f64) -> Option<f64> {
-    let spectral_hz = spectral_peak_hz(dt, y, mean)?;
+fn dominant_frequency(dt: f64, y: &[f64]) -> Option<f64> {
+    let detrended = detrended(y);
+    let scale = y.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+    if detrended.iter().all(|v| v.abs() <= LINE_TOLERANCE * scale) {
+        return None;
+    }
+    let spectral_hz = spectral_peak_hz(dt, &detrended)?;
     let record_s = dt * (y.len() - 1) as f64;
     let fit = fit_damped_sine(dt, y, spectral_hz)?;
     let bin_hz = 1.0 / (dt * y.len() as f64);
@@ -166,15 +173,19 @@ fn dominant_frequency(dt: f64, y: &[f64], mean: f64) -> Option<f64> {
     (frequency_hz * record_s >= MIN_CYCLES && explained >= MIN_EXPLAINED).then_some(frequency_hz)
 }
 
-/// Least share of the variance (about the mean) that the fitted oscillation must explain for its
-/// frequency to be given; below it the "peak" is leakage of a trend (e.g. a parabola).
+/// A signal within this fraction of its largest magnitude from a straight line is not oscillating
+/// (the rest is rounding).
+const LINE_TOLERANCE: f64 = 1e-9;
+
+/// Least share of the variance about the linear trend that the fitted oscillation must explain
+/// for its frequency to be given; below it the "peak" is leakage of a trend (e.g. a parabola).
 pub const MIN_EXPLAINED: f64 = 0.1;
 
 /// Result of [`fit_damped_sine`].
 struct SineFit {
     /// Fitted frequency (Hz).
     hz: f64,
-    /// Share of the variance explained by the fitted damped sine.
+    /// Share of the variance about the linear trend explained by the fitted damped sine.
     explained: f64,
     /// Share explained by an undamped sine at the start frequency.
     start_explained: f64,
@@ -183,16 +194,38 @@ struct SineFit {
 /// Fewest cycles of the dominant oscillation the record must hold for its frequency to be given.
 pub const MIN_CYCLES: f64 = 1.0;
 
-/// Peak of the Hann-windowed spectrum zero-padded to at least twice the length, with log-parabolic
-/// interpolation between bins (Hz). `None` if no bin above zero frequency is a local maximum.
-fn spectral_peak_hz(dt: f64, y: &[f64], mean: f64) -> Option<f64> {
+/// Normalized time `u ∈ [−1, 1]` of sample `idx` of `n_samples`.
+fn normalized_time(idx: usize, n_samples: usize) -> f64 {
+    2.0 * idx as f64 / (n_samples - 1).max(1) as f64 - 1.0
+}
+
+/// `y` minus its least-squares line (mean and linear trend removed).
+fn detrended(y: &[f64]) -> Vec<f64> {
+    let n_samples = y.len();
+    let mean = y.iter().sum::<f64>() / n_samples as f64;
+    let (mut uy, mut uu) = (0.0, 0.0);
+    for (idx, v) in y.iter().enumerate() {
+        let u = normalized_time(idx, n_samples);
+        uy += u * (v - mean);
+        uu += u * u;
+    }
+    let slope = if uu > 0.0 { uy / uu } else { 0.0 };
+    let line = |idx| mean + slope * normalized_time(idx, n_samples);
+    y.iter().enumerate().map(|(idx, v)| v - line(idx)).collect()
+}
+
+/// Peak of the Hann-windowed spectrum of the detrended `y`, zero-padded to at least twice the
+/// length, with log-parabolic interpolation between bins (Hz). `None` if no bin above zero
+/// frequency is a local maximum.
+fn spectral_peak_hz(dt: f64, detrended: &[f64]) -> Option<f64> {
+    let y = detrended;
     let n_samples = y.len();
     let n_fft = (2 * n_samples).next_power_of_two();
     let mut re = vec![0.0; n_fft];
     let mut im = vec![0.0; n_fft];
     for (idx, v) in y.iter().enumerate() {
         let hann = 0.5 - 0.5 * (2.0 * PI * idx as f64 / (n_samples - 1) as f64).cos();
-        re[idx] = hann * (v - mean);
+        re[idx] = hann * v;
     }
     fft_in_place(&mut re, &mut im);
     let magnitude: Vec<f64> = (0..=n_fft / 2).map(|k| re[k].hypot(im[k])).collect();
@@ -250,9 +283,12 @@ fn fft_in_place(re: &mut [f64], im: &mut [f64]) {
 }
 
 /// Most samples used by the least-squares fit (strided, keeping at least 20 per cycle).
-const MAX_FIT_SAMPLES: usize = 4000;
+const MAX_FIT_SAMPLES: usize = 2000;
 
-/// Levenberg–Marquardt fit of `c + exp(−s u) (a cos wu + b sin wu)` in the normalized time
+/// Parameters `[c, d, a, b, s, w]` of the fitted model.
+type Params = [f64; 6];
+
+/// Levenberg–Marquardt fit of `c + d u + exp(−s u) (a cos wu + b sin wu)` in the normalized time
 /// `u = (t − t_mid) / h ∈ [−1, 1]`, started at `start_hz` with `s = 0`; the frequency is
 /// `w / (2π h)` (Hz).
 fn fit_damped_sine(dt: f64, y: &[f64], start_hz: f64) -> Option<SineFit> {
@@ -263,17 +299,17 @@ fn fit_damped_sine(dt: f64, y: &[f64], start_hz: f64) -> Option<SineFit> {
     let fit_y: Vec<f64> = y.iter().step_by(stride).copied().collect();
     let half_span = 0.5 * dt * stride as f64 * (fit_y.len() - 1) as f64;
     let u: Vec<f64> = (0..fit_y.len())
-        .map(|idx| (idx as f64 * dt * stride as f64 - half_span) / half_span)
+        .map(|idx| normalized_time(idx, fit_y.len()))
         .collect();
     let w0 = 2.0 * PI * start_hz * half_span;
-    let linear = least_squares(&u, &fit_y, |ui| [1.0, (w0 * ui).cos(), (w0 * ui).sin()])?;
-    let mut params = [linear[0], linear[1], linear[2], 0.0, w0];
+    let line = least_squares(&u, &fit_y, |ui| [1.0, ui])?;
+    let variance_sum = fit_cost(&u, &fit_y, &[line[0], line[1], 0.0, 0.0, 0.0, w0]);
+    let linear = least_squares(&u, &fit_y, |ui| [1.0, ui, (w0 * ui).cos(), (w0 * ui).sin()])?;
+    let mut params = [linear[0], linear[1], linear[2], linear[3], 0.0, w0];
     let mut cost = fit_cost(&u, &fit_y, &params);
-    let mean = fit_y.iter().sum::<f64>() / fit_y.len() as f64;
-    let variance_sum: f64 = fit_y.iter().map(|v| (v - mean).powi(2)).sum();
     let start_cost = cost;
     let mut lambda = 1e-3;
-    for _ in 0..200 {
+    for _ in 0..100 {
         let (normal, gradient) = fit_normal_equations(&u, &fit_y, &params);
         let mut damped = normal;
         for (i, row) in damped.iter_mut().enumerate() {
@@ -283,10 +319,10 @@ fn fit_damped_sine(dt: f64, y: &[f64], start_hz: f64) -> Option<SineFit> {
             lambda *= 10.0;
             continue;
         };
-        let trial: [f64; 5] = std::array::from_fn(|i| params[i] + step[i]);
+        let trial: Params = std::array::from_fn(|i| params[i] + step[i]);
         let trial_cost = fit_cost(&u, &fit_y, &trial);
-        if trial_cost.is_finite() && trial_cost <= cost && trial[3].abs() < 50.0 {
-            let converged = (step[4].abs() <= 1e-13 * trial[4].abs()) || cost - trial_cost <= 1e-30;
+        if trial_cost.is_finite() && trial_cost <= cost && trial[4].abs() < 50.0 {
+            let converged = (step[5].abs() <= 1e-13 * trial[5].abs()) || cost - trial_cost <= 1e-30;
             params = trial;
             cost = trial_cost;
             lambda = (lambda / 3.0).max(1e-12);
@@ -300,7 +336,7 @@ fn fit_damped_sine(dt: f64, y: &[f64], start_hz: f64) -> Option<SineFit> {
             }
         }
     }
-    let hz = params[4].abs() / (2.0 * PI * half_span);
+    let hz = params[5].abs() / (2.0 * PI * half_span);
     (hz.is_finite() && variance_sum > 0.0).then(|| SineFit {
         hz,
         explained: 1.0 - cost / variance_sum,
@@ -308,38 +344,39 @@ fn fit_damped_sine(dt: f64, y: &[f64], start_hz: f64) -> Option<SineFit> {
     })
 }
 
-/// Model value and its derivatives with respect to `[c, a, b, s, w]` at `u`.
-fn model_and_jacobian(ui: f64, p: &[f64; 5]) -> (f64, [f64; 5]) {
-    let envelope = (-p[3] * ui).exp();
-    let (sin, cos) = (p[4] * ui).sin_cos();
-    let oscillation = p[1] * cos + p[2] * sin;
-    let value = p[0] + envelope * oscillation;
+/// Model value and its derivatives with respect to `[c, d, a, b, s, w]` at `u`.
+fn model_and_jacobian(ui: f64, p: &Params) -> (f64, Params) {
+    let envelope = (-p[4] * ui).exp();
+    let (sin, cos) = (p[5] * ui).sin_cos();
+    let oscillation = p[2] * cos + p[3] * sin;
+    let value = p[0] + p[1] * ui + envelope * oscillation;
     let jacobian = [
         1.0,
+        ui,
         envelope * cos,
         envelope * sin,
         -ui * envelope * oscillation,
-        ui * envelope * (p[2] * cos - p[1] * sin),
+        ui * envelope * (p[3] * cos - p[2] * sin),
     ];
     (value, jacobian)
 }
 
-fn fit_cost(u: &[f64], y: &[f64], p: &[f64; 5]) -> f64 {
+fn fit_cost(u: &[f64], y: &[f64], p: &Params) -> f64 {
     u.iter()
         .zip(y)
         .map(|(&ui, &yi)| (yi - model_and_jacobian(ui, p).0).powi(2))
         .sum()
 }
 
-/// `JᵀJ` (5 × 5) and `Jᵀr` of the residual `r = y − model`.
-fn fit_normal_equations(u: &[f64], y: &[f64], p: &[f64; 5]) -> ([[f64; 5]; 5], [f64; 5]) {
-    let mut normal = [[0.0; 5]; 5];
-    let mut gradient = [0.0; 5];
+/// `JᵀJ` (6 × 6) and `Jᵀr` of the residual `r = y − model`.
+fn fit_normal_equations(u: &[f64], y: &[f64], p: &Params) -> ([Params; 6], Params) {
+    let mut normal = [[0.0; 6]; 6];
+    let mut gradient = [0.0; 6];
     for (&ui, &yi) in u.iter().zip(y) {
         let (value, jac) = model_and_jacobian(ui, p);
-        for i in 0..5 {
+        for i in 0..6 {
             gradient[i] += jac[i] * (yi - value);
-            for j in 0..5 {
+            for j in 0..6 {
                 normal[i][j] += jac[i] * jac[j];
             }
         }

@@ -93,6 +93,15 @@ fn sine_plus_offset() {
 }
 
 #[test]
+fn decaying_sine_on_a_drift() {
+    // A linear trend is part of the fitted model, so the fit stays exact.
+    let m = metrics_of(10.0, 1e-3, |t| {
+        0.3 * t + (-0.3 * t).exp() * (2.0 * PI * 2.2 * t).sin()
+    });
+    check_frequency(&m, 2.2, EXACT_MODEL_FREQUENCY_TOLERANCE);
+}
+
+#[test]
 fn dominant_of_two_components_is_the_stronger() {
     let m = metrics_of(4.0, 1e-3, |t| {
         (2.0 * PI * 1.5 * t).sin() + 0.3 * (2.0 * PI * 7.0 * t).sin()
