@@ -1,0 +1,187 @@
+//! Frequency responses, grids and resonance peaks against closed forms and simulation.
+
+mod common;
+
+use clusterflex_lti::{
+    adaptive_grid, frequency_response, poles, resonance_peak, simulate, siso, Complex64,
+    SignalNames, StateSpace, POINTS_PER_POLE,
+};
+use common::{block_diagonal_a, oscillator, relative_error};
+use faer::Mat;
+
+fn log_grid(w_min: f64, w_max: f64, n_points: usize) -> Vec<f64> {
+    (0..n_points)
+        .map(|k| w_min * (w_max / w_min).powf(k as f64 / (n_points - 1) as f64))
+        .collect()
+}
+
+fn second_order(omega: f64, zeta: f64, s: Complex64) -> Complex64 {
+    omega * omega / (s * s + 2.0 * zeta * omega * s + omega * omega)
+}
+
+#[test]
+fn second_order_and_first_order_lag_responses_match_their_formulas() {
+    let grid = log_grid(0.01, 1000.0, 500);
+    let (omega, zeta) = (5.0, 0.01);
+    let canonical = StateSpace::from_transfer_function(
+        &[omega * omega],
+        &[1.0, 2.0 * zeta * omega, omega * omega],
+        "u",
+        "y",
+    )
+    .unwrap();
+    let tau = 0.3;
+    let lag = StateSpace::from_transfer_function(&[1.0], &[tau, 1.0], "u", "y").unwrap();
+    let cases: [(&StateSpace, &dyn Fn(Complex64) -> Complex64); 3] = [
+        (&canonical, &|s| second_order(omega, zeta, s)),
+        (&oscillator(omega, zeta), &|s| second_order(omega, zeta, s)),
+        (&lag, &|s| 1.0 / (tau * s + 1.0)),
+    ];
+    for (sys, formula) in cases {
+        let response = frequency_response(sys, 0, 0, &grid).unwrap();
+        for (&w, value) in grid.iter().zip(&response) {
+            let expected = formula(Complex64::new(0.0, w));
+            // backward-stable solve: relative error ≲ ε·κ(jωI − A) ≈ ε‖A‖/(2ζω²)·… ≤ 1e-13 here
+            assert!((value - expected).norm() <= 1e-11 * expected.norm(), "ω = {w}");
+        }
+    }
+}
+
+#[test]
+fn dense_80_state_response_matches_the_modal_sum() {
+    // 40 modes, then a Householder similarity T = I − 2wwᵀ/wᵀw (T⁻¹ = T) makes A dense
+    let modes: Vec<(f64, f64)> = (0..40)
+        .map(|k| (0.7 * 1.13_f64.powi(k), 0.002 + 0.01 * (k % 5) as f64))
+        .collect();
+    let n = 2 * modes.len();
+    let a_modal = block_diagonal_a(&modes);
+    let b_modal = Mat::from_fn(n, 1, |row, _| ((row * 7 % 11) as f64 - 5.0) / 5.0);
+    let c_modal = Mat::from_fn(1, n, |_, col| ((col * 5 % 13) as f64 - 6.0) / 6.0);
+    let w = Mat::from_fn(n, 1, |row, _| 1.0 + (row % 3) as f64);
+    let w_norm2: f64 = (0..n).map(|row| w[(row, 0)] * w[(row, 0)]).sum();
+    let t = Mat::<f64>::identity(n, n) - (2.0 / w_norm2) * (&w * w.transpose());
+    let sys = StateSpace::new(
+        &t * &a_modal * &t,
+        &t * &b_modal,
+        &c_modal * &t,
+        Mat::zeros(1, 1),
+        SignalNames {
+            states: (0..n).map(|idx| format!("x{idx}")).collect(),
+            inputs: vec!["u".into()],
+            outputs: vec!["y".into()],
+        },
+    )
+    .unwrap();
+    let grid = log_grid(0.1, 500.0, 300);
+    let response = frequency_response(&sys, 0, 0, &grid).unwrap();
+    for (&omega, value) in grid.iter().zip(&response) {
+        let s = Complex64::new(0.0, omega);
+        // (sI − A_k)⁻¹ = [[s + 2ζω, 1], [−ω², s]] / (s² + 2ζω s + ω²) for each block
+        let expected: Complex64 = modes
+            .iter()
+            .enumerate()
+            .map(|(k, &(w_k, z_k))| {
+                let (b1, b2) = (b_modal[(2 * k, 0)], b_modal[(2 * k + 1, 0)]);
+                let (c1, c2) = (c_modal[(0, 2 * k)], c_modal[(0, 2 * k + 1)]);
+                let det = s * s + 2.0 * z_k * w_k * s + w_k * w_k;
+                (c1 * ((s + 2.0 * z_k * w_k) * b1 + b2) + c2 * (-w_k * w_k * b1 + s * b2)) / det
+            })
+            .sum();
+        // both sides carry round-off ≈ ε·‖A‖·|peak| ≈ 1e-16·2e3·1e2; compare to the largest modal term
+        let scale: f64 = expected.norm().max(1.0);
+        assert!((value - expected).norm() < 1e-9 * scale, "ω = {omega}: {value} vs {expected}");
+    }
+}
+
+#[test]
+fn steady_sinusoid_of_a_simulation_matches_the_frequency_response() {
+    let (omega, zeta, drive) = (4.0, 0.2, 3.0);
+    let sys = oscillator(omega, zeta);
+    let dt = 1e-3;
+    // transients decay as e^{−ζωt}: after 30 s, e^{−24} ≈ 4e-11
+    let n_steps = 40_000;
+    let inputs: Vec<Vec<f64>> = (0..n_steps)
+        .map(|k| vec![(drive * k as f64 * dt).sin()])
+        .collect();
+    let response = simulate(&sys, dt, &inputs, &[0.0, 0.0]).unwrap();
+    let gain = frequency_response(&sys, 0, 0, &[drive]).unwrap()[0];
+    for step in 30_000..n_steps {
+        let t = response.t[step];
+        let expected = gain.norm() * (drive * t + gain.arg()).sin();
+        // piecewise-linear interpolation of sin has error ≤ (drive·dt)²/8 ≈ 1.1e-6 of the amplitude
+        assert!((response.outputs[(0, step)] - expected).abs() < 2e-6 * gain.norm());
+    }
+}
+
+#[test]
+fn adaptive_grid_resolves_every_lightly_damped_peak() {
+    let modes = [(2.0, 0.001), (13.0, 0.003), (47.0, 0.0005), (90.0, 0.3)];
+    let n = 2 * modes.len();
+    let sys = StateSpace::new(
+        block_diagonal_a(&modes),
+        Mat::from_fn(n, 1, |row, _| if row % 2 == 1 { 1.0 } else { 0.0 }),
+        Mat::from_fn(1, n, |_, col| if col % 2 == 0 { 1.0 } else { 0.0 }),
+        Mat::zeros(1, 1),
+        SignalNames {
+            states: (0..n).map(|idx| format!("x{idx}")).collect(),
+            inputs: vec!["u".into()],
+            outputs: vec!["y".into()],
+        },
+    )
+    .unwrap();
+    let found = poles(&sys).unwrap();
+    let n_points = 400;
+    let grid = adaptive_grid(&found, 0.1, 1000.0, n_points).unwrap();
+    assert!(grid.len() <= n_points && grid.len() > n_points - 4);
+    assert!(grid.windows(2).all(|pair| pair[0] < pair[1]));
+    assert!(grid[0] >= 0.1 && *grid.last().unwrap() <= 1000.0);
+    let channel = siso(&sys, 0, 0).unwrap();
+    let plain = log_grid(0.1, 1000.0, n_points);
+    let mut plain_misses = 0;
+    for &(omega, zeta) in modes.iter().filter(|mode| mode.1 < 0.2) {
+        let pole = found
+            .iter()
+            .find(|pole| pole.im > 0.0 && relative_error(pole.natural_frequency, omega) < 1e-9)
+            .unwrap();
+        let sigma = zeta * omega;
+        let in_band = grid.iter().filter(|&&w| (w - pole.im).abs() <= sigma).count();
+        // sinh spacing of 16 points over ±20σ puts 4 of them within one half-bandwidth
+        assert!(in_band >= 4, "{in_band} points within ±σ of {omega}");
+        let peak = resonance_peak(|w| channel.response(w), pole).unwrap();
+        let band_max = |points: &[f64]| {
+            points
+                .iter()
+                .filter(|&&w| (w - omega).abs() < 20.0 * sigma)
+                .map(|&w| channel.response(w).unwrap().norm())
+                .fold(0.0, f64::max)
+        };
+        let peak_gain = peak.response.norm();
+        // innermost points at ±0.25σ: a resonance drops by ≈ 0.25²/2 = 3 % there
+        assert!(band_max(&grid) > 0.95 * peak_gain);
+        if band_max(&plain) < 0.5 * peak_gain {
+            plain_misses += 1;
+        }
+    }
+    // the same number of log-spaced points misses at least one of these peaks by more than 6 dB
+    assert!(plain_misses >= 1);
+    assert_eq!(POINTS_PER_POLE % 2, 0);
+}
+
+#[test]
+fn resonance_peak_of_a_second_order_mode_matches_the_closed_form() {
+    let (omega, zeta) = (30.0, 0.01);
+    let sys = oscillator(omega, zeta);
+    let channel = siso(&sys, 0, 0).unwrap();
+    let pole = poles(&sys).unwrap().into_iter().find(|pole| pole.im > 0.0).unwrap();
+    let peak = resonance_peak(|w| channel.response(w), &pole).unwrap();
+    let peak_omega = omega * (1.0 - 2.0 * zeta * zeta).sqrt();
+    let peak_gain = 1.0 / (2.0 * zeta * (1.0 - zeta * zeta).sqrt());
+    let peak_phase = -(1.0 - 2.0 * zeta * zeta).sqrt().atan2(zeta).to_degrees();
+    // a maximum is located to ≈ √ε relative (the gain is flat there): 1e-6
+    assert!(relative_error(peak.omega, peak_omega) < 1e-6);
+    // the gain is second order in the location error: 1e-10
+    assert!(relative_error(peak.response.norm(), peak_gain) < 1e-10);
+    assert!((peak.gain_db - 20.0 * peak_gain.log10()).abs() < 1e-9);
+    // phase slope at the peak ≈ 1/(ζω) rad per rad/s: 1e-6·ω/(ζω) rad ≈ 6e-3°
+    assert!((peak.phase_deg - peak_phase).abs() < 1e-2);
+}
