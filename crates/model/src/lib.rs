@@ -10,7 +10,7 @@ pub mod spec;
 mod validate;
 mod vehicle;
 
-pub use mass::{mass_properties, MassProperties};
+pub use mass::{liquid_section_inertia, mass_properties, MassProperties};
 pub use spec::VehicleSpec;
 pub use validate::{validate, ModelError, Problem};
 pub use vehicle::*;

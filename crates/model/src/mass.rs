@@ -1,7 +1,7 @@
 //! Rigid-body mass properties of the whole vehicle with frozen liquid, integrated exactly from the
 //! station tables (linear mass per length integrates in closed form).
 
-use crate::vehicle::{Body, TankShape, Vehicle};
+use crate::vehicle::{Body, Tank, TankShape, Vehicle};
 
 /// Mass properties of the vehicle in the pitch plane, liquid frozen and settled aft.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,6 +79,7 @@ fn body_moments(body: &Body) -> Moments {
             }
             TankShape::Sphere => mom.add(sphere_liquid_moments(t.radius, t.density, top, bottom)),
         }
+        mom.m2 += liquid_section_inertia(t);
     }
     mom
 }
@@ -104,6 +105,30 @@ fn sphere_liquid_moments(radius: f64, density: f64, top: f64, bottom: f64) -> Mo
         });
     }
     mom
+}
+
+/// Pitch inertia of the frozen liquid's cross-sections about their own diameters, kg m²: each slice of
+/// radius r and mass dm adds dm r²/4 (a thin disc), so a cylinder adds m_L R²/4 and with the column's
+/// m_L h²/12 gives the rigid-cylinder m_L (3R² + h²)/12 that the slosh model preserves. The sphere's
+/// ρπ/4 ∫ r⁴ dz has a quartic integrand: 3-point Gauss–Legendre is exact.
+pub fn liquid_section_inertia(tank: &Tank) -> f64 {
+    match tank.shape {
+        TankShape::Cylinder => tank.liquid_mass * tank.radius * tank.radius / 4.0,
+        TankShape::Sphere => {
+            let r = tank.radius;
+            let h = tank.liquid_depth();
+            // z is the height above the sphere's bottom; r(z)² = R² − (z − R)².
+            let r2 = |z: f64| r * r - (z - r).powi(2);
+            let nodes = [(-(0.6f64).sqrt(), 5.0 / 9.0), (0.0, 8.0 / 9.0), ((0.6f64).sqrt(), 5.0 / 9.0)];
+            nodes
+                .iter()
+                .map(|(s, w)| {
+                    let z = 0.5 * h * (1.0 + s);
+                    0.5 * h * w * tank.density * std::f64::consts::PI * r2(z).powi(2) / 4.0
+                })
+                .sum()
+        }
+    }
 }
 
 /// Total mass, CG and pitch inertia of the vehicle, liquid frozen.

@@ -189,6 +189,8 @@ pub struct RingBaffleSpec {
     pub width: f64,
     /// Depth of the baffle below the free surface, m.
     pub depth_below_surface: f64,
+    /// Slosh wave amplitude at the wall the damping is quoted for, m (Miles' estimate depends on it).
+    pub wave_amplitude: f64,
 }
 
 /// Given values for one slosh mode.

@@ -506,7 +506,8 @@ fn check_slosh(ck: &mut Checker, s: Option<&SloshSpec>, p: &str, tank: &Tank, fl
     let baffle = s.ring_baffle.as_ref().and_then(|b| {
         let w = ck.positive(&format!("{p}.slosh.ring_baffle.width"), b.width, tank.radius, "m");
         let d = ck.non_negative(&format!("{p}.slosh.ring_baffle.depth_below_surface"), b.depth_below_surface, limits::LENGTH, "m");
-        (w && d).then_some((b.width, b.depth_below_surface))
+        let a = ck.positive(&format!("{p}.slosh.ring_baffle.wave_amplitude"), b.wave_amplitude, tank.radius, "m");
+        (w && d && a).then_some((b.width, b.depth_below_surface, b.wave_amplitude))
     });
     let n_models = [damping_ratio.is_some(), viscosity.is_some(), baffle.is_some()]
         .iter()

@@ -255,8 +255,8 @@ pub struct SloshSettings {
     pub damping_ratio: Option<f64>,
     /// Kinematic viscosity, m²/s, selecting the smooth-wall damping estimate.
     pub kinematic_viscosity: Option<f64>,
-    /// Ring baffle (width m, depth below the free surface m), selecting the Miles estimate.
-    pub ring_baffle: Option<(f64, f64)>,
+    /// Ring baffle (width m, depth below the free surface m, wave amplitude m), selecting the Miles estimate.
+    pub ring_baffle: Option<(f64, f64, f64)>,
     /// Per-mode given values, mode 1 first.
     pub modes: Vec<SloshModeOverride>,
 }

@@ -7,7 +7,7 @@
 //! `Tᵀ M_local T`, assembled from triplets.
 
 use crate::element;
-use clusterflex_model::{ConnectionKind, TankShape, Vehicle};
+use clusterflex_model::{liquid_section_inertia, ConnectionKind, TankShape, Vehicle};
 
 /// Which structural idealization.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,7 +55,9 @@ pub struct LiquidLoad {
 }
 
 /// Every tank's liquid frozen: settled aft, uniformly spread over its column (cylinder), or following the
-/// sphere's section π(R² − z²) in 8 linear pieces rescaled to the exact liquid mass.
+/// sphere's section π(R² − z²) in 8 linear pieces rescaled to the exact liquid mass; plus the
+/// cross-sections' own pitch inertia (m_L R²/4 for a cylinder) at the column's centroid, so the frozen
+/// liquid has the rigid-liquid inertia that the slosh split preserves.
 pub fn frozen_liquid(vehicle: &Vehicle) -> Vec<LiquidLoad> {
     vehicle
         .tanks()
@@ -68,14 +70,31 @@ pub fn frozen_liquid(vehicle: &Vehicle) -> Vec<LiquidLoad> {
                 }
                 TankShape::Sphere => sphere_profile(t.radius, t.density, top, t.bottom, t.liquid_mass),
             };
+            let centroid = profile_centroid(&profile);
             LiquidLoad {
                 body,
                 tank: t.name.clone(),
                 profile,
-                point_inertia: None,
+                point_inertia: Some((centroid, liquid_section_inertia(t))),
             }
         })
         .collect()
+}
+
+/// Station of the centroid of a piecewise-linear line density, m.
+fn profile_centroid(profile: &[(f64, f64)]) -> f64 {
+    let (mut m0, mut m1) = (0.0, 0.0);
+    for w in profile.windows(2) {
+        let ((a, da), (b, db)) = (w[0], w[1]);
+        let len = b - a;
+        m0 += 0.5 * (da + db) * len;
+        m1 += len * (da * (2.0 * a + b) + db * (a + 2.0 * b)) / 6.0;
+    }
+    if m0 > 0.0 {
+        m1 / m0
+    } else {
+        profile[0].0
+    }
 }
 
 fn sphere_profile(radius: f64, density: f64, top: f64, bottom: f64, mass: f64) -> Vec<(f64, f64)> {

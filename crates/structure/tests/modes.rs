@@ -220,7 +220,9 @@ fn rv1_by_hand(v: &Vehicle) -> (f64, f64, f64) {
         }
         for t in &body.tanks {
             let h = t.liquid_mass / (t.density * std::f64::consts::PI * t.radius.powi(2));
-            items.push((t.liquid_mass, x0 + t.bottom - h / 2.0, t.liquid_mass * h * h / 12.0));
+            // A rigid liquid cylinder: m (3R² + h²)/12 about its centre.
+            let own = t.liquid_mass * (3.0 * t.radius.powi(2) + h * h) / 12.0;
+            items.push((t.liquid_mass, x0 + t.bottom - h / 2.0, own));
         }
     }
     let mass: f64 = items.iter().map(|i| i.0).sum();
