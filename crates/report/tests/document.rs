@@ -154,3 +154,44 @@ fn report_renders_visibly_in_headless_chromium() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+#[test]
+fn browser_problems_are_errors() {
+    let dir = fresh_dir("fake-browser");
+    let html = dir.join("page.html");
+    std::fs::write(&html, "<p>x</p>").unwrap();
+    let png = dir.join("page.png");
+    let missing = ScreenshotOptions {
+        chromium: dir.join("no-such-browser"),
+        ..ScreenshotOptions::default()
+    };
+    let error = screenshot_html(&html, &png, &missing).unwrap_err();
+    assert!(
+        error.to_string().contains("apt-get install -y chromium"),
+        "{error}"
+    );
+    let script = |name: &str, body: &str| {
+        use std::os::unix::fs::PermissionsExt;
+        let path = dir.join(name);
+        std::fs::write(&path, format!("#!/bin/sh\n{body}\n")).unwrap();
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).unwrap();
+        path
+    };
+    let hanging = ScreenshotOptions {
+        chromium: script("hanging", "sleep 30"),
+        timeout: std::time::Duration::from_millis(300),
+        ..ScreenshotOptions::default()
+    };
+    let started = std::time::Instant::now();
+    let error = screenshot_html(&html, &png, &hanging).unwrap_err();
+    assert!(error.to_string().contains("took longer than"), "{error}");
+    // Killed right after the 0.3 s timeout, not after the script's 30 s.
+    assert!(started.elapsed() < std::time::Duration::from_secs(10));
+    let failing = ScreenshotOptions {
+        chromium: script("failing", "echo broken >&2; exit 3"),
+        ..ScreenshotOptions::default()
+    };
+    let error = screenshot_html(&html, &png, &failing).unwrap_err();
+    assert!(error.to_string().contains("broken"), "{error}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
