@@ -2,7 +2,7 @@
 //! CSV tables, the `metrics.json` schema, atomic file output and a headless-browser check.
 //!
 //! It knows nothing about launch vehicles: callers hand it named signals, series and tables.
-//! Only this crate and the CLI do IO (file output in [`write`], the browser in [`browser`]).
+//! Only this crate and the CLI do IO (file output in [`mod@write`], the browser in [`browser`]).
 #![deny(missing_docs)]
 
 pub mod browser;
