@@ -1,1 +1,174 @@
-fn main() {}
+//! The `clusterflex` command: argument parsing, file IO and printing only; the work is in the library.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use clusterflex::model::{parse_vehicle, ConnectionKind, Vehicle};
+use clusterflex::modes::{modes_files, modes_json, modes_table, run_modes, ModesRequest};
+use clusterflex::report::write::write_tree;
+use clusterflex::structure::BeamModelKind;
+use std::path::{Path, PathBuf};
+
+mod bench;
+
+/// Structural dynamics of clustered launch vehicles: multi-beam modes, slosh, coupled flight dynamics.
+#[derive(Parser)]
+#[command(name = "clusterflex", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate a vehicle file and print its mass properties.
+    Check {
+        /// Vehicle description (TOML, or JSON with the same fields).
+        vehicle: PathBuf,
+    },
+    /// Free–free modes of the structure (liquid frozen).
+    Modes(ModesArgs),
+    /// Time the modal solution on RV-1 (a benchmark, not a test).
+    Bench {
+        /// Vehicle description to time (default: examples/rv1.toml).
+        #[arg(default_value = "examples/rv1.toml")]
+        vehicle: PathBuf,
+    },
+}
+
+/// Options shared by every command that builds the structure.
+#[derive(Args, Clone)]
+struct StructureArgs {
+    /// Multi-beam (core and boosters elastic) or the single-beam model (boosters rigid followers).
+    #[arg(long = "model", value_enum, default_value_t = ModelArg::Multi)]
+    model: ModelArg,
+    /// Override every connection's type.
+    #[arg(long, value_enum)]
+    connection: Option<ConnectionArg>,
+    /// Finite elements per metre of body length (overrides the file's mesh setting).
+    #[arg(long)]
+    elements_per_metre: Option<f64>,
+}
+
+#[derive(Args)]
+struct ModesArgs {
+    /// Vehicle description (TOML, or JSON with the same fields).
+    vehicle: PathBuf,
+    #[command(flatten)]
+    structure: StructureArgs,
+    /// Number of elastic modes.
+    #[arg(long = "modes", default_value_t = 10)]
+    n_modes: usize,
+    /// Write modes.csv, mode_shapes.csv and mode_shapes.svg here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write into an existing non-empty --out directory.
+    #[arg(long)]
+    force: bool,
+    /// Print the result as JSON on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ModelArg {
+    Multi,
+    Single,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ConnectionArg {
+    Rigid,
+    Elastic,
+}
+
+impl StructureArgs {
+    fn kind(&self) -> BeamModelKind {
+        match self.model {
+            ModelArg::Multi => BeamModelKind::Multi,
+            ModelArg::Single => BeamModelKind::Single,
+        }
+    }
+
+    fn connection(&self) -> Option<ConnectionKind> {
+        self.connection.map(|c| match c {
+            ConnectionArg::Rigid => ConnectionKind::Rigid,
+            ConnectionArg::Elastic => ConnectionKind::Elastic,
+        })
+    }
+
+    /// Apply the mesh override to a loaded vehicle.
+    fn apply(&self, vehicle: &mut Vehicle) -> Result<()> {
+        if let Some(e) = self.elements_per_metre {
+            if !(e.is_finite() && e > 0.0 && e <= 1000.0) {
+                bail!("--elements-per-metre {e} is outside the allowed range (0, 1000] 1/m");
+            }
+            vehicle.mesh.elements_per_metre = e;
+        }
+        Ok(())
+    }
+}
+
+/// Read and validate a vehicle file.
+fn load_vehicle(path: &Path) -> Result<Vehicle> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read vehicle file {}", path.display()))?;
+    let vehicle = parse_vehicle(&text, &path.display().to_string())?;
+    Ok(vehicle)
+}
+
+fn write_out(dir: &Path, files: &[(String, Vec<u8>)], force: bool) -> Result<()> {
+    write_tree(dir, files, force).with_context(|| format!("cannot write results to {}", dir.display()))?;
+    eprintln!("wrote {} files to {}", files.len(), dir.display());
+    Ok(())
+}
+
+fn modes(args: &ModesArgs) -> Result<()> {
+    let mut vehicle = load_vehicle(&args.vehicle)?;
+    args.structure.apply(&mut vehicle)?;
+    if args.n_modes == 0 {
+        bail!("--modes 0: ask for at least one elastic mode");
+    }
+    let request = ModesRequest {
+        kind: args.structure.kind(),
+        connection: args.structure.connection(),
+        n_modes: args.n_modes,
+    };
+    let run = run_modes(&vehicle, request).context("modal analysis failed")?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&modes_json(&vehicle, &run))?);
+    } else {
+        print!("{}", modes_table(&vehicle, &run));
+    }
+    if let Some(dir) = &args.out {
+        write_out(dir, &modes_files(&vehicle, &run), args.force)?;
+    }
+    Ok(())
+}
+
+fn check(path: &Path) -> Result<()> {
+    let vehicle = load_vehicle(path)?;
+    let mp = clusterflex::model::mass_properties(&vehicle);
+    println!(
+        "{}: valid. {} bodies, {} connections, {} tanks; mass {:.1} kg, CG at core station {:.4} m, pitch inertia {:.6e} kg m²",
+        vehicle.name,
+        vehicle.bodies.len(),
+        vehicle.connections.len(),
+        vehicle.tanks().count(),
+        mp.mass,
+        mp.cg_core_x,
+        mp.pitch_inertia
+    );
+    Ok(())
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Check { vehicle } => check(vehicle),
+        Command::Modes(args) => modes(args),
+        Command::Bench { vehicle } => load_vehicle(vehicle).and_then(|v| bench::run(&v)),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}

@@ -1,1 +1,16 @@
-//! placeholder
+//! clusterflex: structural dynamics of clustered launch vehicles (a core with long strap-on boosters).
+//!
+//! The science lives in stage crates, re-exported here; this crate composes them into the jobs the CLI
+//! runs and renders their products (tables, JSON, CSV, SVG, reports) as bytes. It does no IO.
+//!
+//! Data flow: vehicle description ([`model`]) → structure and modes ([`structure`]) → slosh ([`slosh`])
+//! → linear systems ([`lti`]) → report ([`report`]).
+#![deny(missing_docs)]
+
+pub use clusterflex_lti as lti;
+pub use clusterflex_model as model;
+pub use clusterflex_report as report;
+pub use clusterflex_slosh as slosh;
+pub use clusterflex_structure as structure;
+
+pub mod modes;

@@ -9,6 +9,7 @@
 
 mod assembly;
 pub mod element;
+mod lanczos;
 mod modes;
 
 pub use assembly::{

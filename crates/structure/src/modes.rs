@@ -1,14 +1,13 @@
 //! Free–free modes of a [`BeamModel`]: exact rigid-body modes and mass-normalized elastic modes.
 //!
-//! The generalized problem K φ = λ M φ is solved in shift-inverted form. With σ < 0, A = K − σM is
-//! symmetric positive definite even though K is singular; with A = L Lᵀ (Cholesky),
-//! C = L⁻¹ M L⁻ᵀ is symmetric with eigenvalues μ = 1/(λ − σ) and eigenvectors y = Lᵀ φ. Reducing by
-//! M's Cholesky factor instead is ill-conditioned here (see shared/design/DEPENDENCIES.md); the residual
-//! and M-orthonormality of every mode are checked by the tests.
+//! The rigid-body modes are built exactly (translation; rotation about the CG). The elastic modes come
+//! from shift-invert Lanczos in the M-orthogonal complement of the rigid modes (see `lanczos.rs`); the
+//! residual and M-orthonormality of every mode are checked by the tests.
 
 use crate::assembly::{eval_row, quadratic_form, BeamModel, BeamModelKind, StructureError, Triplets};
 use clusterflex_model::{Placement, Vehicle};
-use faer::{Mat, Side};
+use crate::lanczos::lowest_modes;
+use faer::Mat;
 
 /// The rigid-body motion of the free vehicle in the pitch plane.
 #[derive(Debug, Clone, PartialEq)]
@@ -121,40 +120,25 @@ pub fn free_free_modes(vehicle: &Vehicle, model: &BeamModel, n_modes: usize) -> 
         });
     }
     let rigid = rigid_body(vehicle, model);
-    let k = dense(n, &model.stiffness);
-    let m = dense(n, &model.mass);
     let shift = shift_estimate(vehicle, &rigid);
-    let a = &k + Mat::from_fn(n, n, |i, j| shift * m[(i, j)]);
-    let llt = a.llt(Side::Lower).map_err(|e| StructureError::Eigen {
-        cause: format!("K + {shift:.3e} M is not positive definite ({e:?}): the mass matrix is not positive definite"),
-    })?;
-    let l = llt.L();
-    // C = L⁻¹ M L⁻ᵀ, formed by two triangular solves.
-    let mut c = m.clone();
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, c.as_mut(), faer::Par::Seq);
-    let mut ct = c.transpose().to_owned();
-    faer::linalg::triangular_solve::solve_lower_triangular_in_place(l, ct.as_mut(), faer::Par::Seq);
-    let evd = ct.self_adjoint_eigen(Side::Lower).map_err(|e| StructureError::Eigen {
-        cause: format!("symmetric eigensolver did not converge ({e:?})"),
-    })?;
-    let s = evd.S();
-    let u = evd.U();
-    // Eigenvalues of C ascending: the largest μ are the lowest λ.
-    let lambdas: Vec<f64> = (0..n).rev().map(|i| 1.0 / s[i] - shift).collect();
-    // λ of a true zero mode is round-off: far below the estimate of the first elastic λ (10·shift).
-    let zero_tol = 1e-6 * shift;
-    let n_zero = lambdas.iter().take_while(|&&l| l.abs() < zero_tol).count();
-    if n_zero != 2 {
-        return Err(StructureError::Mechanism { found: n_zero });
+    let pairs = lowest_modes(
+        n,
+        &model.stiffness,
+        &model.mass,
+        &[&rigid.translation, &rigid.rotation],
+        shift,
+        n_modes,
+    )?;
+    // With the rigid modes deflated, a further λ ≈ 0 is a mechanism. Round-off puts a true zero at
+    // ~ε λ_max, below 1 % of the shift (a tenth of the first elastic λ's estimate) for any usable mesh.
+    let n_extra_zero = pairs.iter().take_while(|(lambda, _)| *lambda < 1e-2 * shift).count();
+    if n_extra_zero > 0 {
+        return Err(StructureError::Mechanism { found: 2 + n_extra_zero });
     }
-    let mut modes = Vec::with_capacity(n_modes);
-    for (rank, &lambda) in lambdas.iter().enumerate().skip(2).take(n_modes) {
-        let col = n - 1 - rank;
-        let mut y = Mat::from_fn(n, 1, |i, _| u[(i, col)]);
-        faer::linalg::triangular_solve::solve_upper_triangular_in_place(l.transpose(), y.as_mut(), faer::Par::Seq);
-        let phi: Vec<f64> = (0..n).map(|i| y[(i, 0)]).collect();
-        modes.push(finish_mode(vehicle, model, &rigid, phi, lambda));
-    }
+    let modes = pairs
+        .into_iter()
+        .map(|(lambda, phi)| finish_mode(vehicle, model, &rigid, phi, lambda))
+        .collect();
     Ok(ModalBasis { rigid, modes })
 }
 

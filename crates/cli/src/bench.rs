@@ -1,0 +1,51 @@
+//! `clusterflex bench`: wall-clock timings of the main stages against the targets of the issues. A
+//! benchmark, never a test: it prints numbers and ratios to the target, and fails nothing.
+
+use anyhow::Result;
+use clusterflex::model::{ConnectionKind, Vehicle};
+use clusterflex::modes::{run_modes, ModesRequest};
+use clusterflex::structure::BeamModelKind;
+use std::time::{Duration, Instant};
+
+/// Best of `n_runs` wall-clock times of `f`.
+fn best_of<T>(n_runs: usize, mut f: impl FnMut() -> Result<T>) -> Result<Duration> {
+    let mut best = Duration::MAX;
+    for _ in 0..n_runs {
+        let start = Instant::now();
+        f()?;
+        best = best.min(start.elapsed());
+    }
+    Ok(best)
+}
+
+fn report(what: &str, time: Duration, target: Duration) {
+    println!(
+        "{what:<60} {:>9.2} ms  (target {:>6.1} ms, ratio {:.2})",
+        time.as_secs_f64() * 1e3,
+        target.as_secs_f64() * 1e3,
+        time.as_secs_f64() / target.as_secs_f64()
+    );
+}
+
+/// Time every stage on `vehicle`.
+pub fn run(vehicle: &Vehicle) -> Result<()> {
+    println!("clusterflex bench on {} (best of 5, one thread)", vehicle.name);
+    for epm in [vehicle.mesh.elements_per_metre, 20.0] {
+        let mut v = vehicle.clone();
+        v.mesh.elements_per_metre = epm;
+        let request = ModesRequest {
+            kind: BeamModelKind::Multi,
+            connection: Some(ConnectionKind::Elastic),
+            n_modes: 30,
+        };
+        let n_dof = run_modes(&v, request)?.model.n_dof;
+        let n_runs = if n_dof > 1500 { 1 } else { 5 };
+        let t = best_of(n_runs, || Ok(run_modes(&v, request)?))?;
+        report(
+            &format!("modes: 30 modes, {epm} elements/m ({n_dof} DOFs)"),
+            t,
+            Duration::from_millis(20),
+        );
+    }
+    Ok(())
+}

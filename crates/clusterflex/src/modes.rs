@@ -1,0 +1,227 @@
+//! The `modes` job: vehicle → structure → free–free modes, and its products (table, JSON, CSV, SVG).
+
+use clusterflex_model::{ConnectionKind, Vehicle};
+use clusterflex_report::figure::{panel_figure_svg, Figure, PanelFigure, Series, Style};
+use clusterflex_structure::{
+    build_structure, free_free_modes, BeamModel, BeamModelKind, ModalBasis, StructureError, StructureOptions,
+};
+use serde_json::{json, Value};
+
+/// What to compute.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModesRequest {
+    /// Multi- or single-beam.
+    pub kind: BeamModelKind,
+    /// Override of every connection's type, or as in the file.
+    pub connection: Option<ConnectionKind>,
+    /// Number of elastic modes.
+    pub n_modes: usize,
+}
+
+/// The structure and its modes, with liquid frozen.
+#[derive(Debug, Clone)]
+pub struct ModesRun {
+    /// The request.
+    pub request: ModesRequest,
+    /// The structure.
+    pub model: BeamModel,
+    /// Its modes.
+    pub basis: ModalBasis,
+}
+
+/// Build the structure with frozen liquid and solve its free–free modes.
+pub fn run_modes(vehicle: &Vehicle, request: ModesRequest) -> Result<ModesRun, StructureError> {
+    let options = StructureOptions {
+        connection: request.connection,
+        ..StructureOptions::frozen(vehicle, request.kind)
+    };
+    let model = build_structure(vehicle, &options)?;
+    let basis = free_free_modes(vehicle, &model, request.n_modes)?;
+    Ok(ModesRun { request, model, basis })
+}
+
+/// "multi" or "single".
+pub fn kind_name(kind: BeamModelKind) -> &'static str {
+    match kind {
+        BeamModelKind::Multi => "multi",
+        BeamModelKind::Single => "single",
+    }
+}
+
+/// "rigid", "elastic" or "as given".
+pub fn connection_name(connection: Option<ConnectionKind>) -> &'static str {
+    match connection {
+        Some(ConnectionKind::Rigid) => "rigid",
+        Some(ConnectionKind::Elastic) => "elastic",
+        None => "as given",
+    }
+}
+
+/// A plain-text table: mode, Hz, character, modal mass, energy share per body.
+pub fn modes_table(vehicle: &Vehicle, run: &ModesRun) -> String {
+    let r = &run.basis.rigid;
+    let mut out = format!(
+        "{}: {}-beam model, connections {}, {} DOFs\nmass {:.1} kg, CG at core station {:.4} m, pitch inertia {:.6e} kg m²\n\n",
+        vehicle.name,
+        kind_name(run.request.kind),
+        connection_name(run.request.connection),
+        run.model.n_dof,
+        r.mass,
+        r.cg_core_x,
+        r.pitch_inertia
+    );
+    let bodies: Vec<&str> = vehicle.bodies.iter().map(|b| b.name.as_str()).collect();
+    out += &format!("{:>4}  {:>10}  {:>14}  ", "mode", "Hz", "modal mass kg");
+    for b in &bodies {
+        out += &format!("{b:>9}  ");
+    }
+    out += "character\n";
+    let blank = " ".repeat(11 * bodies.len());
+    for (name, what) in [("R1", "lateral translation"), ("R2", "pitch about the CG")] {
+        out += &format!("{name:>4}  {:>10}  {:>14}  {blank}rigid: {what}\n", "0", "");
+    }
+    for (k, m) in run.basis.modes.iter().enumerate() {
+        out += &format!("{:>4}  {:>10.4}  {:>14.1}  ", k + 1, m.frequency_hz, m.modal_mass);
+        for share in &m.energy_share {
+            out += &format!("{:>8.1}%  ", 100.0 * share);
+        }
+        out += &m.character;
+        out += "\n";
+    }
+    out
+}
+
+/// The machine-readable result (`--json`).
+pub fn modes_json(vehicle: &Vehicle, run: &ModesRun) -> Value {
+    let r = &run.basis.rigid;
+    let mut modes = vec![
+        json!({"index": 1, "frequency_hz": 0.0, "kind": "rigid", "character": "lateral translation"}),
+        json!({"index": 2, "frequency_hz": 0.0, "kind": "rigid", "character": "pitch about the CG"}),
+    ];
+    for (k, m) in run.basis.modes.iter().enumerate() {
+        let share: serde_json::Map<String, Value> = vehicle
+            .bodies
+            .iter()
+            .zip(&m.energy_share)
+            .map(|(b, s)| (b.name.clone(), json!(s)))
+            .collect();
+        modes.push(json!({
+            "index": k + 3,
+            "elastic_index": k + 1,
+            "frequency_hz": m.frequency_hz,
+            "angular_frequency": m.angular_frequency,
+            "kind": "elastic",
+            "character": m.character,
+            "modal_mass": m.modal_mass,
+            "energy_share": share,
+        }));
+    }
+    json!({
+        "vehicle": vehicle.name,
+        "model": kind_name(run.request.kind),
+        "connection": connection_name(run.request.connection),
+        "n_dof": run.model.n_dof,
+        "rigid_body": {"mass": r.mass, "cg_core_x": r.cg_core_x, "pitch_inertia": r.pitch_inertia},
+        "modes": modes,
+    })
+}
+
+/// `modes.csv`: one row per elastic mode.
+pub fn modes_csv(vehicle: &Vehicle, run: &ModesRun) -> String {
+    let mut out = String::from("mode,frequency_hz,modal_mass_kg,character");
+    for b in &vehicle.bodies {
+        out += &format!(",energy_share_{}", b.name);
+    }
+    out += "\n";
+    for (k, m) in run.basis.modes.iter().enumerate() {
+        out += &format!("{},{},{},\"{}\"", k + 1, m.frequency_hz, m.modal_mass, m.character);
+        for s in &m.energy_share {
+            out += &format!(",{s}");
+        }
+        out += "\n";
+    }
+    out
+}
+
+/// `mode_shapes.csv`: body, station, mode, displacement, slope (mass-normalized: m/√kg and rad/√kg).
+pub fn mode_shapes_csv(run: &ModesRun) -> String {
+    let mut out = String::from("body,station_m,mode,displacement_m_per_sqrt_kg,slope_rad_per_sqrt_kg\n");
+    for (b, mesh) in run.model.bodies.iter().enumerate() {
+        for k in 0..run.basis.modes.len() {
+            for (x, w, th) in run.basis.shape_at_nodes(&run.model, k, b) {
+                out += &format!("{},{x},{},{w},{th}\n", mesh.name, k + 1);
+            }
+        }
+    }
+    out
+}
+
+/// The first `n_panels` elastic mode shapes of every body against core station, each normalized to a
+/// largest |w| of 1 over all bodies; one panel per mode (the paper's Fig. 4).
+pub fn mode_shapes_figure(vehicle: &Vehicle, run: &ModesRun, n_panels: usize) -> PanelFigure {
+    let panels = run
+        .basis
+        .modes
+        .iter()
+        .take(n_panels)
+        .enumerate()
+        .map(|(k, mode)| {
+            let shapes: Vec<Vec<(f64, f64, f64)>> = (0..run.model.bodies.len())
+                .map(|b| run.basis.shape_at_nodes(&run.model, k, b))
+                .collect();
+            let peak = shapes.iter().flatten().map(|p| p.1.abs()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+            let series = shapes
+                .iter()
+                .enumerate()
+                .map(|(b, pts)| Series {
+                    label: vehicle.bodies[b].name.clone(),
+                    x: pts.iter().map(|p| vehicle.bodies[b].core_station(p.0)).collect(),
+                    y: pts.iter().map(|p| p.1 / peak).collect(),
+                    style: if b == 0 { Style::Solid } else { Style::Dashed },
+                })
+                .collect();
+            Figure {
+                title: format!("mode {}: {:.3} Hz, {}", k + 1, mode.frequency_hz, short_character(&mode.character)),
+                x_label: "core station (m)".to_string(),
+                y_label: "normalized displacement (-)".to_string(),
+                series,
+            }
+        })
+        .collect();
+    PanelFigure {
+        title: format!(
+            "{}: elastic mode shapes, {}-beam model, connections {}",
+            vehicle.name,
+            kind_name(run.request.kind),
+            connection_name(run.request.connection)
+        ),
+        n_columns: 2,
+        panels,
+    }
+}
+
+/// A panel-title form of a mode's character: "core bending with booster1+booster2 in phase" →
+/// "core, boosters in phase".
+fn short_character(character: &str) -> String {
+    let phase = if character.contains("out of phase") {
+        ", boosters out of phase"
+    } else if character.contains("in phase") {
+        ", boosters in phase"
+    } else {
+        ""
+    };
+    let head = if character.starts_with("booster-local") { "booster-local" } else { "core" };
+    format!("{head}{phase}")
+}
+
+/// Files written by `modes --out DIR`: (relative path, contents).
+pub fn modes_files(vehicle: &Vehicle, run: &ModesRun) -> Vec<(String, Vec<u8>)> {
+    vec![
+        ("modes.csv".to_string(), modes_csv(vehicle, run).into_bytes()),
+        ("mode_shapes.csv".to_string(), mode_shapes_csv(run).into_bytes()),
+        (
+            "mode_shapes.svg".to_string(),
+            panel_figure_svg(&mode_shapes_figure(vehicle, run, 4)).into_bytes(),
+        ),
+    ]
+}
