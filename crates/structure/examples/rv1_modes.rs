@@ -10,7 +10,7 @@ fn main() {
             o.connection = Some(conn);
             let t = std::time::Instant::now();
             let m = build_structure(&v, &o).unwrap();
-            let b = free_free_modes(&v, &m, 8).unwrap();
+            let b = free_free_modes(&v, &m, 8).unwrap(); let mut vv = v.clone(); vv.mesh.elements_per_metre = 20.0; let t2 = std::time::Instant::now(); let mm = build_structure(&vv, &o).unwrap(); let t3 = t2.elapsed(); let bb = free_free_modes(&vv, &mm, 30).unwrap(); println!("fine build {:?} total {:?} n {}", t3, t2.elapsed(), bb.modes.len());
             println!("{kind:?} {conn:?} n_dof {} t {:?} mass {:.3} cg {:.4} I {:.6e}", m.n_dof, t.elapsed(), b.rigid.mass, b.rigid.cg_core_x, b.rigid.pitch_inertia);
             for md in &b.modes { println!("  {:.4} Hz  {:?} {}", md.frequency_hz, md.energy_share.iter().map(|e| (e*100.0).round()/100.0).collect::<Vec<_>>(), md.character); }
         }

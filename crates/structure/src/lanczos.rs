@@ -106,8 +106,22 @@ pub fn lowest_modes(
     let n_deflated = basis.len();
     let max_dim = n - n_deflated;
     let orthogonalize = |w: &mut Vec<f64>, basis: &[(Vec<f64>, Vec<f64>)]| {
-        // Two passes of Gram–Schmidt in the M-inner product ("twice is enough", Kahan–Parlett).
-        for _ in 0..2 {
+        // Classical Gram–Schmidt in the M-inner product, repeated once when the first pass removed most of
+        // w (the DGKS criterion, ‖w′‖ < ‖w‖/√2): "twice is enough" (Kahan–Parlett). The M-norms are
+        // estimated from the coefficients, ‖w′‖² = ‖w‖² − Σc², so no extra product with M is needed.
+        let norm2 = |w: &[f64]| -> f64 {
+            let mut mw = vec![0.0; w.len()];
+            m_op.apply(w, &mut mw);
+            dot(w, &mw)
+        };
+        let before = norm2(w);
+        let mut removed = 0.0;
+        for (v, mv) in basis {
+            let c = dot(mv, w);
+            removed += c * c;
+            axpy(-c, v, w);
+        }
+        if before - removed < 0.5 * before {
             for (v, mv) in basis {
                 let c = dot(mv, w);
                 axpy(-c, v, w);

@@ -135,9 +135,13 @@ pub fn free_free_modes(vehicle: &Vehicle, model: &BeamModel, n_modes: usize) -> 
     if n_extra_zero > 0 {
         return Err(StructureError::Mechanism { found: 2 + n_extra_zero });
     }
+    let rigid_images: Vec<(&[f64], Vec<f64>)> = [&rigid.translation, &rigid.rotation]
+        .into_iter()
+        .map(|r| (r.as_slice(), mat_vec(&model.mass, r)))
+        .collect();
     let modes = pairs
         .into_iter()
-        .map(|(lambda, phi)| finish_mode(vehicle, model, &rigid, phi, lambda))
+        .map(|(lambda, phi)| finish_mode(vehicle, model, &rigid_images, phi, lambda))
         .collect();
     Ok(ModalBasis { rigid, modes })
 }
@@ -157,10 +161,16 @@ fn shift_estimate(vehicle: &Vehicle, rigid: &RigidBody) -> f64 {
 }
 
 /// Remove rigid components, M-normalize, fix the sign, and characterize.
-fn finish_mode(vehicle: &Vehicle, model: &BeamModel, rigid: &RigidBody, mut phi: Vec<f64>, lambda: f64) -> ElasticMode {
-    for r in [&rigid.translation, &rigid.rotation] {
-        let mr = mat_vec(&model.mass, r);
-        let coef = dot(&phi, &mr) / dot(r, &mr);
+/// `rigid_images` holds each rigid vector r with M r.
+fn finish_mode(
+    vehicle: &Vehicle,
+    model: &BeamModel,
+    rigid_images: &[(&[f64], Vec<f64>)],
+    mut phi: Vec<f64>,
+    lambda: f64,
+) -> ElasticMode {
+    for (r, mr) in rigid_images {
+        let coef = dot(&phi, mr) / dot(r, mr);
         phi.iter_mut().zip(r.iter()).for_each(|(p, ri)| *p -= coef * ri);
     }
     let norm = quadratic_form(&model.mass, &phi).sqrt();
@@ -212,11 +222,15 @@ fn characterize(vehicle: &Vehicle, model: &BeamModel, phi: &[f64], share: &[f64]
                 .join("+");
         }
         let (a, b) = (boosters[0], boosters[1]);
-        let corr: f64 = model.bodies[a]
-            .nodes
-            .iter()
-            .map(|&x| eval_row(&model.point_rows(a, x).0, phi) * eval_row(&model.point_rows(b, x).0, phi))
-            .sum();
+        let (ma, mb) = (&model.bodies[a], &model.bodies[b]);
+        let corr: f64 = if ma.nodes == mb.nodes {
+            ma.dofs.iter().zip(&mb.dofs).map(|(da, db)| eval_row(&da[0], phi) * eval_row(&db[0], phi)).sum()
+        } else {
+            ma.nodes
+                .iter()
+                .map(|&x| eval_row(&model.point_rows(a, x).0, phi) * eval_row(&model.point_rows(b, x).0, phi))
+                .sum()
+        };
         let words = if corr >= 0.0 { "in phase" } else { "out of phase" };
         format!("{}+{} {words}", vehicle.bodies[a].name, vehicle.bodies[b].name)
     };
