@@ -50,8 +50,19 @@ pub struct LiquidLoad {
     pub tank: String,
     /// (body station m, line density kg/m), stations increasing; linear between rows.
     pub profile: Vec<(f64, f64)>,
-    /// (body station m, pitch inertia kg m²) concentrated at a node.
-    pub point_inertia: Option<(f64, f64)>,
+    /// A concentrated part at a node.
+    pub point: Option<LiquidPoint>,
+}
+
+/// A concentrated share of a tank's liquid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LiquidPoint {
+    /// Body station, m.
+    pub station: f64,
+    /// Mass, kg (≥ 0).
+    pub mass: f64,
+    /// Pitch inertia about the point, kg m² (≥ 0).
+    pub pitch_inertia: f64,
 }
 
 /// Every tank's liquid frozen: settled aft, uniformly spread over its column (cylinder), or following the
@@ -75,7 +86,11 @@ pub fn frozen_liquid(vehicle: &Vehicle) -> Vec<LiquidLoad> {
                 body,
                 tank: t.name.clone(),
                 profile,
-                point_inertia: Some((centroid, liquid_section_inertia(t))),
+                point: Some(LiquidPoint {
+                    station: centroid,
+                    mass: 0.0,
+                    pitch_inertia: liquid_section_inertia(t),
+                }),
             }
         })
         .collect()
@@ -213,6 +228,11 @@ pub enum StructureError {
     },
 }
 
+/// Breakpoints closer than this (m) are one node: far below any element size (1e-6 of the body length).
+fn merge_tolerance(length: f64) -> f64 {
+    1e-6 * length
+}
+
 /// Node stations of a body: every breakpoint, then each interval split evenly to at most the target size.
 fn body_nodes(vehicle: &Vehicle, body_idx: usize, extra: &[f64]) -> Vec<f64> {
     let body = &vehicle.bodies[body_idx];
@@ -226,17 +246,16 @@ fn body_nodes(vehicle: &Vehicle, body_idx: usize, extra: &[f64]) -> Vec<f64> {
     }
     pts.extend_from_slice(extra);
     pts.sort_by(f64::total_cmp);
-    // Breakpoints closer than this are one node; far below any element size (1 mm over a 1000-element body).
-    let merge_tol = 1e-6 * body.length;
+    let merge_tol = merge_tolerance(body.length);
     pts.dedup_by(|a, b| (*a - *b).abs() < merge_tol);
     let mesh = vehicle.mesh;
     let target = (1.0 / mesh.elements_per_metre).min(body.length / mesh.min_elements_per_body as f64);
     let mut nodes = vec![pts[0]];
     for w in pts.windows(2) {
         let n = ((w[1] - w[0]) / target - 1e-9).ceil().max(1.0) as usize;
-        for k in 1..=n {
-            nodes.push(w[0] + (w[1] - w[0]) * k as f64 / n as f64);
-        }
+        // The last node is the breakpoint itself, bit for bit: loads starting there must see it.
+        nodes.extend((1..n).map(|k| w[0] + (w[1] - w[0]) * k as f64 / n as f64));
+        nodes.push(w[1]);
     }
     nodes
 }
@@ -259,7 +278,7 @@ pub fn build_structure(vehicle: &Vehicle, options: &StructureOptions) -> Result<
                 .liquid
                 .iter()
                 .filter(|l| l.body == b)
-                .flat_map(|l| l.profile.iter().map(|p| p.0).chain(l.point_inertia.map(|p| p.0)))
+                .flat_map(|l| l.profile.iter().map(|p| p.0).chain(l.point.map(|p| p.station)))
                 .collect();
             for c in &vehicle.connections {
                 if b == 0 {
@@ -424,27 +443,32 @@ fn scatter(out: &mut Triplets, rows: &[&DofRow], m: &[[f64; 4]; 4]) {
     }
 }
 
-/// Line density of liquid on `body` at station x, from each side (forward, aft).
-fn liquid_density(options: &StructureOptions, body: usize, x: f64, from_forward: bool) -> f64 {
+/// Line density of liquid on `body` at station x, from each side (forward, aft). Profile ends within
+/// `tol` (m) of a node count as at the node: a profile computed from another formula for the same
+/// free surface may differ from the mesh's breakpoint in the last bits.
+fn liquid_density(options: &StructureOptions, body: usize, x: f64, from_forward: bool, tol: f64) -> f64 {
     options
         .liquid
         .iter()
         .filter(|l| l.body == body)
-        .map(|l| profile_value(&l.profile, x, from_forward))
+        .map(|l| profile_value(&l.profile, x, from_forward, tol))
         .sum()
 }
 
-fn profile_value(profile: &[(f64, f64)], x: f64, from_forward: bool) -> f64 {
+fn profile_value(profile: &[(f64, f64)], x: f64, from_forward: bool, tol: f64) -> f64 {
     profile
         .windows(2)
         .find(|w| {
             if from_forward {
-                x > w[0].0 && x <= w[1].0
+                x > w[0].0 + tol && x <= w[1].0 + tol
             } else {
-                x >= w[0].0 && x < w[1].0
+                x >= w[0].0 - tol && x < w[1].0 - tol
             }
         })
-        .map_or(0.0, |w| w[0].1 + (w[1].1 - w[0].1) * (x - w[0].0) / (w[1].0 - w[0].0))
+        .map_or(0.0, |w| {
+            let t = ((x - w[0].0) / (w[1].0 - w[0].0)).clamp(0.0, 1.0);
+            w[0].1 + (w[1].1 - w[0].1) * t
+        })
 }
 
 fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut BeamModel, b: usize) {
@@ -452,13 +476,14 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
     let mesh = &model.bodies[b];
     let mut mass = Vec::new();
     let mut stiffness = Vec::new();
+    let merge_tol = merge_tolerance(body.length);
     for e in 0..mesh.nodes.len() - 1 {
         let (x1, x2) = (mesh.nodes[e], mesh.nodes[e + 1]);
         let h = x2 - x1;
         let s1 = body.section_at(x1).1;
         let s2 = body.section_at(x2).0;
-        let m1 = s1.mass_per_length + liquid_density(options, b, x1, false);
-        let m2 = s2.mass_per_length + liquid_density(options, b, x2, true);
+        let m1 = s1.mass_per_length + liquid_density(options, b, x1, false, merge_tol);
+        let m2 = s2.mass_per_length + liquid_density(options, b, x2, true, merge_tol);
         let rows = [&mesh.dofs[e][0], &mesh.dofs[e][1], &mesh.dofs[e + 1][0], &mesh.dofs[e + 1][1]];
         scatter(&mut mass, &rows, &element::mass_matrix(h, m1, m2));
         if mesh.elastic {
@@ -475,8 +500,8 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
         point(p.x, p.mass, p.pitch_inertia, &mut mass);
     }
     for l in options.liquid.iter().filter(|l| l.body == b) {
-        if let Some((x, j)) = l.point_inertia {
-            point(x, 0.0, j, &mut mass);
+        if let Some(p) = l.point {
+            point(p.station, p.mass, p.pitch_inertia, &mut mass);
         }
     }
     model.body_mass[b] = mass;

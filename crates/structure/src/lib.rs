@@ -14,6 +14,6 @@ mod modes;
 
 pub use assembly::{
     build_structure, difference, eval_row, frozen_liquid, quadratic_form, BeamModel, BeamModelKind, BodyMesh,
-    ConnectionLink, DofRow, LiquidLoad, StructureError, StructureOptions, Triplets,
+    ConnectionLink, DofRow, LiquidLoad, LiquidPoint, StructureError, StructureOptions, Triplets,
 };
 pub use modes::{dense, free_free_modes, rigid_body, ElasticMode, ModalBasis, RigidBody};

@@ -1,0 +1,58 @@
+//! With slosh on, the structure carries only the fixed parts; with the slosh masses added as points at
+//! their stations, the vehicle's mass, CG and pitch inertia are those of the frozen vehicle.
+
+use clusterflex_liquid::{fixed_liquid, vehicle_slosh};
+use clusterflex_model::{parse_vehicle, Vehicle};
+use clusterflex_structure::{build_structure, rigid_body, BeamModelKind, StructureOptions};
+
+fn rv1() -> Vehicle {
+    parse_vehicle(include_str!("../../../examples/rv1.toml"), "rv1.toml").unwrap()
+}
+
+#[track_caller]
+fn check_split(v: &Vehicle) {
+    let frozen = build_structure(v, &StructureOptions::frozen(v, BeamModelKind::Multi)).unwrap();
+    let frozen = rigid_body(v, &frozen);
+    let slosh = vehicle_slosh(v).unwrap();
+    let options = StructureOptions {
+        kind: BeamModelKind::Multi,
+        connection: None,
+        liquid: fixed_liquid(v, &slosh).unwrap(),
+    };
+    let fixed = rigid_body(v, &build_structure(v, &options).unwrap());
+    // Moments about core station 0: structure+fixed, then each slosh mass as a point.
+    let mut m0 = fixed.mass;
+    let mut m1 = fixed.mass * fixed.cg_core_x;
+    let mut m2 = fixed.pitch_inertia + fixed.mass * fixed.cg_core_x.powi(2);
+    for ts in &slosh {
+        for (k, mode) in ts.model.modes.iter().enumerate() {
+            let x = v.bodies[ts.body].core_station(ts.mode_station(k));
+            m0 += mode.mass;
+            m1 += mode.mass * x;
+            m2 += mode.mass * x * x;
+        }
+    }
+    let cg = m1 / m0;
+    let inertia = m2 - m0 * cg * cg;
+    // Exact integrations throughout: agreement to round-off, 1e-9 relative as issue 3 asks.
+    assert!((m0 - frozen.mass).abs() < 1e-9 * frozen.mass, "mass {m0} vs {}", frozen.mass);
+    assert!((cg - frozen.cg_core_x).abs() < 1e-9 * frozen.cg_core_x, "CG {cg} vs {}", frozen.cg_core_x);
+    assert!(
+        (inertia - frozen.pitch_inertia).abs() < 1e-9 * frozen.pitch_inertia,
+        "inertia {inertia} vs {}",
+        frozen.pitch_inertia
+    );
+}
+
+#[test]
+fn fixed_parts_plus_slosh_masses_preserve_rv1_mass_cg_and_inertia() {
+    let mut v = rv1();
+    for n_modes in [1, 2, 3] {
+        for b in &mut v.bodies {
+            for t in &mut b.tanks {
+                t.slosh.n_modes = n_modes;
+            }
+        }
+        check_split(&v);
+    }
+}
