@@ -5,6 +5,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use clusterflex::model::{parse_vehicle, ConnectionKind, Vehicle};
 use clusterflex::modes::{modes_files, modes_json, modes_table, run_modes, ModesRequest};
 use clusterflex::report::write::write_tree;
+use clusterflex::tanks::{run_slosh, slosh_csv, slosh_json, slosh_table};
 use clusterflex::structure::BeamModelKind;
 use std::path::{Path, PathBuf};
 
@@ -27,6 +28,8 @@ enum Command {
     },
     /// Free–free modes of the structure (liquid frozen).
     Modes(ModesArgs),
+    /// Equivalent spring–mass slosh models of every tank at the flight condition.
+    Slosh(SloshArgs),
     /// Time the modal solution on RV-1 (a benchmark, not a test).
     Bench {
         /// Vehicle description to time (default: examples/rv1.toml).
@@ -59,6 +62,24 @@ struct ModesArgs {
     #[arg(long = "modes", default_value_t = 10)]
     n_modes: usize,
     /// Write modes.csv, mode_shapes.csv and mode_shapes.svg here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write into an existing non-empty --out directory.
+    #[arg(long)]
+    force: bool,
+    /// Print the result as JSON on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+struct SloshArgs {
+    /// Vehicle description (TOML, or JSON with the same fields).
+    vehicle: PathBuf,
+    /// Number of slosh modes per tank (default: each tank's `slosh.n_modes`, else 1).
+    #[arg(long = "modes")]
+    n_modes: Option<usize>,
+    /// Write slosh.csv and slosh.json here.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Write into an existing non-empty --out directory.
@@ -144,6 +165,30 @@ fn modes(args: &ModesArgs) -> Result<()> {
     Ok(())
 }
 
+fn slosh(args: &SloshArgs) -> Result<()> {
+    let vehicle = load_vehicle(&args.vehicle)?;
+    if let Some(n) = args.n_modes {
+        if !(1..=10).contains(&n) {
+            bail!("--modes {n} is outside the allowed range [1, 10]");
+        }
+    }
+    let tanks = run_slosh(&vehicle, args.n_modes).context("slosh model failed")?;
+    let json = slosh_json(&vehicle, &tanks);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&json)?);
+    } else {
+        print!("{}", slosh_table(&vehicle, &tanks));
+    }
+    if let Some(dir) = &args.out {
+        let files = vec![
+            ("slosh.csv".to_string(), slosh_csv(&vehicle, &tanks).into_bytes()),
+            ("slosh.json".to_string(), serde_json::to_string_pretty(&json)?.into_bytes()),
+        ];
+        write_out(dir, &files, args.force)?;
+    }
+    Ok(())
+}
+
 fn check(path: &Path) -> Result<()> {
     let vehicle = load_vehicle(path)?;
     let mp = clusterflex::model::mass_properties(&vehicle);
@@ -165,6 +210,7 @@ fn main() {
     let result = match &cli.command {
         Command::Check { vehicle } => check(vehicle),
         Command::Modes(args) => modes(args),
+        Command::Slosh(args) => slosh(args),
         Command::Bench { vehicle } => load_vehicle(vehicle).and_then(|v| bench::run(&v)),
     };
     if let Err(e) = result {

@@ -7,6 +7,7 @@
 //! → linear systems ([`lti`]) → report ([`report`]).
 #![deny(missing_docs)]
 
+pub use clusterflex_liquid as liquid;
 pub use clusterflex_lti as lti;
 pub use clusterflex_model as model;
 pub use clusterflex_report as report;
@@ -14,3 +15,4 @@ pub use clusterflex_slosh as slosh;
 pub use clusterflex_structure as structure;
 
 pub mod modes;
+pub mod tanks;
