@@ -56,7 +56,9 @@ fn main() {
     let sys = dense_modal_system(40);
     println!("n_states = {}", sys.n_states());
     let found = time("poles (eigen with vectors)", 20, || poles(&sys).unwrap());
-    let channel = time("siso (Hessenberg reduction)", 20, || siso(&sys, 0, 0).unwrap());
+    let channel = time("siso (Hessenberg reduction)", 20, || {
+        siso(&sys, 0, 0).unwrap()
+    });
     let grid = time("adaptive_grid, 1000 points", 20, || {
         adaptive_grid(&found, 0.1, 1000.0, 1000).unwrap()
     });
@@ -80,9 +82,7 @@ fn main() {
     let discrete = time("discretize, dt = 1 ms (ZOH + FOH)", 20, || {
         discretize(&sys, 1e-3).unwrap()
     });
-    let inputs: Vec<Vec<f64>> = (0..10_000)
-        .map(|k| vec![(0.01 * k as f64).sin()])
-        .collect();
+    let inputs: Vec<Vec<f64>> = (0..10_000).map(|k| vec![(0.01 * k as f64).sin()]).collect();
     let x0 = vec![0.0; sys.n_states()];
     time("simulate 10 000 steps (10 s at 1 kHz)", 20, || {
         simulate_discrete(&discrete, &inputs, &x0).unwrap()

@@ -116,8 +116,8 @@ pub fn simulate(
 
 /// [`simulate`] with a discretization computed once by [`discretize`] (for repeated runs).
 ///
-/// Cost: one `n_states × n_states` matrix-vector product per step (faer, SIMD); input and output
-/// terms for all steps are two matrix-matrix products.
+/// Cost per step: the products `Φ x`, `Γ u` and `C x` (register-blocked, vectorized for the CPU
+/// found at run time), all on data in cache.
 pub fn simulate_discrete(
     discrete: &Discrete,
     inputs: &[Vec<f64>],
@@ -134,70 +134,45 @@ pub fn simulate_discrete(
     let n_samples = inputs.len();
     let u = Mat::from_fn(m, n_samples, |row, col| inputs[col][row]);
     let mut states = Mat::<f64>::zeros(n, n_samples);
-    // input terms of every step at once: x_k ← Γ_current u_{k−1} + Γ_next u_k for k ≥ 1
-    let (first, mut rest) = states.as_mut().split_at_col_mut(1);
-    first
-        .col_mut(0)
+    states
+        .col_as_slice_mut(0)
         .iter_mut()
         .zip(x0)
         .for_each(|(entry, value)| *entry = *value);
-    if n_samples > 1 {
-        let previous_inputs = u.as_ref().subcols(0, n_samples - 1);
-        let current_inputs = u.as_ref().subcols(1, n_samples - 1);
-        matmul(
-            rest.as_mut(),
-            Accum::Replace,
-            discrete.gamma_foh_current.as_ref(),
-            previous_inputs,
-            1.0,
-            Par::Seq,
-        );
-        matmul(
-            rest.as_mut(),
-            Accum::Add,
-            discrete.gamma_foh_next.as_ref(),
-            current_inputs,
-            1.0,
-            Par::Seq,
-        );
-    }
-    for step in 1..n_samples {
-        let (done, mut todo) = states.as_mut().split_at_col_mut(step);
-        matmul(
-            todo.as_mut().subcols_mut(0, 1),
-            Accum::Add,
-            discrete.phi.as_ref(),
-            done.as_ref().subcols(step - 1, 1),
-            1.0,
-            Par::Seq,
-        );
-    }
-    if let Some(step) =
-        (0..n_samples).find(|&col| states.col(col).iter().any(|value| !value.is_finite()))
+    let mut outputs = Mat::<f64>::zeros(discrete.c.nrows(), n_samples);
+    matmul(
+        outputs.as_mut(),
+        Accum::Replace,
+        discrete.d.as_ref(),
+        u.as_ref(),
+        1.0,
+        Par::Seq,
+    );
+    pulp::Arch::new().dispatch(Propagate {
+        phi_columns: &column_major(&discrete.phi),
+        current_columns: &column_major(&discrete.gamma_foh_current),
+        next_columns: &column_major(&discrete.gamma_foh_next),
+        c_rows: &column_major(&discrete.c.transpose().to_owned()),
+        inputs: &u,
+        states: &mut states,
+        outputs: &mut outputs,
+    });
+    // a non-finite value never becomes finite again (inf·0 and inf − inf are NaN), so the last
+    // state tells whether any step overflowed
+    if states
+        .col(n_samples - 1)
+        .iter()
+        .any(|value| !value.is_finite())
     {
+        let step = (0..n_samples)
+            .find(|&col| states.col(col).iter().any(|value| !value.is_finite()))
+            .unwrap_or(n_samples - 1);
         return Err(LtiError::Overflow {
             what: "state",
             step,
             dt: discrete.dt,
         });
     }
-    let mut outputs = Mat::<f64>::zeros(discrete.c.nrows(), n_samples);
-    matmul(
-        outputs.as_mut(),
-        Accum::Replace,
-        discrete.c.as_ref(),
-        states.as_ref(),
-        1.0,
-        Par::Seq,
-    );
-    matmul(
-        outputs.as_mut(),
-        Accum::Add,
-        discrete.d.as_ref(),
-        u.as_ref(),
-        1.0,
-        Par::Seq,
-    );
     Ok(TimeResponse {
         t: (0..n_samples)
             .map(|step| step as f64 * discrete.dt)
@@ -205,6 +180,138 @@ pub fn simulate_discrete(
         states,
         outputs,
     })
+}
+
+/// The recursion `x_k = Φ x_{k−1} + Γ_current u_{k−1} + Γ_next u_k` over the columns of `states`
+/// (column 0 holds x₀, the others zeros) and `y_k += C x_k` over the columns of `outputs` (which
+/// hold `D u_k`), compiled for the SIMD instruction set found at run time.
+struct Propagate<'a> {
+    /// Φ, column-major.
+    phi_columns: &'a [f64],
+    /// Γ_current, column-major.
+    current_columns: &'a [f64],
+    /// Γ_next, column-major.
+    next_columns: &'a [f64],
+    /// The input samples, `n_inputs × n_samples`.
+    inputs: &'a Mat<f64>,
+    /// C, row-major.
+    c_rows: &'a [f64],
+    states: &'a mut Mat<f64>,
+    outputs: &'a mut Mat<f64>,
+}
+
+impl pulp::WithSimd for Propagate<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let n = self.states.nrows();
+        let mut previous = self.states.col_as_slice(0).to_vec();
+        for step in 0..self.states.ncols() {
+            if step > 0 {
+                let column = self.states.col_as_slice_mut(step);
+                add_product(self.phi_columns, &previous, column);
+                add_product(
+                    self.current_columns,
+                    self.inputs.col_as_slice(step - 1),
+                    column,
+                );
+                add_product(self.next_columns, self.inputs.col_as_slice(step), column);
+                previous.copy_from_slice(column);
+            }
+            let output = self.outputs.col_as_slice_mut(step);
+            for (output_idx, value) in output.iter_mut().enumerate() {
+                *value += dot(
+                    &self.c_rows[output_idx * n..(output_idx + 1) * n],
+                    &previous,
+                );
+            }
+        }
+    }
+}
+
+/// Entries of a matrix in column-major order.
+fn column_major(matrix: &Mat<f64>) -> Vec<f64> {
+    (0..matrix.ncols())
+        .flat_map(|col| (0..matrix.nrows()).map(move |row| matrix[(row, col)]))
+        .collect()
+}
+
+/// `Σ a_i b_i` with eight partial sums, so that it vectorizes.
+#[inline(always)]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    const LANES: usize = 8;
+    let (a_chunks, b_chunks) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+    let tail: f64 = a_chunks
+        .remainder()
+        .iter()
+        .zip(b_chunks.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    let mut sums = [0.0; LANES];
+    for (x, y) in a_chunks.zip(b_chunks) {
+        for lane in 0..LANES {
+            sums[lane] = x[lane].mul_add(y[lane], sums[lane]);
+        }
+    }
+    sums.iter().sum::<f64>() + tail
+}
+
+/// `out += M x` for a column-major `out.len() × x.len()` matrix `M`: register-blocked axpy columns,
+/// written so that the compiler vectorizes it inside [`Propagate`] (AVX2/FMA when present).
+#[inline(always)]
+fn add_product(matrix: &[f64], x: &[f64], out: &mut [f64]) {
+    let row0 = add_product_rows::<32>(matrix, x, out, 0);
+    let row0 = add_product_rows::<16>(matrix, x, out, row0);
+    let row0 = add_product_rows::<4>(matrix, x, out, row0);
+    add_product_rows::<1>(matrix, x, out, row0);
+}
+
+/// [`add_product`] for rows `row0 ..` in blocks of `BLOCK` rows while whole blocks fit; returns the
+/// first row not done.
+#[inline(always)]
+fn add_product_rows<const BLOCK: usize>(
+    matrix: &[f64],
+    x: &[f64],
+    out: &mut [f64],
+    mut row0: usize,
+) -> usize {
+    let n = out.len();
+    while row0 + BLOCK <= n {
+        // two sets of partial sums (even and odd columns) keep twice as many FMA chains in flight
+        let mut even = [0.0; BLOCK];
+        let mut odd = [0.0; BLOCK];
+        let block_at = |col: usize| -> &[f64; BLOCK] {
+            let start = col * n + row0;
+            matrix[start..start + BLOCK]
+                .try_into()
+                .expect("slice of BLOCK entries")
+        };
+        let pairs = x.chunks_exact(2);
+        let last = pairs
+            .remainder()
+            .first()
+            .map(|&x_last| (x.len() - 1, x_last));
+        for (pair_idx, pair) in pairs.enumerate() {
+            let (first, second) = (block_at(2 * pair_idx), block_at(2 * pair_idx + 1));
+            for (sum, entry) in even.iter_mut().zip(first) {
+                *sum = entry.mul_add(pair[0], *sum);
+            }
+            for (sum, entry) in odd.iter_mut().zip(second) {
+                *sum = entry.mul_add(pair[1], *sum);
+            }
+        }
+        if let Some((col, x_col)) = last {
+            for (sum, entry) in even.iter_mut().zip(block_at(col)) {
+                *sum = entry.mul_add(x_col, *sum);
+            }
+        }
+        for ((target, even), odd) in out[row0..row0 + BLOCK].iter_mut().zip(even).zip(odd) {
+            *target += even + odd;
+        }
+        row0 += BLOCK;
+    }
+    row0
 }
 
 fn check_vector(

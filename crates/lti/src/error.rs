@@ -106,7 +106,9 @@ pub enum LtiError {
     #[error("lti: no input samples, expected at least one (the sample at t = 0)")]
     NoSamples,
     /// The matrix exponential or the simulated state overflowed (an unstable system over a long time).
-    #[error("lti: {what} is not finite at step {step} (dt = {dt} s): the system grows beyond f64 range")]
+    #[error(
+        "lti: {what} is not finite at step {step} (dt = {dt} s): the system grows beyond f64 range"
+    )]
     Overflow {
         /// "transition matrix" or "state".
         what: &'static str,
@@ -140,7 +142,9 @@ pub enum LtiError {
         im: f64,
     },
     /// The nonsymmetric eigensolver did not converge.
-    #[error("lti: the eigenvalue iteration did not converge for the {n_states}×{n_states} matrix A")]
+    #[error(
+        "lti: the eigenvalue iteration did not converge for the {n_states}×{n_states} matrix A"
+    )]
     EigenNoConvergence {
         /// Size of A.
         n_states: usize,

@@ -100,63 +100,124 @@ impl Siso {
                 return Err(LtiError::InvalidFrequency { value: part });
             }
         }
-        let n = self.n_states;
-        let at_pole = LtiError::FrequencyAtPole { re: s.re, im: s.im };
-        if n == 0 {
+        if self.n_states == 0 {
             return Ok(Complex64::new(self.feedthrough, 0.0));
         }
-        // row i of sI − H; only columns ≥ i − 1 are written (the rest is never read)
-        let fill_row = |row_idx: usize, row: &mut [Complex64]| {
-            let h_row = &self.hessenberg[row_idx * n..(row_idx + 1) * n];
-            for col in row_idx.saturating_sub(1)..n {
-                row[col] = Complex64::new(-h_row[col], 0.0);
-            }
-            row[row_idx] += s;
+        let value = pulp::Arch::new().dispatch(Eliminate { channel: self, s });
+        match value {
+            Some(value) if value.re.is_finite() && value.im.is_finite() => Ok(value),
+            _ => Err(LtiError::FrequencyAtPole { re: s.re, im: s.im }),
+        }
+    }
+
+    /// `G(s)` by bordered elimination, or None at an exactly singular pivot. Rows are kept as
+    /// separate real and imaginary parts so that the row updates vectorize.
+    #[inline(always)]
+    fn eliminate(&self, s: Complex64) -> Option<Complex64> {
+        let n = self.n_states;
+        let mut pivot = SplitRow::zeros(n);
+        let mut next = SplitRow::zeros(n);
+        let mut border = SplitRow {
+            re: self.output.clone(),
+            im: vec![0.0; n],
+            rhs: Complex64::new(0.0, 0.0),
         };
-        let mut pivot_row = vec![Complex64::new(0.0, 0.0); n];
-        let mut next_row = pivot_row.clone();
-        fill_row(0, &mut pivot_row);
-        let mut pivot_rhs = Complex64::new(self.input[0], 0.0);
-        let mut border: Vec<Complex64> = self
-            .output
-            .iter()
-            .map(|&value| Complex64::new(value, 0.0))
-            .collect();
-        let mut border_rhs = Complex64::new(0.0, 0.0);
+        self.fill_row(0, s, &mut pivot);
         for k in 0..n {
             if k + 1 < n {
-                fill_row(k + 1, &mut next_row);
-                let mut next_rhs = Complex64::new(self.input[k + 1], 0.0);
-                if next_row[k].l1_norm() > pivot_row[k].l1_norm() {
-                    std::mem::swap(&mut pivot_row, &mut next_row);
-                    std::mem::swap(&mut pivot_rhs, &mut next_rhs);
+                self.fill_row(k + 1, s, &mut next);
+                if next.entry(k).l1_norm() > pivot.entry(k).l1_norm() {
+                    std::mem::swap(&mut pivot, &mut next);
                 }
-                if pivot_row[k] == Complex64::new(0.0, 0.0) {
-                    return Err(at_pole);
+                let pivot_value = pivot.entry(k);
+                if pivot_value == Complex64::new(0.0, 0.0) {
+                    return None;
                 }
-                let next_factor = next_row[k] / pivot_row[k];
-                let border_factor = border[k] / pivot_row[k];
-                for col in k + 1..n {
-                    next_row[col] -= next_factor * pivot_row[col];
-                    border[col] -= border_factor * pivot_row[col];
-                }
-                next_rhs -= next_factor * pivot_rhs;
-                border_rhs -= border_factor * pivot_rhs;
-                std::mem::swap(&mut pivot_row, &mut next_row);
-                pivot_rhs = next_rhs;
+                next.subtract(next.entry(k) / pivot_value, &pivot, k + 1);
+                border.subtract(border.entry(k) / pivot_value, &pivot, k + 1);
+                std::mem::swap(&mut pivot, &mut next);
             } else {
-                if pivot_row[k] == Complex64::new(0.0, 0.0) {
-                    return Err(at_pole);
+                let pivot_value = pivot.entry(k);
+                if pivot_value == Complex64::new(0.0, 0.0) {
+                    return None;
                 }
-                border_rhs -= border[k] / pivot_row[k] * pivot_rhs;
+                border.rhs -= border.entry(k) / pivot_value * pivot.rhs;
             }
         }
-        let value = Complex64::new(self.feedthrough, 0.0) - border_rhs;
-        if value.re.is_finite() && value.im.is_finite() {
-            Ok(value)
-        } else {
-            Err(at_pole)
+        Some(Complex64::new(self.feedthrough, 0.0) - border.rhs)
+    }
+
+    /// Row `row_idx` of `sI − H` with right-hand side `(Qᵀb)_row`; only columns ≥ `row_idx − 1`
+    /// are written (the others are never read).
+    #[inline(always)]
+    fn fill_row(&self, row_idx: usize, s: Complex64, row: &mut SplitRow) {
+        let n = self.n_states;
+        let first = row_idx.saturating_sub(1);
+        let h_row = &self.hessenberg[row_idx * n + first..(row_idx + 1) * n];
+        for ((re, im), h) in row.re[first..]
+            .iter_mut()
+            .zip(&mut row.im[first..])
+            .zip(h_row)
+        {
+            *re = -h;
+            *im = 0.0;
         }
+        row.re[row_idx] += s.re;
+        row.im[row_idx] += s.im;
+        row.rhs = Complex64::new(self.input[row_idx], 0.0);
+    }
+}
+
+/// [`Siso::eliminate`] compiled for the SIMD instruction set found at run time.
+struct Eliminate<'a> {
+    channel: &'a Siso,
+    s: Complex64,
+}
+
+impl pulp::WithSimd for Eliminate<'_> {
+    type Output = Option<Complex64>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Option<Complex64> {
+        self.channel.eliminate(self.s)
+    }
+}
+
+/// A complex row with its right-hand side, real and imaginary parts stored apart.
+struct SplitRow {
+    re: Vec<f64>,
+    im: Vec<f64>,
+    rhs: Complex64,
+}
+
+impl SplitRow {
+    fn zeros(n: usize) -> SplitRow {
+        SplitRow {
+            re: vec![0.0; n],
+            im: vec![0.0; n],
+            rhs: Complex64::new(0.0, 0.0),
+        }
+    }
+
+    #[inline(always)]
+    fn entry(&self, col: usize) -> Complex64 {
+        Complex64::new(self.re[col], self.im[col])
+    }
+
+    /// `self −= factor·other` over columns `from ..` and on the right-hand side.
+    #[inline(always)]
+    fn subtract(&mut self, factor: Complex64, other: &SplitRow, from: usize) {
+        let (f_re, f_im) = (factor.re, factor.im);
+        for (((re, im), o_re), o_im) in self.re[from..]
+            .iter_mut()
+            .zip(&mut self.im[from..])
+            .zip(&other.re[from..])
+            .zip(&other.im[from..])
+        {
+            *re = f_im.mul_add(*o_im, (-f_re).mul_add(*o_re, *re));
+            *im = (-f_im).mul_add(*o_re, (-f_re).mul_add(*o_im, *im));
+        }
+        self.rhs -= factor * other.rhs;
     }
 }
 

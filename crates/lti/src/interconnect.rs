@@ -59,8 +59,8 @@ pub fn feedback(plant: &StateSpace, controller: &StateSpace) -> Result<StateSpac
         .transpose()
         .to_owned();
     let (cp, dp) = (&read * &plant.c, &read * &plant.d);
-    let loop_matrix = Mat::<f64>::identity(plant.n_inputs(), plant.n_inputs())
-        + &route * &controller.d * &dp;
+    let loop_matrix =
+        Mat::<f64>::identity(plant.n_inputs(), plant.n_inputs()) + &route * &controller.d * &dp;
     let inverse = inverse_checked(&loop_matrix)?;
     // u_p = M v + F_p x_p + F_k x_k
     let m = inverse;

@@ -42,7 +42,10 @@ fn second_order_and_first_order_lag_responses_match_their_formulas() {
         for (&w, value) in grid.iter().zip(&response) {
             let expected = formula(Complex64::new(0.0, w));
             // backward-stable solve: relative error ≲ ε·κ(jωI − A) ≈ ε‖A‖/(2ζω²)·… ≤ 1e-13 here
-            assert!((value - expected).norm() <= 1e-11 * expected.norm(), "ω = {w}");
+            assert!(
+                (value - expected).norm() <= 1e-11 * expected.norm(),
+                "ω = {w}"
+            );
         }
     }
 }
@@ -89,7 +92,10 @@ fn dense_80_state_response_matches_the_modal_sum() {
             .sum();
         // both sides carry round-off ≈ ε·‖A‖·|peak| ≈ 1e-16·2e3·1e2; compare to the largest modal term
         let scale: f64 = expected.norm().max(1.0);
-        assert!((value - expected).norm() < 1e-9 * scale, "ω = {omega}: {value} vs {expected}");
+        assert!(
+            (value - expected).norm() < 1e-9 * scale,
+            "ω = {omega}: {value} vs {expected}"
+        );
     }
 }
 
@@ -144,7 +150,10 @@ fn adaptive_grid_resolves_every_lightly_damped_peak() {
             .find(|pole| pole.im > 0.0 && relative_error(pole.natural_frequency, omega) < 1e-9)
             .unwrap();
         let sigma = zeta * omega;
-        let in_band = grid.iter().filter(|&&w| (w - pole.im).abs() <= sigma).count();
+        let in_band = grid
+            .iter()
+            .filter(|&&w| (w - pole.im).abs() <= sigma)
+            .count();
         // sinh spacing of 16 points over ±20σ puts 4 of them within one half-bandwidth
         assert!(in_band >= 4, "{in_band} points within ±σ of {omega}");
         let peak = resonance_peak(|w| channel.response(w), pole).unwrap();
@@ -172,7 +181,11 @@ fn resonance_peak_of_a_second_order_mode_matches_the_closed_form() {
     let (omega, zeta) = (30.0, 0.01);
     let sys = oscillator(omega, zeta);
     let channel = siso(&sys, 0, 0).unwrap();
-    let pole = poles(&sys).unwrap().into_iter().find(|pole| pole.im > 0.0).unwrap();
+    let pole = poles(&sys)
+        .unwrap()
+        .into_iter()
+        .find(|pole| pole.im > 0.0)
+        .unwrap();
     let peak = resonance_peak(|w| channel.response(w), &pole).unwrap();
     let peak_omega = omega * (1.0 - 2.0 * zeta * zeta).sqrt();
     let peak_gain = 1.0 / (2.0 * zeta * (1.0 - zeta * zeta).sqrt());

@@ -10,7 +10,9 @@ use common::{pd, polynomial, relative_error, rocket, Bending};
 
 /// A deliberately coarse grid (10 points per decade): refinement, not the grid, sets the accuracy.
 fn coarse_grid() -> Vec<f64> {
-    (0..=50).map(|k| 0.01 * 10f64.powf(k as f64 / 10.0)).collect()
+    (0..=50)
+        .map(|k| 0.01 * 10f64.powf(k as f64 / 10.0))
+        .collect()
 }
 
 /// Refined crossings: the Illinois bracket is ≤ 1e-12·ω wide, so crossing frequencies are good to
@@ -58,7 +60,7 @@ fn phase_margin_of_k_over_s_s_plus_1() {
     let expected = 90.0 - crossover.atan().to_degrees();
     assert!((result.phase_margins[0].margin_deg - expected).abs() < CROSSING_TOLERANCE);
     assert!((expected - 51.827).abs() < 1e-3); // the textbook value
-    // the phase tends to −180° only at infinite frequency: no phase crossover
+                                               // the phase tends to −180° only at infinite frequency: no phase crossover
     assert!(result.gain_margins.is_empty());
 }
 
@@ -72,11 +74,11 @@ fn conditionally_stable_loop_has_a_low_and_a_high_gain_margin() {
     let magnitude = |w: f64| gain * (1.0 + w * w) / (w.powi(3) * (1.0 + w * w / 100.0));
     let roots = [(9.0 - 41.0_f64.sqrt()) / 2.0, (9.0 + 41.0_f64.sqrt()) / 2.0];
     assert_eq!(result.gain_margins.len(), 2);
-    for (crossing, (root, kind)) in result
-        .gain_margins
-        .iter()
-        .zip(roots.into_iter().zip([GainMarginKind::Low, GainMarginKind::High]))
-    {
+    for (crossing, (root, kind)) in result.gain_margins.iter().zip(
+        roots
+            .into_iter()
+            .zip([GainMarginKind::Low, GainMarginKind::High]),
+    ) {
         assert!(relative_error(crossing.omega, root) < CROSSING_TOLERANCE);
         assert!((crossing.margin_db + 20.0 * magnitude(root).log10()).abs() < CROSSING_TOLERANCE);
         assert_eq!(crossing.kind, kind);
@@ -101,8 +103,8 @@ fn unstable_vehicle_with_actuator_lag_has_its_low_gain_margin_at_dc() {
     assert_eq!(dc.kind, GainMarginKind::Low);
     let high = result.gain_margins[1];
     let omega = ((1.0 - 2.0 * tau * kp / kd) / (tau * tau)).sqrt();
-    let magnitude =
-        (kp * kp + kd * kd * omega * omega).sqrt() / ((omega * omega + mu) * (1.0 + (tau * omega).powi(2)));
+    let magnitude = (kp * kp + kd * kd * omega * omega).sqrt()
+        / ((omega * omega + mu) * (1.0 + (tau * omega).powi(2)));
     assert!(relative_error(high.omega, omega) < CROSSING_TOLERANCE);
     assert!((high.margin_db + 20.0 * magnitude.log10()).abs() < CROSSING_TOLERANCE);
     assert_eq!(high.kind, GainMarginKind::High);
@@ -119,12 +121,15 @@ fn nyquist_and_poles(plant: &StateSpace, controller: &StateSpace, grid: &[f64]) 
     )
     .unwrap();
     let open_loop_poles = poles(&open_loop).unwrap();
-    let count =
-        nyquist_closed_loop_unstable_count(|s| channel.transfer(s), &open_loop_poles, grid).unwrap();
+    let count = nyquist_closed_loop_unstable_count(|s| channel.transfer(s), &open_loop_poles, grid)
+        .unwrap();
     let closed_loop_poles = poles(&feedback(plant, controller).unwrap()).unwrap();
     // the comparison is meaningful only away from marginal stability
     assert!(closed_loop_poles.iter().all(|pole| pole.re.abs() > 1e-6));
-    let unstable = closed_loop_poles.iter().filter(|pole| pole.re > 0.0).count() as i32;
+    let unstable = closed_loop_poles
+        .iter()
+        .filter(|pole| pole.re > 0.0)
+        .count() as i32;
     (count.closed_loop_unstable, unstable)
 }
 
@@ -135,7 +140,11 @@ fn nyquist_count_matches_poles_for_an_unstable_rigid_vehicle_under_pd() {
     // characteristic polynomial s² + kd s + (kp − μ): RHP roots 0, 1, 2 for these gains
     for (kp, kd, expected) in [(8.0, 2.0, 0), (2.0, 2.0, 1), (8.0, -1.0, 2), (6.0, 0.5, 0)] {
         let (nyquist, from_poles) = nyquist_and_poles(&plant, &pd(kp, kd), &coarse_grid());
-        assert_eq!((nyquist, from_poles), (expected, expected), "kp {kp}, kd {kd}");
+        assert_eq!(
+            (nyquist, from_poles),
+            (expected, expected),
+            "kp {kp}, kd {kd}"
+        );
         let closed = poles(&feedback(&plant, &pd(kp, kd)).unwrap()).unwrap();
         let product = closed[0].re * closed[1].re - closed[0].im * closed[1].im;
         let sum = closed[0].re + closed[1].re;
@@ -168,12 +177,19 @@ fn nyquist_count_matches_poles_with_an_integrator_and_a_triple_integrator() {
             .unwrap();
             let closed = poles(&feedback(&plant, &controller).unwrap()).unwrap();
             let unstable = closed.iter().filter(|pole| pole.re > 0.0).count() as i32;
-            assert_eq!(count.closed_loop_unstable, unstable, "gain {gain}, {denominator:?}");
+            assert_eq!(
+                count.closed_loop_unstable, unstable,
+                "gain {gain}, {denominator:?}"
+            );
             assert_eq!(count.open_loop_unstable, 0);
             seen[usize::from(unstable > 0)] = true;
         }
     }
-    assert_eq!(seen, [true, true], "both stable and unstable loops were exercised");
+    assert_eq!(
+        seen,
+        [true, true],
+        "both stable and unstable loops were exercised"
+    );
 }
 
 #[test]

@@ -20,7 +20,12 @@ fn bad_matrices_and_names_are_errors() {
     a[(1, 0)] = f64::NAN;
     assert!(matches!(
         with(a, ok.b.clone(), names()),
-        Err(LtiError::NonFiniteEntry { matrix: "A", row: 1, col: 0, .. })
+        Err(LtiError::NonFiniteEntry {
+            matrix: "A",
+            row: 1,
+            col: 0,
+            ..
+        })
     ));
     let mut b = ok.b.clone();
     b[(0, 0)] = f64::INFINITY;
@@ -57,7 +62,10 @@ fn bad_matrices_and_names_are_errors() {
         Mat::zeros(1, 2),
         SignalNames::new(&[], &["u", "u"], &["y"]),
     );
-    assert!(matches!(duplicate, Err(LtiError::DuplicateName { list: "input", .. })));
+    assert!(matches!(
+        duplicate,
+        Err(LtiError::DuplicateName { list: "input", .. })
+    ));
     // a field changed after construction is caught by every function
     let mut changed = ok.clone();
     changed.d[(0, 0)] = f64::NAN;
@@ -85,21 +93,37 @@ fn bad_time_steps_samples_and_frequencies_are_errors() {
         ));
     }
     let samples = vec![vec![0.0]; 3];
-    assert_eq!(simulate(&sys, 0.01, &[], &[0.0, 0.0]), Err(LtiError::NoSamples));
+    assert_eq!(
+        simulate(&sys, 0.01, &[], &[0.0, 0.0]),
+        Err(LtiError::NoSamples)
+    );
     assert!(matches!(
         simulate(&sys, 0.01, &samples, &[0.0]),
-        Err(LtiError::LengthMismatch { what: "initial state", found: 1, expected: 2, .. })
+        Err(LtiError::LengthMismatch {
+            what: "initial state",
+            found: 1,
+            expected: 2,
+            ..
+        })
     ));
     let mut bad = samples.clone();
     bad[2] = vec![0.0, 1.0];
     assert!(matches!(
         simulate(&sys, 0.01, &bad, &[0.0, 0.0]),
-        Err(LtiError::LengthMismatch { what: "input sample", index: 2, .. })
+        Err(LtiError::LengthMismatch {
+            what: "input sample",
+            index: 2,
+            ..
+        })
     ));
     bad[2] = vec![f64::NAN];
     assert!(matches!(
         simulate(&sys, 0.01, &bad, &[0.0, 0.0]),
-        Err(LtiError::NonFiniteValue { what: "input sample", index: 2, .. })
+        Err(LtiError::NonFiniteValue {
+            what: "input sample",
+            index: 2,
+            ..
+        })
     ));
     // e^{100 · 1000} overflows: an error, not infinities
     let unstable = StateSpace::from_transfer_function(&[1.0], &[1.0, -100.0], "u", "y").unwrap();
@@ -108,7 +132,14 @@ fn bad_time_steps_samples_and_frequencies_are_errors() {
         Err(LtiError::Overflow { .. })
     ));
     let growing = simulate(&unstable, 1.0, &vec![vec![0.0]; 10], &[1.0]);
-    assert!(matches!(growing, Err(LtiError::Overflow { what: "state", step: 8, .. })));
+    assert!(matches!(
+        growing,
+        Err(LtiError::Overflow {
+            what: "state",
+            step: 8,
+            ..
+        })
+    ));
     for omega in [-1.0, f64::NAN] {
         assert!(matches!(
             frequency_response(&sys, 0, 0, &[omega]),
@@ -117,7 +148,11 @@ fn bad_time_steps_samples_and_frequencies_are_errors() {
     }
     assert!(matches!(
         siso(&sys, 1, 0),
-        Err(LtiError::IndexOutOfRange { what: "input", index: 1, len: 1 })
+        Err(LtiError::IndexOutOfRange {
+            what: "input",
+            index: 1,
+            len: 1
+        })
     ));
     let integrator = StateSpace::from_transfer_function(&[1.0], &[1.0, 0.0], "u", "y").unwrap();
     assert!(matches!(
@@ -125,7 +160,12 @@ fn bad_time_steps_samples_and_frequencies_are_errors() {
         Err(LtiError::FrequencyAtPole { .. })
     ));
     let channel = siso(&sys, 0, 0).unwrap();
-    for grid in [vec![1.0], vec![1.0, 1.0], vec![2.0, 1.0], vec![1.0, f64::NAN]] {
+    for grid in [
+        vec![1.0],
+        vec![1.0, 1.0],
+        vec![2.0, 1.0],
+        vec![1.0, f64::NAN],
+    ] {
         assert!(matches!(
             margins(|omega| channel.response(omega), &grid),
             Err(LtiError::InvalidGrid { .. })
@@ -182,7 +222,11 @@ fn series_multiplies_and_feedback_closes_the_loop_with_feedthrough() {
 
 fn sample_system() -> StateSpace {
     StateSpace::new(
-        faer::mat![[0.0, 1.0, 0.0], [-4.0, -0.4, 1e-300], [0.1, 2.5e10, -1.0 / 3.0]],
+        faer::mat![
+            [0.0, 1.0, 0.0],
+            [-4.0, -0.4, 1e-300],
+            [0.1, 2.5e10, -1.0 / 3.0]
+        ],
         faer::mat![[0.0, 1.0], [1.0, -2.0], [0.5, 0.0]],
         faer::mat![[1.0, 0.0, 0.0], [0.0, 0.0, std::f64::consts::PI]],
         faer::mat![[0.0, 0.0], [0.0, 1e-7]],
@@ -203,7 +247,10 @@ fn json_round_trips_exactly_and_rejects_foreign_documents() {
     assert!(text.contains("\"format\": \"clusterflex-lti-state-space\""));
     let wrong_shape = text.replacen("[\n      0.0,\n      0.0\n    ]", "[\n      0.0\n    ]", 1);
     assert_ne!(wrong_shape, text);
-    assert!(matches!(from_json(&wrong_shape), Err(LtiError::ShapeMismatch { .. })));
+    assert!(matches!(
+        from_json(&wrong_shape),
+        Err(LtiError::ShapeMismatch { .. })
+    ));
     let foreign = text.replace("clusterflex-lti-state-space", "something-else");
     assert!(matches!(from_json(&foreign), Err(LtiError::Json { .. })));
     assert!(matches!(from_json("{"), Err(LtiError::Json { .. })));
@@ -216,7 +263,15 @@ fn csv_files_hold_every_matrix_and_name_exactly() {
     let names: Vec<&str> = files.iter().map(|(name, _)| name.as_str()).collect();
     assert_eq!(
         names,
-        ["A.csv", "B.csv", "C.csv", "D.csv", "states.csv", "inputs.csv", "outputs.csv"]
+        [
+            "A.csv",
+            "B.csv",
+            "C.csv",
+            "D.csv",
+            "states.csv",
+            "inputs.csv",
+            "outputs.csv"
+        ]
     );
     let parse = |text: &str| -> Vec<Vec<f64>> {
         text.lines()

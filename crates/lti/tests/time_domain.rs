@@ -43,7 +43,9 @@ fn poles_of_block_diagonal_oscillators_are_recovered() {
         for (member, pole) in found[2 * pair_idx..2 * pair_idx + 2].iter().enumerate() {
             assert!(relative_error(pole.natural_frequency, omega) < tolerance);
             assert!((pole.damping_ratio - zeta).abs() < tolerance);
-            assert!(relative_error(pole.frequency_hz, omega / (2.0 * std::f64::consts::PI)) < tolerance);
+            assert!(
+                relative_error(pole.frequency_hz, omega / (2.0 * std::f64::consts::PI)) < tolerance
+            );
             // conjugate pair, positive imaginary part first
             let damped = omega * (1.0 - zeta * zeta).sqrt();
             let sign = if member == 0 { 1.0 } else { -1.0 };
@@ -53,16 +55,26 @@ fn poles_of_block_diagonal_oscillators_are_recovered() {
     for pole in &found {
         // A v = λ v with unit ‖v‖: backward-stable residual ≲ ε‖A‖·n
         let lambda = Complex64::new(pole.re, pole.im);
-        let norm: f64 = pole.eigenvector.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        let norm: f64 = pole
+            .eigenvector
+            .iter()
+            .map(|z| z.norm_sqr())
+            .sum::<f64>()
+            .sqrt();
         assert!((norm - 1.0).abs() < 10.0 * n as f64 * EPS);
         let residual = (0..n)
             .map(|row| {
-                let av: Complex64 = (0..n).map(|col| a[(row, col)] * pole.eigenvector[col]).sum();
+                let av: Complex64 = (0..n)
+                    .map(|col| a[(row, col)] * pole.eigenvector[col])
+                    .sum();
                 (av - lambda * pole.eigenvector[row]).norm_sqr()
             })
             .sum::<f64>()
             .sqrt();
-        assert!(residual < 100.0 * n as f64 * EPS * 22500.0, "residual {residual}");
+        assert!(
+            residual < 100.0 * n as f64 * EPS * 22500.0,
+            "residual {residual}"
+        );
         // the largest entry is real and positive
         let largest = pole
             .eigenvector
@@ -77,14 +89,13 @@ fn poles_of_block_diagonal_oscillators_are_recovered() {
 fn poles_of_a_companion_matrix_are_the_polynomial_roots() {
     let real_roots = [-1.0, -2.0, -3.5, 0.3];
     let pairs = [(-0.5, 2.0), (-0.05, 7.0)];
-    let sys = StateSpace::from_transfer_function(
-        &[1.0],
-        &polynomial(&real_roots, &pairs),
-        "u",
-        "y",
-    )
-    .unwrap();
-    let mut expected: Vec<Complex64> = real_roots.iter().map(|&re| Complex64::new(re, 0.0)).collect();
+    let sys =
+        StateSpace::from_transfer_function(&[1.0], &polynomial(&real_roots, &pairs), "u", "y")
+            .unwrap();
+    let mut expected: Vec<Complex64> = real_roots
+        .iter()
+        .map(|&re| Complex64::new(re, 0.0))
+        .collect();
     for &(re, im) in &pairs {
         expected.push(Complex64::new(re, im));
         expected.push(Complex64::new(re, -im));
@@ -102,7 +113,9 @@ fn poles_of_a_companion_matrix_are_the_polynomial_roots() {
     }
     let unstable = found.iter().filter(|pole| pole.re > 0.0).count();
     assert_eq!(unstable, 1);
-    assert!(found.windows(2).all(|pair| pair[0].natural_frequency <= pair[1].natural_frequency));
+    assert!(found
+        .windows(2)
+        .all(|pair| pair[0].natural_frequency <= pair[1].natural_frequency));
 }
 
 /// Closed form of the unit-mass oscillator `ẍ + 2ζωẋ + ω²x = ω²u` (see common::oscillator):
@@ -167,7 +180,8 @@ fn first_order_hold_is_exact_for_a_ramp_and_zero_order_hold_is_not() {
         // homogeneous part: h(0) = offset, h'(0) = −ramp
         let coefficient_sin = (-ramp + sigma * offset) / damped;
         ramp * t - offset
-            + (-sigma * t).exp() * (offset * (damped * t).cos() + coefficient_sin * (damped * t).sin())
+            + (-sigma * t).exp()
+                * (offset * (damped * t).cos() + coefficient_sin * (damped * t).sin())
     };
     let discrete = discretize(&sys, dt).unwrap();
     let mut zoh_state = [0.0, 0.0];
@@ -204,4 +218,75 @@ fn energy_of_an_undamped_oscillator_is_conserved_over_1e5_steps() {
         .fold(0.0, f64::max);
     // det Φ = 1 to within a few ε, so energy drifts by ≲ n_steps·few·ε ≈ 1e-10
     assert!(drift < 1e-9, "relative energy drift {drift}");
+}
+
+#[test]
+fn simulation_of_a_multi_input_multi_output_system_matches_the_plain_recursion() {
+    // 37 states (not a multiple of the kernel's row blocks), 3 inputs, 2 outputs, D ≠ 0
+    let (n, m, p) = (37, 3, 2);
+    let entry = |row: usize, col: usize, seed: usize| {
+        (((row * 31 + col * 17 + seed * 7) % 23) as f64 - 11.0) / 11.0
+    };
+    let a = Mat::from_fn(n, n, |row, col| {
+        entry(row, col, 1) * 0.3 - if row == col { 2.0 } else { 0.0 }
+    });
+    let sys = StateSpace::new(
+        a,
+        Mat::from_fn(n, m, |row, col| entry(row, col, 2)),
+        Mat::from_fn(p, n, |row, col| entry(row, col, 3)),
+        Mat::from_fn(p, m, |row, col| entry(row, col, 4)),
+        SignalNames {
+            states: (0..n).map(|idx| format!("x{idx}")).collect(),
+            inputs: (0..m).map(|idx| format!("u{idx}")).collect(),
+            outputs: (0..p).map(|idx| format!("y{idx}")).collect(),
+        },
+    )
+    .unwrap();
+    let dt = 0.01;
+    let n_samples = 500;
+    let inputs: Vec<Vec<f64>> = (0..n_samples)
+        .map(|k| {
+            (0..m)
+                .map(|j| (0.05 * (k * (j + 1)) as f64).sin())
+                .collect()
+        })
+        .collect();
+    let x0: Vec<f64> = (0..n).map(|row| entry(row, 0, 5)).collect();
+    let response = simulate(&sys, dt, &inputs, &x0).unwrap();
+    let discrete = discretize(&sys, dt).unwrap();
+    let mut state = x0.clone();
+    for step in 0..n_samples {
+        if step > 0 {
+            state = (0..n)
+                .map(|row| {
+                    (0..n)
+                        .map(|col| discrete.phi[(row, col)] * state[col])
+                        .sum::<f64>()
+                        + (0..m)
+                            .map(|col| {
+                                discrete.gamma_foh_current[(row, col)] * inputs[step - 1][col]
+                                    + discrete.gamma_foh_next[(row, col)] * inputs[step][col]
+                            })
+                            .sum::<f64>()
+                })
+                .collect();
+        }
+        for (row, expected) in state.iter().enumerate() {
+            // same operations in another order: round-off ≈ n·ε ≈ 1e-14 relative per step
+            assert!(
+                (response.states[(row, step)] - expected).abs() < 1e-12 * (1.0 + expected.abs())
+            );
+        }
+        for row in 0..p {
+            let expected = (0..n)
+                .map(|col| sys.c[(row, col)] * state[col])
+                .sum::<f64>()
+                + (0..m)
+                    .map(|col| sys.d[(row, col)] * inputs[step][col])
+                    .sum::<f64>();
+            assert!(
+                (response.outputs[(row, step)] - expected).abs() < 1e-12 * (1.0 + expected.abs())
+            );
+        }
+    }
 }
