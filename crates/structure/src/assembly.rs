@@ -79,7 +79,9 @@ pub fn frozen_liquid(vehicle: &Vehicle) -> Vec<LiquidLoad> {
                     let d = t.liquid_mass / (t.bottom - top);
                     vec![(top, d), (t.bottom, d)]
                 }
-                TankShape::Sphere => sphere_profile(t.radius, t.density, top, t.bottom, t.liquid_mass),
+                TankShape::Sphere => {
+                    sphere_profile(t.radius, t.density, top, t.bottom, t.liquid_mass)
+                }
             };
             let centroid = profile_centroid(&profile);
             LiquidLoad {
@@ -118,11 +120,15 @@ fn sphere_profile(radius: f64, density: f64, top: f64, bottom: f64, mass: f64) -
     let mut rows: Vec<(f64, f64)> = (0..=N_PIECES)
         .map(|i| {
             let x = top + (bottom - top) * i as f64 / N_PIECES as f64;
-            let d = density * std::f64::consts::PI * (radius * radius - (x - centre).powi(2)).max(0.0);
+            let d =
+                density * std::f64::consts::PI * (radius * radius - (x - centre).powi(2)).max(0.0);
             (x, d)
         })
         .collect();
-    let approx: f64 = rows.windows(2).map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0)).sum();
+    let approx: f64 = rows
+        .windows(2)
+        .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
+        .sum();
     if approx > 0.0 {
         rows.iter_mut().for_each(|r| r.1 *= mass / approx);
     }
@@ -201,7 +207,9 @@ pub enum StructureError {
         connection: String,
     },
     /// A single-beam booster needs two connection points on the core.
-    #[error("booster `{booster}` needs connections at two different stations for the single-beam model")]
+    #[error(
+        "booster `{booster}` needs connections at two different stations for the single-beam model"
+    )]
     SingleBeamNeedsTwoPoints {
         /// Booster name.
         booster: String,
@@ -219,7 +227,9 @@ pub enum StructureError {
         found: usize,
     },
     /// Fewer modes exist than were asked for.
-    #[error("{requested} elastic modes asked for, but the mesh has only {available}: refine the mesh")]
+    #[error(
+        "{requested} elastic modes asked for, but the mesh has only {available}: refine the mesh"
+    )]
     TooFewDofs {
         /// Requested.
         requested: usize,
@@ -249,7 +259,8 @@ fn body_nodes(vehicle: &Vehicle, body_idx: usize, extra: &[f64]) -> Vec<f64> {
     let merge_tol = merge_tolerance(body.length);
     pts.dedup_by(|a, b| (*a - *b).abs() < merge_tol);
     let mesh = vehicle.mesh;
-    let target = (1.0 / mesh.elements_per_metre).min(body.length / mesh.min_elements_per_body as f64);
+    let target =
+        (1.0 / mesh.elements_per_metre).min(body.length / mesh.min_elements_per_body as f64);
     let mut nodes = vec![pts[0]];
     for w in pts.windows(2) {
         let n = ((w[1] - w[0]) / target - 1e-9).ceil().max(1.0) as usize;
@@ -270,7 +281,10 @@ fn node_index(nodes: &[f64], x: f64) -> usize {
 }
 
 /// Build the structure of `vehicle`.
-pub fn build_structure(vehicle: &Vehicle, options: &StructureOptions) -> Result<BeamModel, StructureError> {
+pub fn build_structure(
+    vehicle: &Vehicle,
+    options: &StructureOptions,
+) -> Result<BeamModel, StructureError> {
     let links = connection_links(vehicle, options)?;
     let meshes_nodes: Vec<Vec<f64>> = (0..vehicle.bodies.len())
         .map(|b| {
@@ -278,7 +292,12 @@ pub fn build_structure(vehicle: &Vehicle, options: &StructureOptions) -> Result<
                 .liquid
                 .iter()
                 .filter(|l| l.body == b)
-                .flat_map(|l| l.profile.iter().map(|p| p.0).chain(l.point.map(|p| p.station)))
+                .flat_map(|l| {
+                    l.profile
+                        .iter()
+                        .map(|p| p.0)
+                        .chain(l.point.map(|p| p.station))
+                })
                 .collect();
             for c in &vehicle.connections {
                 if b == 0 {
@@ -288,7 +307,10 @@ pub fn build_structure(vehicle: &Vehicle, options: &StructureOptions) -> Result<
                 }
             }
             if b == 0 {
-                extra.extend([vehicle.sensors.attitude_core_x, vehicle.sensors.rate_gyro_core_x]);
+                extra.extend([
+                    vehicle.sensors.attitude_core_x,
+                    vehicle.sensors.rate_gyro_core_x,
+                ]);
             }
             body_nodes(vehicle, b, &extra)
         })
@@ -311,7 +333,10 @@ pub fn build_structure(vehicle: &Vehicle, options: &StructureOptions) -> Result<
     Ok(model)
 }
 
-fn connection_links(vehicle: &Vehicle, options: &StructureOptions) -> Result<Vec<ConnectionLink>, StructureError> {
+fn connection_links(
+    vehicle: &Vehicle,
+    options: &StructureOptions,
+) -> Result<Vec<ConnectionLink>, StructureError> {
     vehicle
         .connections
         .iter()
@@ -320,9 +345,11 @@ fn connection_links(vehicle: &Vehicle, options: &StructureOptions) -> Result<Vec
             let (k, damping) = match kind {
                 ConnectionKind::Rigid => (0.0, 0.0),
                 ConnectionKind::Elastic => {
-                    let k = c.lateral_stiffness.ok_or_else(|| StructureError::MissingStiffness {
-                        connection: c.name.clone(),
-                    })?;
+                    let k =
+                        c.lateral_stiffness
+                            .ok_or_else(|| StructureError::MissingStiffness {
+                                connection: c.name.clone(),
+                            })?;
                     (k, c.lateral_damping)
                 }
             };
@@ -360,7 +387,12 @@ fn number_dofs(
             let shared: Vec<(usize, usize)> = links
                 .iter()
                 .filter(|l| b > 0 && l.booster == b && l.kind == ConnectionKind::Rigid)
-                .map(|l| (node_index(body_nodes, l.booster_x), 2 * node_index(core_nodes, l.core_x)))
+                .map(|l| {
+                    (
+                        node_index(body_nodes, l.booster_x),
+                        2 * node_index(core_nodes, l.core_x),
+                    )
+                })
                 .collect();
             body_nodes
                 .iter()
@@ -400,8 +432,12 @@ fn follower_rows(
     links: &[ConnectionLink],
 ) -> Result<Vec<[DofRow; 2]>, StructureError> {
     let mine: Vec<&ConnectionLink> = links.iter().filter(|l| l.booster == b).collect();
-    let fwd = mine.iter().min_by(|a, c| a.booster_x.total_cmp(&c.booster_x));
-    let aft = mine.iter().max_by(|a, c| a.booster_x.total_cmp(&c.booster_x));
+    let fwd = mine
+        .iter()
+        .min_by(|a, c| a.booster_x.total_cmp(&c.booster_x));
+    let aft = mine
+        .iter()
+        .max_by(|a, c| a.booster_x.total_cmp(&c.booster_x));
     let (Some(fwd), Some(aft)) = (fwd, aft) else {
         return Err(StructureError::SingleBeamNeedsTwoPoints {
             booster: vehicle.bodies[b].name.clone(),
@@ -446,7 +482,13 @@ fn scatter(out: &mut Triplets, rows: &[&DofRow], m: &[[f64; 4]; 4]) {
 /// Line density of liquid on `body` at station x, from each side (forward, aft). Profile ends within
 /// `tol` (m) of a node count as at the node: a profile computed from another formula for the same
 /// free surface may differ from the mesh's breakpoint in the last bits.
-fn liquid_density(options: &StructureOptions, body: usize, x: f64, from_forward: bool, tol: f64) -> f64 {
+fn liquid_density(
+    options: &StructureOptions,
+    body: usize,
+    x: f64,
+    from_forward: bool,
+    tol: f64,
+) -> f64 {
     options
         .liquid
         .iter()
@@ -484,7 +526,12 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
         let s2 = body.section_at(x2).0;
         let m1 = s1.mass_per_length + liquid_density(options, b, x1, false, merge_tol);
         let m2 = s2.mass_per_length + liquid_density(options, b, x2, true, merge_tol);
-        let rows = [&mesh.dofs[e][0], &mesh.dofs[e][1], &mesh.dofs[e + 1][0], &mesh.dofs[e + 1][1]];
+        let rows = [
+            &mesh.dofs[e][0],
+            &mesh.dofs[e][1],
+            &mesh.dofs[e + 1][0],
+            &mesh.dofs[e + 1][1],
+        ];
         scatter(&mut mass, &rows, &element::mass_matrix(h, m1, m2));
         if mesh.elastic {
             let k = element::stiffness_matrix(h, s1.bending_stiffness, s2.bending_stiffness);
@@ -532,10 +579,16 @@ fn assemble_connections(model: &mut BeamModel) {
         let nc = node_index(&core.nodes, l.core_x);
         let nb = node_index(&booster.nodes, l.booster_x);
         if l.kind == ConnectionKind::Elastic {
-            springs.push((difference(&booster.dofs[nb][0], &core.dofs[nc][0]), l.lateral_stiffness));
+            springs.push((
+                difference(&booster.dofs[nb][0], &core.dofs[nc][0]),
+                l.lateral_stiffness,
+            ));
         }
         if l.rotational_stiffness > 0.0 {
-            springs.push((difference(&booster.dofs[nb][1], &core.dofs[nc][1]), l.rotational_stiffness));
+            springs.push((
+                difference(&booster.dofs[nb][1], &core.dofs[nc][1]),
+                l.rotational_stiffness,
+            ));
         }
     }
     for (row, k) in springs {
@@ -545,7 +598,10 @@ fn assemble_connections(model: &mut BeamModel) {
 
 /// a − b as a DOF row.
 pub fn difference(a: &DofRow, b: &DofRow) -> DofRow {
-    a.iter().copied().chain(b.iter().map(|&(d, c)| (d, -c))).collect()
+    a.iter()
+        .copied()
+        .chain(b.iter().map(|&(d, c)| (d, -c)))
+        .collect()
 }
 
 impl BeamModel {
@@ -558,7 +614,12 @@ impl BeamModel {
         let e = mesh.nodes.partition_point(|&xn| xn <= x).clamp(1, n - 1) - 1;
         let h = mesh.nodes[e + 1] - mesh.nodes[e];
         let xi = (x - mesh.nodes[e]) / h;
-        let local = [&mesh.dofs[e][0], &mesh.dofs[e][1], &mesh.dofs[e + 1][0], &mesh.dofs[e + 1][1]];
+        let local = [
+            &mesh.dofs[e][0],
+            &mesh.dofs[e][1],
+            &mesh.dofs[e + 1][0],
+            &mesh.dofs[e + 1][1],
+        ];
         let combine = |coef: [f64; 4]| -> DofRow {
             let mut row: DofRow = Vec::new();
             for (r, c) in local.iter().zip(coef) {
@@ -570,7 +631,10 @@ impl BeamModel {
             }
             row
         };
-        (combine(element::shape(xi, h)), combine(element::shape_slope(xi, h)))
+        (
+            combine(element::shape(xi, h)),
+            combine(element::shape_slope(xi, h)),
+        )
     }
 }
 

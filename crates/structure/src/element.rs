@@ -58,7 +58,11 @@ pub fn stiffness_matrix(h: f64, ei1: f64, ei2: f64) -> [[f64; 4]; 4] {
 }
 
 /// ∫₀ʰ c(x) B(x) B(x)ᵀ dx by [`GAUSS4`].
-fn integrate(h: f64, coefficient: impl Fn(f64) -> f64, b: impl Fn(f64) -> [f64; 4]) -> [[f64; 4]; 4] {
+fn integrate(
+    h: f64,
+    coefficient: impl Fn(f64) -> f64,
+    b: impl Fn(f64) -> [f64; 4],
+) -> [[f64; 4]; 4] {
     let mut out = [[0.0; 4]; 4];
     for (xi, w) in GAUSS4 {
         let c = coefficient(xi) * w * h;

@@ -55,7 +55,11 @@ impl Csr {
     fn apply(&self, v: &[f64], out: &mut [f64]) {
         for (i, o) in out.iter_mut().enumerate() {
             let range = self.row_start[i]..self.row_start[i + 1];
-            *o = self.col[range.clone()].iter().zip(&self.val[range]).map(|(&j, &a)| a * v[j]).sum();
+            *o = self.col[range.clone()]
+                .iter()
+                .zip(&self.val[range])
+                .map(|(&j, &a)| a * v[j])
+                .sum();
         }
     }
 }
@@ -84,12 +88,18 @@ pub fn lowest_modes(
         .map(|&(i, j, v)| Triplet::new(i, j, v))
         .chain(mass.iter().map(|&(i, j, v)| Triplet::new(i, j, shift * v)))
         .collect();
-    let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries).map_err(|e| StructureError::Eigen {
-        cause: format!("cannot assemble K + sM: {e:?}"),
+    let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries).map_err(|e| {
+        StructureError::Eigen {
+            cause: format!("cannot assemble K + sM: {e:?}"),
+        }
     })?;
-    let llt = a.sp_cholesky(Side::Lower).map_err(|e| StructureError::Eigen {
-        cause: format!("K + {shift:.3e} M is not positive definite ({e:?}): the mass matrix is singular"),
-    })?;
+    let llt = a
+        .sp_cholesky(Side::Lower)
+        .map_err(|e| StructureError::Eigen {
+            cause: format!(
+                "K + {shift:.3e} M is not positive definite ({e:?}): the mass matrix is singular"
+            ),
+        })?;
     let solve = |rhs: &[f64]| -> Vec<f64> {
         let mut x = Mat::from_fn(n, 1, |i, _| rhs[i]);
         llt.solve_in_place(x.as_mut());
@@ -101,7 +111,10 @@ pub fn lowest_modes(
         let mut md = vec![0.0; n];
         m_op.apply(d, &mut md);
         let norm = dot(d, &md).sqrt();
-        basis.push((d.iter().map(|x| x / norm).collect(), md.iter().map(|x| x / norm).collect()));
+        basis.push((
+            d.iter().map(|x| x / norm).collect(),
+            md.iter().map(|x| x / norm).collect(),
+        ));
     }
     let n_deflated = basis.len();
     let max_dim = n - n_deflated;
@@ -129,13 +142,18 @@ pub fn lowest_modes(
         }
     };
     // A deterministic start vector rich in every mode.
-    let mut w: Vec<f64> = (0..n).map(|i| 1.0 + ((i as f64 + 1.0) * 0.618_033_988_75).fract()).collect();
+    let mut w: Vec<f64> = (0..n)
+        .map(|i| 1.0 + ((i as f64 + 1.0) * 0.618_033_988_75).fract())
+        .collect();
     let (mut alpha, mut beta): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     let mut mw = vec![0.0; n];
     orthogonalize(&mut w, &basis);
     m_op.apply(&w, &mut mw);
     let norm = dot(&w, &mw).sqrt();
-    let mut next: Option<(Vec<f64>, Vec<f64>)> = Some((w.iter().map(|x| x / norm).collect(), mw.iter().map(|x| x / norm).collect()));
+    let mut next: Option<(Vec<f64>, Vec<f64>)> = Some((
+        w.iter().map(|x| x / norm).collect(),
+        mw.iter().map(|x| x / norm).collect(),
+    ));
     let mut target_dim = (2 * n_wanted + 20).min(max_dim);
     loop {
         while basis.len() - n_deflated < target_dim {
@@ -152,7 +170,10 @@ pub fn lowest_modes(
                 break;
             }
             beta.push(b_j);
-            next = Some((w.iter().map(|x| x / b_j).collect(), mw.iter().map(|x| x / b_j).collect()));
+            next = Some((
+                w.iter().map(|x| x / b_j).collect(),
+                mw.iter().map(|x| x / b_j).collect(),
+            ));
         }
         let m = alpha.len();
         let t = Mat::from_fn(m, m, |i, j| {
@@ -164,9 +185,11 @@ pub fn lowest_modes(
                 0.0
             }
         });
-        let evd = t.self_adjoint_eigen(Side::Lower).map_err(|e| StructureError::Eigen {
-            cause: format!("tridiagonal eigensolver failed ({e:?})"),
-        })?;
+        let evd = t
+            .self_adjoint_eigen(Side::Lower)
+            .map_err(|e| StructureError::Eigen {
+                cause: format!("tridiagonal eigensolver failed ({e:?})"),
+            })?;
         let (s, y) = (evd.S(), evd.U());
         let beta_m = if next.is_some() { beta[m - 1] } else { 0.0 };
         let n_found = n_wanted.min(m);

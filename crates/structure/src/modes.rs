@@ -4,9 +4,11 @@
 //! from shift-invert Lanczos in the M-orthogonal complement of the rigid modes (see `lanczos.rs`); the
 //! residual and M-orthonormality of every mode are checked by the tests.
 
-use crate::assembly::{eval_row, quadratic_form, BeamModel, BeamModelKind, StructureError, Triplets};
-use clusterflex_model::{Placement, Vehicle};
+use crate::assembly::{
+    eval_row, quadratic_form, BeamModel, BeamModelKind, StructureError, Triplets,
+};
 use crate::lanczos::lowest_modes;
+use clusterflex_model::{Placement, Vehicle};
 use faer::Mat;
 
 /// The rigid-body motion of the free vehicle in the pitch plane.
@@ -86,7 +88,13 @@ pub fn rigid_body(vehicle: &Vehicle, model: &BeamModel) -> RigidBody {
     let mass = dot(&translation, &mt);
     let cg = dot(&station_field, &mt) / mass;
     let rotation: Vec<f64> = (0..n)
-        .map(|i| if translation[i] != 0.0 { station[i] - cg } else { slope_one[i] })
+        .map(|i| {
+            if translation[i] != 0.0 {
+                station[i] - cg
+            } else {
+                slope_one[i]
+            }
+        })
         .collect();
     let pitch_inertia = quadratic_form(&model.mass, &rotation);
     RigidBody {
@@ -111,7 +119,11 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// The first `n_modes` elastic free–free modes and the exact rigid-body modes.
-pub fn free_free_modes(vehicle: &Vehicle, model: &BeamModel, n_modes: usize) -> Result<ModalBasis, StructureError> {
+pub fn free_free_modes(
+    vehicle: &Vehicle,
+    model: &BeamModel,
+    n_modes: usize,
+) -> Result<ModalBasis, StructureError> {
     let n = model.n_dof;
     if n_modes + 2 > n {
         return Err(StructureError::TooFewDofs {
@@ -131,9 +143,14 @@ pub fn free_free_modes(vehicle: &Vehicle, model: &BeamModel, n_modes: usize) -> 
     )?;
     // With the rigid modes deflated, a further λ ≈ 0 is a mechanism. Round-off puts a true zero at
     // ~ε λ_max, below 1 % of the shift (a tenth of the first elastic λ's estimate) for any usable mesh.
-    let n_extra_zero = pairs.iter().take_while(|(lambda, _)| *lambda < 1e-2 * shift).count();
+    let n_extra_zero = pairs
+        .iter()
+        .take_while(|(lambda, _)| *lambda < 1e-2 * shift)
+        .count();
     if n_extra_zero > 0 {
-        return Err(StructureError::Mechanism { found: 2 + n_extra_zero });
+        return Err(StructureError::Mechanism {
+            found: 2 + n_extra_zero,
+        });
     }
     let rigid_images: Vec<(&[f64], Vec<f64>)> = [&rigid.translation, &rigid.rotation]
         .into_iter()
@@ -171,7 +188,9 @@ fn finish_mode(
 ) -> ElasticMode {
     for (r, mr) in rigid_images {
         let coef = dot(&phi, mr) / dot(r, mr);
-        phi.iter_mut().zip(r.iter()).for_each(|(p, ri)| *p -= coef * ri);
+        phi.iter_mut()
+            .zip(r.iter())
+            .for_each(|(p, ri)| *p -= coef * ri);
     }
     let norm = quadratic_form(&model.mass, &phi).sqrt();
     phi.iter_mut().for_each(|p| *p /= norm);
@@ -179,7 +198,11 @@ fn finish_mode(
     if w_max.1 < 0.0 {
         phi.iter_mut().for_each(|p| *p = -*p);
     }
-    let energy_share: Vec<f64> = model.body_mass.iter().map(|mb| quadratic_form(mb, &phi)).collect();
+    let energy_share: Vec<f64> = model
+        .body_mass
+        .iter()
+        .map(|mb| quadratic_form(mb, &phi))
+        .collect();
     let total: f64 = energy_share.iter().sum();
     let energy_share: Vec<f64> = energy_share.iter().map(|e| e / total).collect();
     let omega = lambda.max(0.0).sqrt();
@@ -211,7 +234,9 @@ fn max_lateral(model: &BeamModel, phi: &[f64]) -> (f64, f64) {
 fn characterize(vehicle: &Vehicle, model: &BeamModel, phi: &[f64], share: &[f64]) -> String {
     // Body shares above this take part in the mode's name; 10 % of the kinetic energy is visible in a plot.
     const TAKES_PART: f64 = 0.1;
-    let boosters: Vec<usize> = (1..share.len()).filter(|&b| share[b] > TAKES_PART).collect();
+    let boosters: Vec<usize> = (1..share.len())
+        .filter(|&b| share[b] > TAKES_PART)
+        .collect();
     let booster_total: f64 = share[1..].iter().sum();
     let phase = |boosters: &[usize]| -> String {
         if boosters.len() != 2 {
@@ -224,15 +249,29 @@ fn characterize(vehicle: &Vehicle, model: &BeamModel, phi: &[f64], share: &[f64]
         let (a, b) = (boosters[0], boosters[1]);
         let (ma, mb) = (&model.bodies[a], &model.bodies[b]);
         let corr: f64 = if ma.nodes == mb.nodes {
-            ma.dofs.iter().zip(&mb.dofs).map(|(da, db)| eval_row(&da[0], phi) * eval_row(&db[0], phi)).sum()
+            ma.dofs
+                .iter()
+                .zip(&mb.dofs)
+                .map(|(da, db)| eval_row(&da[0], phi) * eval_row(&db[0], phi))
+                .sum()
         } else {
             ma.nodes
                 .iter()
-                .map(|&x| eval_row(&model.point_rows(a, x).0, phi) * eval_row(&model.point_rows(b, x).0, phi))
+                .map(|&x| {
+                    eval_row(&model.point_rows(a, x).0, phi)
+                        * eval_row(&model.point_rows(b, x).0, phi)
+                })
                 .sum()
         };
-        let words = if corr >= 0.0 { "in phase" } else { "out of phase" };
-        format!("{}+{} {words}", vehicle.bodies[a].name, vehicle.bodies[b].name)
+        let words = if corr >= 0.0 {
+            "in phase"
+        } else {
+            "out of phase"
+        };
+        format!(
+            "{}+{} {words}",
+            vehicle.bodies[a].name, vehicle.bodies[b].name
+        )
     };
     if model.kind == BeamModelKind::Single || boosters.is_empty() {
         "core bending".to_string()
@@ -245,7 +284,12 @@ fn characterize(vehicle: &Vehicle, model: &BeamModel, phi: &[f64], share: &[f64]
 
 impl ModalBasis {
     /// (station m, w, slope) of elastic mode `mode_idx` (0-based) at every node of body `b`.
-    pub fn shape_at_nodes(&self, model: &BeamModel, mode_idx: usize, b: usize) -> Vec<(f64, f64, f64)> {
+    pub fn shape_at_nodes(
+        &self,
+        model: &BeamModel,
+        mode_idx: usize,
+        b: usize,
+    ) -> Vec<(f64, f64, f64)> {
         let phi = &self.modes[mode_idx].shape;
         let mesh = &model.bodies[b];
         mesh.nodes

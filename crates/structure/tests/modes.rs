@@ -4,7 +4,13 @@ use clusterflex_model::{parse_vehicle, ConnectionKind, Vehicle};
 use clusterflex_structure::*;
 
 /// βₙL of the free–free beam, FORMULAS.md §1 (Thomson App. D).
-const FREE_FREE: [f64; 5] = [4.730_040_744_9, 7.853_204_624_1, 10.995_607_838_0, 14.137_165_491_3, 17.278_759_657_4];
+const FREE_FREE: [f64; 5] = [
+    4.730_040_744_9,
+    7.853_204_624_1,
+    10.995_607_838_0,
+    14.137_165_491_3,
+    17.278_759_657_4,
+];
 
 const FLIGHT: &str = r#"
 [flight]
@@ -30,7 +36,12 @@ fn rv1() -> Vehicle {
     parse_vehicle(include_str!("../../../examples/rv1.toml"), "rv1.toml").expect("RV-1 is valid")
 }
 
-fn modes_of(v: &Vehicle, kind: BeamModelKind, connection: Option<ConnectionKind>, n: usize) -> (BeamModel, ModalBasis) {
+fn modes_of(
+    v: &Vehicle,
+    kind: BeamModelKind,
+    connection: Option<ConnectionKind>,
+    n: usize,
+) -> (BeamModel, ModalBasis) {
     let mut options = StructureOptions::frozen(v, kind);
     options.connection = connection;
     let model = build_structure(v, &options).expect("structure builds");
@@ -52,7 +63,11 @@ fn uniform_free_free_beam_matches_analytic_frequencies_at_default_mesh() {
         let rel = (mode.angular_frequency - exact) / exact;
         // Issue 2's requirement: 1e-4 relative at the default mesh. Hermite elements converge from above.
         assert!(rel.abs() < 1e-4, "mode {}: relative error {rel:e}", k + 1);
-        assert!(rel > -1e-10, "mode {} converges from above, error {rel:e}", k + 1);
+        assert!(
+            rel > -1e-10,
+            "mode {} converges from above, error {rel:e}",
+            k + 1
+        );
     }
 }
 
@@ -60,7 +75,15 @@ fn uniform_free_free_beam_matches_analytic_frequencies_at_default_mesh() {
 fn frequency_error_converges_at_fourth_order() {
     let (l, m, ei) = (10.0, 100.0, 1.0e8);
     let error = |n_elements: usize| {
-        let v = uniform_beam(l, m, ei, &format!("[mesh]\nelements_per_metre = {}\nmin_elements_per_body = 1", n_elements as f64 / l));
+        let v = uniform_beam(
+            l,
+            m,
+            ei,
+            &format!(
+                "[mesh]\nelements_per_metre = {}\nmin_elements_per_body = 1",
+                n_elements as f64 / l
+            ),
+        );
         let (_, basis) = modes_of(&v, BeamModelKind::Multi, None, 3);
         let exact = analytic_omega(FREE_FREE[2], l, m, ei);
         (basis.modes[2].angular_frequency - exact) / exact
@@ -77,13 +100,13 @@ fn mode_shapes_match_the_analytic_free_free_shape() {
     let (l, m, ei) = (20.0, 250.0, 5.0e9);
     let v = uniform_beam(l, m, ei, "");
     let (model, basis) = modes_of(&v, BeamModelKind::Multi, None, 3);
-    for k in 0..3 {
-        let beta = FREE_FREE[k] / l;
-        let bl = FREE_FREE[k];
+    for (k, &bl) in FREE_FREE.iter().enumerate().take(3) {
+        let beta = bl / l;
         let sigma = (bl.cosh() - bl.cos()) / (bl.sinh() - bl.sin());
         // φ with ∫φ² dx = L (FORMULAS §1), so φ/√(mL) is mass-normalized like the FE mode.
         let phi = |x: f64| {
-            ((beta * x).cosh() + (beta * x).cos() - sigma * ((beta * x).sinh() + (beta * x).sin())) / (m * l).sqrt()
+            ((beta * x).cosh() + (beta * x).cos() - sigma * ((beta * x).sinh() + (beta * x).sin()))
+                / (m * l).sqrt()
         };
         let nodes = basis.shape_at_nodes(&model, k, 0);
         let sign = (nodes[0].1 * phi(0.0)).signum();
@@ -94,7 +117,11 @@ fn mode_shapes_match_the_analytic_free_free_shape() {
             .fold(0.0, f64::max);
         // Displacement error of the Hermite interpolant is O(h⁴) too; at the default 40 elements the
         // observed error is ~1e-7 of the peak, so 1e-5 leaves margin and still catches a wrong shape.
-        assert!(worst < 1e-5, "mode {}: shape error {worst:e} of the peak", k + 1);
+        assert!(
+            worst < 1e-5,
+            "mode {}: shape error {worst:e} of the peak",
+            k + 1
+        );
     }
 }
 
@@ -107,7 +134,11 @@ fn modes_are_mass_orthonormal_stiffness_orthogonal_and_rigid_modes_strain_free()
             let n = model.n_dof;
             let k = dense(n, &model.stiffness);
             let m = dense(n, &model.mass);
-            let mv = |a: &faer::Mat<f64>, x: &[f64]| -> Vec<f64> { (0..n).map(|i| (0..n).map(|j| a[(i, j)] * x[j]).sum()).collect() };
+            let mv = |a: &faer::Mat<f64>, x: &[f64]| -> Vec<f64> {
+                (0..n)
+                    .map(|i| (0..n).map(|j| a[(i, j)] * x[j]).sum())
+                    .collect()
+            };
             let dot = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| x * y).sum() };
             let omega_max = basis.modes.last().unwrap().angular_frequency;
             for (i, mi) in basis.modes.iter().enumerate() {
@@ -117,17 +148,36 @@ fn modes_are_mass_orthonormal_stiffness_orthogonal_and_rigid_modes_strain_free()
                     let mass_ij = dot(&mj.shape, &m_phi);
                     let expected = if i == j { 1.0 } else { 0.0 };
                     // Dense symmetric eigensolver: orthogonality to ~1e-12; issue 2 asks for 1e-9.
-                    assert!((mass_ij - expected).abs() < 1e-9, "{kind:?} {connection:?} φ{j}ᵀMφ{i} = {mass_ij}");
+                    assert!(
+                        (mass_ij - expected).abs() < 1e-9,
+                        "{kind:?} {connection:?} φ{j}ᵀMφ{i} = {mass_ij}"
+                    );
                     let stiff_ij = dot(&mj.shape, &k_phi) / omega_max.powi(2);
-                    let expected = if i == j { (mi.angular_frequency / omega_max).powi(2) } else { 0.0 };
-                    assert!((stiff_ij - expected).abs() < 1e-9, "{kind:?} {connection:?} φ{j}ᵀKφ{i}/ω²max = {stiff_ij}");
+                    let expected = if i == j {
+                        (mi.angular_frequency / omega_max).powi(2)
+                    } else {
+                        0.0
+                    };
+                    assert!(
+                        (stiff_ij - expected).abs() < 1e-9,
+                        "{kind:?} {connection:?} φ{j}ᵀKφ{i}/ω²max = {stiff_ij}"
+                    );
                 }
                 // Eigen-residual relative to the size of Kφ.
-                let res: f64 = (0..n).map(|r| (k_phi[r] - mi.angular_frequency.powi(2) * m_phi[r]).powi(2)).sum::<f64>().sqrt();
+                let res: f64 = (0..n)
+                    .map(|r| (k_phi[r] - mi.angular_frequency.powi(2) * m_phi[r]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
                 let scale: f64 = k_phi.iter().map(|x| x * x).sum::<f64>().sqrt();
-                assert!(res < 1e-8 * scale, "{kind:?} {connection:?} mode {i} residual {res:e} of {scale:e}");
+                assert!(
+                    res < 1e-8 * scale,
+                    "{kind:?} {connection:?} mode {i} residual {res:e} of {scale:e}"
+                );
                 for r in [&basis.rigid.translation, &basis.rigid.rotation] {
-                    assert!(dot(r, &m_phi).abs() < 1e-9 * dot(r, &mv(&m, r)).sqrt(), "elastic mode not M-orthogonal to a rigid mode");
+                    assert!(
+                        dot(r, &m_phi).abs() < 1e-9 * dot(r, &mv(&m, r)).sqrt(),
+                        "elastic mode not M-orthogonal to a rigid mode"
+                    );
                 }
             }
             for r in [&basis.rigid.translation, &basis.rigid.rotation] {
@@ -135,7 +185,10 @@ fn modes_are_mass_orthonormal_stiffness_orthogonal_and_rigid_modes_strain_free()
                 let kinetic = dot(r, &mv(&m, r));
                 // Zero strain energy: relative to ω₁² × kinetic, round-off of K's large entries only.
                 let omega1 = basis.modes[0].angular_frequency;
-                assert!(strain.abs() < 1e-9 * omega1 * omega1 * kinetic, "{kind:?} {connection:?} rigid strain {strain:e}");
+                assert!(
+                    strain.abs() < 1e-9 * omega1 * omega1 * kinetic,
+                    "{kind:?} {connection:?} rigid strain {strain:e}"
+                );
             }
         }
     }
@@ -167,11 +220,21 @@ fn two_identical_beams_pinned_at_their_ends_move_as_one_beam() {
     for (mode, exact) in basis.modes.iter().zip(&expected) {
         let rel = (mode.angular_frequency - exact) / exact;
         // Same discretization error bound as the single free–free beam.
-        assert!(rel.abs() < 1e-4, "{} Hz against {} Hz", mode.frequency_hz, exact / std::f64::consts::TAU);
+        assert!(
+            rel.abs() < 1e-4,
+            "{} Hz against {} Hz",
+            mode.frequency_hz,
+            exact / std::f64::consts::TAU
+        );
     }
     // The symmetric ones carry half the energy in each beam; the antisymmetric ones too, out of phase.
-    assert!(basis.modes.iter().all(|md| (md.energy_share[0] - 0.5).abs() < 1e-6));
-    assert!(basis.modes[0].character.contains("booster") || basis.modes[0].character.contains("core"));
+    assert!(basis
+        .modes
+        .iter()
+        .all(|md| (md.energy_share[0] - 0.5).abs() < 1e-6));
+    assert!(
+        basis.modes[0].character.contains("booster") || basis.modes[0].character.contains("core")
+    );
 }
 
 #[test]
@@ -181,8 +244,16 @@ fn stiff_elastic_connections_approach_rigid_ones() {
     let mut previous = f64::INFINITY;
     for k in [1e9, 1e10, 1e11] {
         let mut stiff = v.clone();
-        stiff.connections.iter_mut().for_each(|c| c.lateral_stiffness = Some(k));
-        let (_, elastic) = modes_of(&stiff, BeamModelKind::Multi, Some(ConnectionKind::Elastic), 4);
+        stiff
+            .connections
+            .iter_mut()
+            .for_each(|c| c.lateral_stiffness = Some(k));
+        let (_, elastic) = modes_of(
+            &stiff,
+            BeamModelKind::Multi,
+            Some(ConnectionKind::Elastic),
+            4,
+        );
         let gap = elastic
             .modes
             .iter()
@@ -191,7 +262,10 @@ fn stiff_elastic_connections_approach_rigid_ones() {
             .fold(0.0, f64::max);
         println!("k = {k:e} N/m: largest frequency gap to rigid {gap:e}");
         // Springs in series with the structure lower every frequency, and the gap shrinks like 1/k.
-        assert!(gap > 0.0 && gap < previous / 5.0, "gap {gap} after {previous}");
+        assert!(
+            gap > 0.0 && gap < previous / 5.0,
+            "gap {gap} after {previous}"
+        );
         previous = gap;
     }
 }
@@ -249,7 +323,10 @@ fn rv1_mass_properties_equal_a_hand_computation_in_model_and_structure() {
             (r.cg_core_x, cg, "FE CG"),
             (r.pitch_inertia, inertia, "FE inertia"),
         ] {
-            assert!((got - want).abs() < 1e-10 * want.abs(), "{kind:?} {what}: {got} vs {want}");
+            assert!(
+                (got - want).abs() < 1e-10 * want.abs(),
+                "{kind:?} {what}: {got} vs {want}"
+            );
         }
     }
 }
@@ -266,7 +343,12 @@ fn rv1_frequencies_change_less_than_a_tenth_of_a_percent_when_the_mesh_is_double
         for (ma, mb) in a.modes.iter().zip(&b.modes) {
             let rel = (ma.frequency_hz - mb.frequency_hz) / mb.frequency_hz;
             // Issue 2's requirement; Hermite elements converge from above, so the coarse one is higher.
-            assert!((0.0..1e-3).contains(&(rel + 1e-12)), "{connection:?}: {} vs {} Hz", ma.frequency_hz, mb.frequency_hz);
+            assert!(
+                (0.0..1e-3).contains(&(rel + 1e-12)),
+                "{connection:?}: {} vs {} Hz",
+                ma.frequency_hz,
+                mb.frequency_hz
+            );
         }
     }
 }
@@ -277,13 +359,24 @@ fn rv1_single_and_multi_beam_differ_and_boosters_have_local_modes() {
     let (_, multi) = modes_of(&v, BeamModelKind::Multi, None, 4);
     let (_, single) = modes_of(&v, BeamModelKind::Single, None, 4);
     for (k, (m, s)) in multi.modes.iter().zip(&single.modes).enumerate() {
-        println!("mode {}: multi {:.4} Hz ({}), single {:.4} Hz", k + 1, m.frequency_hz, m.character, s.frequency_hz);
+        println!(
+            "mode {}: multi {:.4} Hz ({}), single {:.4} Hz",
+            k + 1,
+            m.frequency_hz,
+            m.character,
+            s.frequency_hz
+        );
     }
     // The second multi-beam mode is the boosters bending against each other with the core still: no
     // single-beam mode can represent it, so the two sets differ by far more than discretization (1e-4).
     let out_of_phase = &multi.modes[1];
-    assert!(out_of_phase.character.contains("out of phase"), "{}", out_of_phase.character);
+    assert!(
+        out_of_phase.character.contains("out of phase"),
+        "{}",
+        out_of_phase.character
+    );
     assert!(out_of_phase.energy_share[0] < 1e-6);
-    let rel = (multi.modes[1].frequency_hz - single.modes[1].frequency_hz).abs() / single.modes[1].frequency_hz;
+    let rel = (multi.modes[1].frequency_hz - single.modes[1].frequency_hz).abs()
+        / single.modes[1].frequency_hz;
     assert!(rel > 0.1);
 }
