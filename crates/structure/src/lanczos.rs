@@ -154,7 +154,8 @@ pub fn lowest_modes(
         w.iter().map(|x| x / norm).collect(),
         mw.iter().map(|x| x / norm).collect(),
     ));
-    let mut target_dim = (2 * n_wanted + 20).min(max_dim);
+    // Shift-invert separates the low modes strongly: k + 16 Lanczos vectors usually converge k of them.
+    let mut target_dim = (n_wanted + 16).min(max_dim);
     loop {
         while basis.len() - n_deflated < target_dim {
             let Some((v, mv)) = next.take() else { break };
@@ -215,6 +216,6 @@ pub fn lowest_modes(
                 })
                 .collect());
         }
-        target_dim = (m + n_wanted + 10).min(max_dim);
+        target_dim = (m + n_wanted / 2 + 8).min(max_dim);
     }
 }
