@@ -126,11 +126,12 @@ impl StateSpace {
     /// Realizes the single-input single-output transfer function
     /// `G(s) = (b₀ sⁿ + b₁ sⁿ⁻¹ + … + bₙ) / (a₀ sⁿ + a₁ sⁿ⁻¹ + … + aₙ)` in controllable canonical form.
     ///
-    /// Coefficients are in descending powers of s (s in 1/s), `numerator.len() ≤ denominator.len()`
-    /// (proper), `a₀ ≠ 0`. With `n = denominator.len() − 1` states named `x1 … xn`: A is the companion
-    /// matrix with first row `−a₁/a₀ … −aₙ/a₀` and ones on the subdiagonal, `B = e₁`,
-    /// `C_i = β_i − (a_i/a₀) β₀` with β the numerator divided by a₀ and padded to length n + 1,
-    /// `D = β₀`. The state `x_n` is `num = 1` filtered, `x_{i} = d x_{i+1}/dt`.
+    /// Coefficients are in descending powers of s, `numerator.len() ≤ denominator.len()` (proper),
+    /// `a₀ ≠ 0`, all finite. With `n = denominator.len() − 1` states named `x1 … xn`, the
+    /// denominator normalized to `sⁿ + α₁ sⁿ⁻¹ + … + αₙ` and the numerator to
+    /// `β₀ sⁿ + … + βₙ` (padded with leading zeros): A is the companion matrix with first row
+    /// `−α₁ … −αₙ` and ones on the subdiagonal, `B = e₁`, `C_i = β_i − α_i β₀`, `D = β₀`.
+    /// So `x_n = w` with `den(d/dt) w = a₀ u` and `x_i = d x_{i+1}/dt`.
     pub fn from_transfer_function(
         numerator: &[f64],
         denominator: &[f64],
