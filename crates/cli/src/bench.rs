@@ -29,7 +29,10 @@ fn report(what: &str, time: Duration, target: Duration) {
 
 /// Time every stage on `vehicle`.
 pub fn run(vehicle: &Vehicle) -> Result<()> {
-    println!("clusterflex bench on {} (best of 5, one thread)", vehicle.name);
+    println!(
+        "clusterflex bench on {} (best of 5, one thread)",
+        vehicle.name
+    );
     for epm in [vehicle.mesh.elements_per_metre, 20.0] {
         let mut v = vehicle.clone();
         v.mesh.elements_per_metre = epm;

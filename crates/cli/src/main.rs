@@ -2,11 +2,14 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use clusterflex::dynamics::{ControlKind, DynamicsOptions, NonlinearSettings};
 use clusterflex::model::{parse_vehicle, ConnectionKind, Vehicle};
+use clusterflex::simulate::{run_simulation, simulation_files, simulation_json, simulation_table, SimulateRequest, Solver};
+use clusterflex::study::{run_study, run_summary, study_files};
 use clusterflex::modes::{modes_files, modes_json, modes_table, run_modes, ModesRequest};
 use clusterflex::report::write::write_tree;
-use clusterflex::tanks::{run_slosh, slosh_csv, slosh_json, slosh_table};
 use clusterflex::structure::BeamModelKind;
+use clusterflex::tanks::{run_slosh, slosh_csv, slosh_json, slosh_table};
 use std::path::{Path, PathBuf};
 
 mod bench;
@@ -30,6 +33,10 @@ enum Command {
     Modes(ModesArgs),
     /// Equivalent spring–mass slosh models of every tank at the flight condition.
     Slosh(SloshArgs),
+    /// Coupled flight dynamics in time: vertex, slosh and connection displacements, attitude.
+    Simulate(SimulateArgs),
+    /// Every comparison of Xu et al. (2020) on one vehicle, as a report.
+    Study(StudyArgs),
     /// Time the modal solution on RV-1 (a benchmark, not a test).
     Bench {
         /// Vehicle description to time (default: examples/rv1.toml).
@@ -90,6 +97,71 @@ struct SloshArgs {
     json: bool,
 }
 
+#[derive(Args)]
+struct SimulateArgs {
+    /// Vehicle description (TOML, or JSON with the same fields).
+    vehicle: PathBuf,
+    #[command(flatten)]
+    structure: StructureArgs,
+    /// Slosh masses on, or liquid frozen.
+    #[arg(long, value_enum, default_value_t = OnOff::On)]
+    slosh: OnOff,
+    /// Attitude control: PD, or open loop.
+    #[arg(long, value_enum, default_value_t = ControlArg::Pd)]
+    control: ControlArg,
+    /// Integrate the linear model of the time slice exactly (default).
+    #[arg(long, conflicts_with = "nonlinear")]
+    linear: bool,
+    /// Integrate the nonlinear planar equations (adaptive).
+    #[arg(long)]
+    nonlinear: bool,
+    /// Relative tolerance of the nonlinear solver.
+    #[arg(long, default_value_t = 1e-6)]
+    tolerance: f64,
+    /// Simulated time, s (default: the file's scenario).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Elastic modes kept.
+    #[arg(long = "modes", default_value_t = clusterflex::dynamics::DEFAULT_N_MODES)]
+    n_modes: usize,
+    /// Write simulate.csv, summary.json and SVG plots here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write into an existing non-empty --out directory.
+    #[arg(long)]
+    force: bool,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+struct StudyArgs {
+    /// Vehicle description (TOML, or JSON with the same fields).
+    vehicle: PathBuf,
+    /// Output directory: report.html, report.md, figures/, data/, metrics.json.
+    #[arg(long)]
+    out: PathBuf,
+    /// Parallel runs (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Write into an existing non-empty directory.
+    #[arg(long)]
+    force: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum OnOff {
+    On,
+    Off,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ControlArg {
+    Pd,
+    Off,
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum ModelArg {
     Multi,
@@ -131,13 +203,15 @@ impl StructureArgs {
 
 /// Read and validate a vehicle file.
 fn load_vehicle(path: &Path) -> Result<Vehicle> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read vehicle file {}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read vehicle file {}", path.display()))?;
     let vehicle = parse_vehicle(&text, &path.display().to_string())?;
     Ok(vehicle)
 }
 
 fn write_out(dir: &Path, files: &[(String, Vec<u8>)], force: bool) -> Result<()> {
-    write_tree(dir, files, force).with_context(|| format!("cannot write results to {}", dir.display()))?;
+    write_tree(dir, files, force)
+        .with_context(|| format!("cannot write results to {}", dir.display()))?;
     eprintln!("wrote {} files to {}", files.len(), dir.display());
     Ok(())
 }
@@ -155,7 +229,10 @@ fn modes(args: &ModesArgs) -> Result<()> {
     };
     let run = run_modes(&vehicle, request).context("modal analysis failed")?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&modes_json(&vehicle, &run))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&modes_json(&vehicle, &run))?
+        );
     } else {
         print!("{}", modes_table(&vehicle, &run));
     }
@@ -181,11 +258,84 @@ fn slosh(args: &SloshArgs) -> Result<()> {
     }
     if let Some(dir) = &args.out {
         let files = vec![
-            ("slosh.csv".to_string(), slosh_csv(&vehicle, &tanks).into_bytes()),
-            ("slosh.json".to_string(), serde_json::to_string_pretty(&json)?.into_bytes()),
+            (
+                "slosh.csv".to_string(),
+                slosh_csv(&vehicle, &tanks).into_bytes(),
+            ),
+            (
+                "slosh.json".to_string(),
+                serde_json::to_string_pretty(&json)?.into_bytes(),
+            ),
         ];
         write_out(dir, &files, args.force)?;
     }
+    Ok(())
+}
+
+fn simulate(args: &SimulateArgs) -> Result<()> {
+    let mut vehicle = load_vehicle(&args.vehicle)?;
+    args.structure.apply(&mut vehicle)?;
+    let options = DynamicsOptions {
+        kind: args.structure.kind(),
+        connection: args.structure.connection(),
+        slosh: matches!(args.slosh, OnOff::On),
+        control: match args.control {
+            ControlArg::Pd => ControlKind::Pd,
+            ControlArg::Off => ControlKind::Off,
+        },
+        n_modes: args.n_modes,
+        ..DynamicsOptions::for_vehicle(&vehicle)
+    };
+    let solver = if args.nonlinear {
+        Solver::Nonlinear(NonlinearSettings::with_tolerance(args.tolerance))
+    } else {
+        Solver::Linear
+    };
+    let request = SimulateRequest {
+        options,
+        solver,
+        duration: args.duration,
+    };
+    let run = run_simulation(&vehicle, &request).context("simulation failed")?;
+    let summary = simulation_json(&vehicle, &run);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print!("{}", simulation_table(&vehicle, &run));
+    }
+    if let Some(dir) = &args.out {
+        write_out(dir, &simulation_files(&vehicle, &run), args.force)?;
+    }
+    Ok(())
+}
+
+fn study(args: &StudyArgs) -> Result<()> {
+    let vehicle = load_vehicle(&args.vehicle)?;
+    if args.out.exists() && std::fs::read_dir(&args.out).map(|mut d| d.next().is_some()).unwrap_or(true) && !args.force {
+        bail!("{} exists and is not empty: give --force to write into it", args.out.display());
+    }
+    if let Some(n) = args.jobs {
+        if n == 0 {
+            bail!("--jobs 0: give at least one");
+        }
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("cannot start the worker threads")?;
+    }
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} runs {elapsed}")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(format!("study {}", vehicle.name));
+    let progress = |done: usize, total: usize| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    };
+    let run = run_study(&vehicle, &progress).context("study failed")?;
+    bar.finish();
+    write_out(&args.out, &study_files(&vehicle, &run), args.force)?;
+    println!("{}", run_summary(&run));
+    println!("open {}", args.out.join("report.html").display());
     Ok(())
 }
 
@@ -211,6 +361,8 @@ fn main() {
         Command::Check { vehicle } => check(vehicle),
         Command::Modes(args) => modes(args),
         Command::Slosh(args) => slosh(args),
+        Command::Simulate(args) => simulate(args),
+        Command::Study(args) => study(args),
         Command::Bench { vehicle } => load_vehicle(vehicle).and_then(|v| bench::run(&v)),
     };
     if let Err(e) = result {

@@ -3,10 +3,11 @@
 //! The science lives in stage crates, re-exported here; this crate composes them into the jobs the CLI
 //! runs and renders their products (tables, JSON, CSV, SVG, reports) as bytes. It does no IO.
 //!
-//! Data flow: vehicle description ([`model`]) → structure and modes ([`structure`]) → slosh ([`slosh`])
-//! → linear systems ([`lti`]) → report ([`report`]).
+//! Data flow: vehicle description ([`model`]) → structure and modes ([`structure`]), slosh ([`slosh`],
+//! [`liquid`]) → coupled equations ([`dynamics`], [`lti`]) → report ([`report`]).
 #![deny(missing_docs)]
 
+pub use clusterflex_dynamics as dynamics;
 pub use clusterflex_liquid as liquid;
 pub use clusterflex_lti as lti;
 pub use clusterflex_model as model;
@@ -15,4 +16,6 @@ pub use clusterflex_slosh as slosh;
 pub use clusterflex_structure as structure;
 
 pub mod modes;
+pub mod simulate;
+pub mod study;
 pub mod tanks;

@@ -3,7 +3,8 @@
 use clusterflex_model::{ConnectionKind, Vehicle};
 use clusterflex_report::figure::{panel_figure_svg, Figure, PanelFigure, Series, Style};
 use clusterflex_structure::{
-    build_structure, free_free_modes, BeamModel, BeamModelKind, ModalBasis, StructureError, StructureOptions,
+    build_structure, free_free_modes, BeamModel, BeamModelKind, ModalBasis, StructureError,
+    StructureOptions,
 };
 use serde_json::{json, Value};
 
@@ -37,7 +38,11 @@ pub fn run_modes(vehicle: &Vehicle, request: ModesRequest) -> Result<ModesRun, S
     };
     let model = build_structure(vehicle, &options)?;
     let basis = free_free_modes(vehicle, &model, request.n_modes)?;
-    Ok(ModesRun { request, model, basis })
+    Ok(ModesRun {
+        request,
+        model,
+        basis,
+    })
 }
 
 /// "multi" or "single".
@@ -81,7 +86,12 @@ pub fn modes_table(vehicle: &Vehicle, run: &ModesRun) -> String {
         out += &format!("{name:>4}  {:>10}  {:>14}  {blank}rigid: {what}\n", "0", "");
     }
     for (k, m) in run.basis.modes.iter().enumerate() {
-        out += &format!("{:>4}  {:>10.4}  {:>14.1}  ", k + 1, m.frequency_hz, m.modal_mass);
+        out += &format!(
+            "{:>4}  {:>10.4}  {:>14.1}  ",
+            k + 1,
+            m.frequency_hz,
+            m.modal_mass
+        );
         for share in &m.energy_share {
             out += &format!("{:>8.1}%  ", 100.0 * share);
         }
@@ -134,7 +144,13 @@ pub fn modes_csv(vehicle: &Vehicle, run: &ModesRun) -> String {
     }
     out += "\n";
     for (k, m) in run.basis.modes.iter().enumerate() {
-        out += &format!("{},{},{},\"{}\"", k + 1, m.frequency_hz, m.modal_mass, m.character);
+        out += &format!(
+            "{},{},{},\"{}\"",
+            k + 1,
+            m.frequency_hz,
+            m.modal_mass,
+            m.character
+        );
         for s in &m.energy_share {
             out += &format!(",{s}");
         }
@@ -145,7 +161,8 @@ pub fn modes_csv(vehicle: &Vehicle, run: &ModesRun) -> String {
 
 /// `mode_shapes.csv`: body, station, mode, displacement, slope (mass-normalized: m/√kg and rad/√kg).
 pub fn mode_shapes_csv(run: &ModesRun) -> String {
-    let mut out = String::from("body,station_m,mode,displacement_m_per_sqrt_kg,slope_rad_per_sqrt_kg\n");
+    let mut out =
+        String::from("body,station_m,mode,displacement_m_per_sqrt_kg,slope_rad_per_sqrt_kg\n");
     for (b, mesh) in run.model.bodies.iter().enumerate() {
         for k in 0..run.basis.modes.len() {
             for (x, w, th) in run.basis.shape_at_nodes(&run.model, k, b) {
@@ -169,19 +186,32 @@ pub fn mode_shapes_figure(vehicle: &Vehicle, run: &ModesRun, n_panels: usize) ->
             let shapes: Vec<Vec<(f64, f64, f64)>> = (0..run.model.bodies.len())
                 .map(|b| run.basis.shape_at_nodes(&run.model, k, b))
                 .collect();
-            let peak = shapes.iter().flatten().map(|p| p.1.abs()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+            let peak = shapes
+                .iter()
+                .flatten()
+                .map(|p| p.1.abs())
+                .fold(0.0, f64::max)
+                .max(f64::MIN_POSITIVE);
             let series = shapes
                 .iter()
                 .enumerate()
                 .map(|(b, pts)| Series {
                     label: vehicle.bodies[b].name.clone(),
-                    x: pts.iter().map(|p| vehicle.bodies[b].core_station(p.0)).collect(),
+                    x: pts
+                        .iter()
+                        .map(|p| vehicle.bodies[b].core_station(p.0))
+                        .collect(),
                     y: pts.iter().map(|p| p.1 / peak).collect(),
                     style: if b == 0 { Style::Solid } else { Style::Dashed },
                 })
                 .collect();
             Figure {
-                title: format!("mode {}: {:.3} Hz, {}", k + 1, mode.frequency_hz, short_character(&mode.character)),
+                title: format!(
+                    "mode {}: {:.3} Hz, {}",
+                    k + 1,
+                    mode.frequency_hz,
+                    short_character(&mode.character)
+                ),
                 x_label: "core station (m)".to_string(),
                 y_label: "normalized displacement (-)".to_string(),
                 series,
@@ -201,24 +231,34 @@ pub fn mode_shapes_figure(vehicle: &Vehicle, run: &ModesRun, n_panels: usize) ->
 }
 
 /// A panel-title form of a mode's character: "core bending with booster1+booster2 in phase" →
-/// "core, boosters in phase".
+/// "core, in phase" (the boosters' phase).
 fn short_character(character: &str) -> String {
     let phase = if character.contains("out of phase") {
-        ", boosters out of phase"
+        ", out of phase"
     } else if character.contains("in phase") {
-        ", boosters in phase"
+        ", in phase"
     } else {
         ""
     };
-    let head = if character.starts_with("booster-local") { "booster-local" } else { "core" };
+    let head = if character.starts_with("booster-local") {
+        "booster-local"
+    } else {
+        "core"
+    };
     format!("{head}{phase}")
 }
 
 /// Files written by `modes --out DIR`: (relative path, contents).
 pub fn modes_files(vehicle: &Vehicle, run: &ModesRun) -> Vec<(String, Vec<u8>)> {
     vec![
-        ("modes.csv".to_string(), modes_csv(vehicle, run).into_bytes()),
-        ("mode_shapes.csv".to_string(), mode_shapes_csv(run).into_bytes()),
+        (
+            "modes.csv".to_string(),
+            modes_csv(vehicle, run).into_bytes(),
+        ),
+        (
+            "mode_shapes.csv".to_string(),
+            mode_shapes_csv(run).into_bytes(),
+        ),
         (
             "mode_shapes.svg".to_string(),
             panel_figure_svg(&mode_shapes_figure(vehicle, run, 4)).into_bytes(),

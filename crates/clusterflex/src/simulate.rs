@@ -1,0 +1,239 @@
+//! The `simulate` job: vehicle → coupled model → time response, and its products.
+
+use clusterflex_dynamics::{
+    coupled_model, simulate_linear, simulate_nonlinear, CoupledModel, DynamicsError, DynamicsOptions,
+    NonlinearSettings, TimeResponse,
+};
+use clusterflex_model::{Scenario, Vehicle};
+use clusterflex_report::figure::{figure_svg, Figure, Series, Style};
+use clusterflex_report::metrics::{signal_metrics, SignalMetrics};
+use clusterflex_report::table::csv_table;
+use serde_json::{json, Value};
+
+/// Which solver integrates the coupled equations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Solver {
+    /// The linear time-invariant model of the time slice, integrated exactly (matrix exponential).
+    Linear,
+    /// The nonlinear planar equations, adaptive implicit integration.
+    Nonlinear(NonlinearSettings),
+}
+
+/// What to simulate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulateRequest {
+    /// Model variant.
+    pub options: DynamicsOptions,
+    /// Solver.
+    pub solver: Solver,
+    /// Replaces the scenario's duration, s.
+    pub duration: Option<f64>,
+}
+
+/// Why a job failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum JobError {
+    /// The file has no scenario and none was given.
+    #[error("the vehicle file has no [scenario] table: add one (docs/vehicle-format.md) to simulate")]
+    NoScenario,
+    /// A command-line value out of range.
+    #[error("{what} = {value} is outside the allowed range {allowed}")]
+    OutOfRange {
+        /// The option.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// The coupled model or a solver failed.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// The structure or its modes failed.
+    #[error(transparent)]
+    Structure(#[from] clusterflex_structure::StructureError),
+}
+
+/// A finished simulation.
+#[derive(Debug, Clone)]
+pub struct SimulationRun {
+    /// The coupled model.
+    pub model: CoupledModel,
+    /// The scenario actually run.
+    pub scenario: Scenario,
+    /// The response.
+    pub response: TimeResponse,
+}
+
+/// The vehicle's scenario with the request's duration, checked.
+pub fn scenario_of(vehicle: &Vehicle, duration: Option<f64>) -> Result<Scenario, JobError> {
+    let mut scenario = vehicle.scenario.clone().ok_or(JobError::NoScenario)?;
+    if let Some(d) = duration {
+        if !(d.is_finite() && d > 0.0 && d <= 1.0e4 && d >= scenario.output_step) {
+            return Err(JobError::OutOfRange {
+                what: "--duration",
+                value: d,
+                allowed: "[output_step, 10000] s",
+            });
+        }
+        scenario.duration = d;
+    }
+    Ok(scenario)
+}
+
+/// Build the coupled model and integrate it.
+pub fn run_simulation(vehicle: &Vehicle, request: &SimulateRequest) -> Result<SimulationRun, JobError> {
+    let scenario = scenario_of(vehicle, request.duration)?;
+    let model = coupled_model(vehicle, &request.options)?;
+    let response = match request.solver {
+        Solver::Linear => simulate_linear(&model, &scenario)?,
+        Solver::Nonlinear(settings) => simulate_nonlinear(&model, &scenario, &settings)?,
+    };
+    Ok(SimulationRun {
+        model,
+        scenario,
+        response,
+    })
+}
+
+/// Metrics of every channel, in channel order: (name, unit, metrics).
+pub fn channel_metrics(response: &TimeResponse) -> Vec<(String, String, SignalMetrics)> {
+    response
+        .channels
+        .iter()
+        .filter_map(|c| {
+            signal_metrics(&response.t, &c.values)
+                .ok()
+                .map(|m| (c.name.clone(), c.unit.clone(), m))
+        })
+        .collect()
+}
+
+/// The `--json` summary: solver statistics and max, min, peak-to-peak and dominant frequency per output.
+pub fn simulation_json(vehicle: &Vehicle, run: &SimulationRun) -> Value {
+    let outputs: Vec<Value> = channel_metrics(&run.response)
+        .into_iter()
+        .map(|(name, unit, m)| {
+            json!({
+                "output": name,
+                "unit": unit,
+                "max": m.max,
+                "min": m.min,
+                "peak_to_peak": m.peak_to_peak,
+                "dominant_frequency_hz": m.dominant_frequency_hz,
+            })
+        })
+        .collect();
+    let stats = &run.response.stats;
+    json!({
+        "vehicle": vehicle.name,
+        "duration": run.scenario.duration,
+        "output_step": run.scenario.output_step,
+        "solver": {
+            "method": stats.method,
+            "n_states": stats.n_states,
+            "n_rhs_evaluations": stats.n_rhs_evaluations,
+            "n_steps": stats.n_steps,
+        },
+        "outputs": outputs,
+    })
+}
+
+/// `simulate.csv`: time and every channel, named with units.
+pub fn simulation_csv(response: &TimeResponse) -> String {
+    let mut header = vec!["time_s".to_string()];
+    header.extend(response.channels.iter().map(|c| format!("{}_{}", c.name, unit_suffix(&c.unit))));
+    let mut columns: Vec<&[f64]> = vec![&response.t];
+    columns.extend(response.channels.iter().map(|c| c.values.as_slice()));
+    csv_table(&header, &columns).unwrap_or_default()
+}
+
+fn unit_suffix(unit: &str) -> String {
+    unit.replace('/', "_per_").replace(' ', "_")
+}
+
+/// The groups of channels plotted together: (file stem, title, y label, channel-name prefix).
+const PLOT_GROUPS: [(&str, &str, &str, &str); 5] = [
+    ("vertex", "elastic vertex displacement", "displacement (m)", "vertex_"),
+    ("slosh", "slosh displacement", "displacement (m)", "slosh_"),
+    ("connections", "connection deflection", "deflection (m)", "connection_"),
+    ("attitude", "pitch, angle of attack and gimbal", "angle (rad)", ""),
+    ("drift", "lateral drift of the CG", "drift (m)", "drift"),
+];
+
+fn is_attitude(name: &str) -> bool {
+    matches!(name, "pitch" | "angle_of_attack" | "gimbal")
+}
+
+/// One SVG per channel group: (file name, SVG).
+pub fn simulation_figures(vehicle: &Vehicle, response: &TimeResponse) -> Vec<(String, String)> {
+    PLOT_GROUPS
+        .iter()
+        .filter_map(|&(stem, title, y_label, prefix)| {
+            let series: Vec<Series> = response
+                .channels
+                .iter()
+                .filter(|c| if prefix.is_empty() { is_attitude(&c.name) } else { c.name.starts_with(prefix) })
+                .enumerate()
+                .map(|(k, c)| Series {
+                    label: c.name.clone(),
+                    x: response.t.clone(),
+                    y: c.values.clone(),
+                    style: if k == 0 { Style::Solid } else { Style::Dashed },
+                })
+                .collect();
+            (!series.is_empty()).then(|| {
+                let figure = Figure {
+                    title: format!("{}: {title}", vehicle.name),
+                    x_label: "time (s)".to_string(),
+                    y_label: y_label.to_string(),
+                    series,
+                };
+                (format!("{stem}.svg"), figure_svg(&figure))
+            })
+        })
+        .collect()
+}
+
+/// Files written by `simulate --out DIR`.
+pub fn simulation_files(vehicle: &Vehicle, run: &SimulationRun) -> Vec<(String, Vec<u8>)> {
+    let mut files = vec![
+        ("simulate.csv".to_string(), simulation_csv(&run.response).into_bytes()),
+        (
+            "summary.json".to_string(),
+            serde_json::to_string_pretty(&simulation_json(vehicle, run)).unwrap_or_default().into_bytes(),
+        ),
+    ];
+    files.extend(simulation_figures(vehicle, &run.response).into_iter().map(|(n, s)| (n, s.into_bytes())));
+    files
+}
+
+/// A plain-text summary: solver statistics and one row of metrics per output.
+pub fn simulation_table(vehicle: &Vehicle, run: &SimulationRun) -> String {
+    let stats = &run.response.stats;
+    let mut out = format!(
+        "{}: {} s at {} s, {} ({} states, {} right-hand-side evaluations, {} steps)\n\n{:<32} {:>6} {:>12} {:>12} {:>12} {:>9}\n",
+        vehicle.name,
+        run.scenario.duration,
+        run.scenario.output_step,
+        stats.method,
+        stats.n_states,
+        stats.n_rhs_evaluations,
+        stats.n_steps,
+        "output",
+        "unit",
+        "max",
+        "min",
+        "peak-to-peak",
+        "Hz"
+    );
+    for (name, unit, m) in channel_metrics(&run.response) {
+        let f = m.dominant_frequency_hz.map_or("–".to_string(), |f| format!("{f:.3}"));
+        out += &format!(
+            "{name:<32} {unit:>6} {:>12.4e} {:>12.4e} {:>12.4e} {f:>9}\n",
+            m.max, m.min, m.peak_to_peak
+        );
+    }
+    out
+}
