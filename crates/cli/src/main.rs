@@ -13,6 +13,7 @@ use clusterflex::tanks::{run_slosh, slosh_csv, slosh_json, slosh_table};
 use std::path::{Path, PathBuf};
 
 mod bench;
+mod frequency;
 
 /// Structural dynamics of clustered launch vehicles: multi-beam modes, slosh, coupled flight dynamics.
 #[derive(Parser)]

@@ -15,6 +15,7 @@ pub use clusterflex_report as report;
 pub use clusterflex_slosh as slosh;
 pub use clusterflex_structure as structure;
 
+pub mod frequency;
 pub mod modes;
 pub mod simulate;
 pub mod study;

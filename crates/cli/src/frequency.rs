@@ -1,0 +1,1 @@
+//! The `linearize`, `poles` and `margins` commands (being written).

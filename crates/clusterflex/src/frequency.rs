@@ -1,0 +1,1 @@
+//! The frequency-domain jobs: `linearize`, `poles`, `margins` (being written).
