@@ -2,9 +2,12 @@
 //! benchmark, never a test: it prints numbers and ratios to the target, and fails nothing.
 
 use anyhow::Result;
+use clusterflex::dynamics::{DynamicsOptions, NonlinearSettings};
 use clusterflex::model::{ConnectionKind, Vehicle};
 use clusterflex::modes::{run_modes, ModesRequest};
+use clusterflex::simulate::{run_simulation, SimulateRequest, Solver};
 use clusterflex::structure::BeamModelKind;
+use clusterflex::study::run_study;
 use std::time::{Duration, Instant};
 
 /// Best of `n_runs` wall-clock times of `f`.
@@ -48,6 +51,55 @@ pub fn run(vehicle: &Vehicle) -> Result<()> {
             &format!("modes: 30 modes, {epm} elements/m ({n_dof} DOFs)"),
             t,
             Duration::from_millis(20),
+        );
+    }
+    simulations(vehicle)?;
+    let t = best_of(3, || Ok(run_study(vehicle, &|_, _| {})?))?;
+    report("study: 3 modal analyses + 6 simulations (all cores)", t, Duration::from_secs(2));
+    Ok(())
+}
+
+/// Issue 4's case: multi-beam, elastic connections, slosh on, 20 modes, 10 s at 1 kHz.
+fn simulations(vehicle: &Vehicle) -> Result<()> {
+    let mut v = vehicle.clone();
+    if let Some(s) = v.scenario.as_mut() {
+        s.duration = 10.0;
+        s.output_step = 1e-3;
+    }
+    let options = DynamicsOptions {
+        kind: BeamModelKind::Multi,
+        connection: Some(ConnectionKind::Elastic),
+        slosh: true,
+        n_modes: 20,
+        ..DynamicsOptions::for_vehicle(&v)
+    };
+    for (name, solver, target_ms) in [
+        ("linear", Solver::Linear, 10),
+        ("nonlinear", Solver::Nonlinear(NonlinearSettings::default()), 200),
+    ] {
+        let request = SimulateRequest {
+            options: options.clone(),
+            solver,
+            duration: None,
+        };
+        let run = run_simulation(&v, &request)?;
+        let model = &run.model;
+        // The coupled model's construction (structure, modes, slosh) is timed apart from the integration.
+        let t_integrate = best_of(3, || {
+            let scenario = &run.scenario;
+            match solver {
+                Solver::Linear => Ok(clusterflex::dynamics::simulate_linear(model, scenario)?),
+                Solver::Nonlinear(s) => Ok(clusterflex::dynamics::simulate_nonlinear(model, scenario, &s)?),
+            }
+        })?;
+        let stats = &run.response.stats;
+        report(
+            &format!(
+                "simulate {name}: 10 s at 1 kHz, {} states, {} RHS evaluations",
+                stats.n_states, stats.n_rhs_evaluations
+            ),
+            t_integrate,
+            Duration::from_millis(target_ms),
         );
     }
     Ok(())
