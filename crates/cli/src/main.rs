@@ -4,11 +4,13 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use clusterflex::dynamics::{ControlKind, DynamicsOptions, NonlinearSettings};
 use clusterflex::model::{parse_vehicle, ConnectionKind, Vehicle};
-use clusterflex::simulate::{run_simulation, simulation_files, simulation_json, simulation_table, SimulateRequest, Solver};
-use clusterflex::study::{run_study, run_summary, study_files};
 use clusterflex::modes::{modes_files, modes_json, modes_table, run_modes, ModesRequest};
 use clusterflex::report::write::write_tree;
+use clusterflex::simulate::{
+    run_simulation, simulation_files, simulation_json, simulation_table, SimulateRequest, Solver,
+};
 use clusterflex::structure::BeamModelKind;
+use clusterflex::study::{run_study, run_summary, study_files};
 use clusterflex::tanks::{run_slosh, slosh_csv, slosh_json, slosh_table};
 use std::path::{Path, PathBuf};
 
@@ -48,7 +50,7 @@ enum Command {
 
 /// Options shared by every command that builds the structure.
 #[derive(Args, Clone)]
-struct StructureArgs {
+pub(crate) struct StructureArgs {
     /// Multi-beam (core and boosters elastic) or the single-beam model (boosters rigid followers).
     #[arg(long = "model", value_enum, default_value_t = ModelArg::Multi)]
     model: ModelArg,
@@ -60,6 +62,40 @@ struct StructureArgs {
     elements_per_metre: Option<f64>,
 }
 
+/// Where and how results go.
+#[derive(Args, Clone)]
+pub(crate) struct OutputArgs {
+    /// Write the result files here (the command's help lists them).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write into an existing non-empty --out directory.
+    #[arg(long)]
+    pub force: bool,
+    /// Print the result as JSON on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl OutputArgs {
+    /// Print `json` or `table`, then write `files` if --out was given.
+    pub fn emit(
+        &self,
+        json: &serde_json::Value,
+        table: &str,
+        files: impl FnOnce() -> Vec<(String, Vec<u8>)>,
+    ) -> Result<()> {
+        if self.json {
+            println!("{}", serde_json::to_string_pretty(json)?);
+        } else {
+            print!("{table}");
+        }
+        if let Some(dir) = &self.out {
+            write_out(dir, &files(), self.force)?;
+        }
+        Ok(())
+    }
+}
+
 #[derive(Args)]
 struct ModesArgs {
     /// Vehicle description (TOML, or JSON with the same fields).
@@ -69,15 +105,8 @@ struct ModesArgs {
     /// Number of elastic modes.
     #[arg(long = "modes", default_value_t = 10)]
     n_modes: usize,
-    /// Write modes.csv, mode_shapes.csv and mode_shapes.svg here.
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Write into an existing non-empty --out directory.
-    #[arg(long)]
-    force: bool,
-    /// Print the result as JSON on stdout instead of the table.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    output: OutputArgs,
 }
 
 #[derive(Args)]
@@ -87,15 +116,8 @@ struct SloshArgs {
     /// Number of slosh modes per tank (default: each tank's `slosh.n_modes`, else 1).
     #[arg(long = "modes")]
     n_modes: Option<usize>,
-    /// Write slosh.csv and slosh.json here.
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Write into an existing non-empty --out directory.
-    #[arg(long)]
-    force: bool,
-    /// Print the result as JSON on stdout instead of the table.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    output: OutputArgs,
 }
 
 #[derive(Args)]
@@ -125,15 +147,8 @@ struct SimulateArgs {
     /// Elastic modes kept.
     #[arg(long = "modes", default_value_t = clusterflex::dynamics::DEFAULT_N_MODES)]
     n_modes: usize,
-    /// Write simulate.csv, summary.json and SVG plots here.
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Write into an existing non-empty --out directory.
-    #[arg(long)]
-    force: bool,
-    /// Print the summary as JSON on stdout.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    output: OutputArgs,
 }
 
 #[derive(Args)]
@@ -203,14 +218,14 @@ impl StructureArgs {
 }
 
 /// Read and validate a vehicle file.
-fn load_vehicle(path: &Path) -> Result<Vehicle> {
+pub(crate) fn load_vehicle(path: &Path) -> Result<Vehicle> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read vehicle file {}", path.display()))?;
     let vehicle = parse_vehicle(&text, &path.display().to_string())?;
     Ok(vehicle)
 }
 
-fn write_out(dir: &Path, files: &[(String, Vec<u8>)], force: bool) -> Result<()> {
+pub(crate) fn write_out(dir: &Path, files: &[(String, Vec<u8>)], force: bool) -> Result<()> {
     write_tree(dir, files, force)
         .with_context(|| format!("cannot write results to {}", dir.display()))?;
     eprintln!("wrote {} files to {}", files.len(), dir.display());
@@ -229,18 +244,11 @@ fn modes(args: &ModesArgs) -> Result<()> {
         n_modes: args.n_modes,
     };
     let run = run_modes(&vehicle, request).context("modal analysis failed")?;
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&modes_json(&vehicle, &run))?
-        );
-    } else {
-        print!("{}", modes_table(&vehicle, &run));
-    }
-    if let Some(dir) = &args.out {
-        write_out(dir, &modes_files(&vehicle, &run), args.force)?;
-    }
-    Ok(())
+    args.output.emit(
+        &modes_json(&vehicle, &run),
+        &modes_table(&vehicle, &run),
+        || modes_files(&vehicle, &run),
+    )
 }
 
 fn slosh(args: &SloshArgs) -> Result<()> {
@@ -252,25 +260,20 @@ fn slosh(args: &SloshArgs) -> Result<()> {
     }
     let tanks = run_slosh(&vehicle, args.n_modes).context("slosh model failed")?;
     let json = slosh_json(&vehicle, &tanks);
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&json)?);
-    } else {
-        print!("{}", slosh_table(&vehicle, &tanks));
-    }
-    if let Some(dir) = &args.out {
-        let files = vec![
+    args.output.emit(&json, &slosh_table(&vehicle, &tanks), || {
+        vec![
             (
                 "slosh.csv".to_string(),
                 slosh_csv(&vehicle, &tanks).into_bytes(),
             ),
             (
                 "slosh.json".to_string(),
-                serde_json::to_string_pretty(&json)?.into_bytes(),
+                serde_json::to_string_pretty(&json)
+                    .unwrap_or_default()
+                    .into_bytes(),
             ),
-        ];
-        write_out(dir, &files, args.force)?;
-    }
-    Ok(())
+        ]
+    })
 }
 
 fn simulate(args: &SimulateArgs) -> Result<()> {
@@ -298,28 +301,34 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
         duration: args.duration,
     };
     let run = run_simulation(&vehicle, &request).context("simulation failed")?;
-    let summary = simulation_json(&vehicle, &run);
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        print!("{}", simulation_table(&vehicle, &run));
-    }
-    if let Some(dir) = &args.out {
-        write_out(dir, &simulation_files(&vehicle, &run), args.force)?;
-    }
-    Ok(())
+    args.output.emit(
+        &simulation_json(&vehicle, &run),
+        &simulation_table(&vehicle, &run),
+        || simulation_files(&vehicle, &run),
+    )
 }
 
 fn study(args: &StudyArgs) -> Result<()> {
     let vehicle = load_vehicle(&args.vehicle)?;
-    if args.out.exists() && std::fs::read_dir(&args.out).map(|mut d| d.next().is_some()).unwrap_or(true) && !args.force {
-        bail!("{} exists and is not empty: give --force to write into it", args.out.display());
+    if args.out.exists()
+        && std::fs::read_dir(&args.out)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(true)
+        && !args.force
+    {
+        bail!(
+            "{} exists and is not empty: give --force to write into it",
+            args.out.display()
+        );
     }
     if let Some(n) = args.jobs {
         if n == 0 {
             bail!("--jobs 0: give at least one");
         }
-        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("cannot start the worker threads")?;
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .context("cannot start the worker threads")?;
     }
     let bar = indicatif::ProgressBar::new(0);
     bar.set_style(

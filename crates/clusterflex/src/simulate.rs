@@ -1,8 +1,8 @@
 //! The `simulate` job: vehicle → coupled model → time response, and its products.
 
 use clusterflex_dynamics::{
-    coupled_model, simulate_linear, simulate_nonlinear, CoupledModel, DynamicsError, DynamicsOptions,
-    NonlinearSettings, TimeResponse,
+    coupled_model, simulate_linear, simulate_nonlinear, CoupledModel, DynamicsError,
+    DynamicsOptions, NonlinearSettings, TimeResponse,
 };
 use clusterflex_model::{Scenario, Vehicle};
 use clusterflex_report::figure::{figure_svg, Figure, Series, Style};
@@ -35,7 +35,9 @@ pub struct SimulateRequest {
 #[non_exhaustive]
 pub enum JobError {
     /// The file has no scenario and none was given.
-    #[error("the vehicle file has no [scenario] table: add one (docs/vehicle-format.md) to simulate")]
+    #[error(
+        "the vehicle file has no [scenario] table: add one (docs/vehicle-format.md) to simulate"
+    )]
     NoScenario,
     /// A command-line value out of range.
     #[error("{what} = {value} is outside the allowed range {allowed}")]
@@ -83,7 +85,10 @@ pub fn scenario_of(vehicle: &Vehicle, duration: Option<f64>) -> Result<Scenario,
 }
 
 /// Build the coupled model and integrate it.
-pub fn run_simulation(vehicle: &Vehicle, request: &SimulateRequest) -> Result<SimulationRun, JobError> {
+pub fn run_simulation(
+    vehicle: &Vehicle,
+    request: &SimulateRequest,
+) -> Result<SimulationRun, JobError> {
     let scenario = scenario_of(vehicle, request.duration)?;
     let model = coupled_model(vehicle, &request.options)?;
     let response = match request.solver {
@@ -143,7 +148,12 @@ pub fn simulation_json(vehicle: &Vehicle, run: &SimulationRun) -> Value {
 /// `simulate.csv`: time and every channel, named with units.
 pub fn simulation_csv(response: &TimeResponse) -> String {
     let mut header = vec!["time_s".to_string()];
-    header.extend(response.channels.iter().map(|c| format!("{}_{}", c.name, unit_suffix(&c.unit))));
+    header.extend(
+        response
+            .channels
+            .iter()
+            .map(|c| format!("{}_{}", c.name, unit_suffix(&c.unit))),
+    );
     let mut columns: Vec<&[f64]> = vec![&response.t];
     columns.extend(response.channels.iter().map(|c| c.values.as_slice()));
     csv_table(&header, &columns).unwrap_or_default()
@@ -155,10 +165,25 @@ fn unit_suffix(unit: &str) -> String {
 
 /// The groups of channels plotted together: (file stem, title, y label, channel-name prefix).
 const PLOT_GROUPS: [(&str, &str, &str, &str); 5] = [
-    ("vertex", "elastic vertex displacement", "displacement (m)", "vertex_"),
+    (
+        "vertex",
+        "elastic vertex displacement",
+        "displacement (m)",
+        "vertex_",
+    ),
     ("slosh", "slosh displacement", "displacement (m)", "slosh_"),
-    ("connections", "connection deflection", "deflection (m)", "connection_"),
-    ("attitude", "pitch, angle of attack and gimbal", "angle (rad)", ""),
+    (
+        "connections",
+        "connection deflection",
+        "deflection (m)",
+        "connection_",
+    ),
+    (
+        "attitude",
+        "pitch, angle of attack and gimbal",
+        "angle (rad)",
+        "",
+    ),
     ("drift", "lateral drift of the CG", "drift (m)", "drift"),
 ];
 
@@ -174,7 +199,13 @@ pub fn simulation_figures(vehicle: &Vehicle, response: &TimeResponse) -> Vec<(St
             let series: Vec<Series> = response
                 .channels
                 .iter()
-                .filter(|c| if prefix.is_empty() { is_attitude(&c.name) } else { c.name.starts_with(prefix) })
+                .filter(|c| {
+                    if prefix.is_empty() {
+                        is_attitude(&c.name)
+                    } else {
+                        c.name.starts_with(prefix)
+                    }
+                })
                 .enumerate()
                 .map(|(k, c)| Series {
                     label: c.name.clone(),
@@ -199,13 +230,22 @@ pub fn simulation_figures(vehicle: &Vehicle, response: &TimeResponse) -> Vec<(St
 /// Files written by `simulate --out DIR`.
 pub fn simulation_files(vehicle: &Vehicle, run: &SimulationRun) -> Vec<(String, Vec<u8>)> {
     let mut files = vec![
-        ("simulate.csv".to_string(), simulation_csv(&run.response).into_bytes()),
+        (
+            "simulate.csv".to_string(),
+            simulation_csv(&run.response).into_bytes(),
+        ),
         (
             "summary.json".to_string(),
-            serde_json::to_string_pretty(&simulation_json(vehicle, run)).unwrap_or_default().into_bytes(),
+            serde_json::to_string_pretty(&simulation_json(vehicle, run))
+                .unwrap_or_default()
+                .into_bytes(),
         ),
     ];
-    files.extend(simulation_figures(vehicle, &run.response).into_iter().map(|(n, s)| (n, s.into_bytes())));
+    files.extend(
+        simulation_figures(vehicle, &run.response)
+            .into_iter()
+            .map(|(n, s)| (n, s.into_bytes())),
+    );
     files
 }
 
@@ -229,7 +269,9 @@ pub fn simulation_table(vehicle: &Vehicle, run: &SimulationRun) -> String {
         "Hz"
     );
     for (name, unit, m) in channel_metrics(&run.response) {
-        let f = m.dominant_frequency_hz.map_or("–".to_string(), |f| format!("{f:.3}"));
+        let f = m
+            .dominant_frequency_hz
+            .map_or("–".to_string(), |f| format!("{f:.3}"));
         out += &format!(
             "{name:<32} {unit:>6} {:>12.4e} {:>12.4e} {:>12.4e} {f:>9}\n",
             m.max, m.min, m.peak_to_peak

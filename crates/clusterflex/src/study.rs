@@ -7,13 +7,19 @@
 //! slice is integrated exactly, so the comparisons carry no integration error.
 
 use crate::modes::{mode_shapes_figure, run_modes, ModesRequest, ModesRun};
-use crate::simulate::{run_simulation, simulation_csv, JobError, SimulateRequest, SimulationRun, Solver};
+use crate::simulate::{
+    run_simulation, simulation_csv, JobError, SimulateRequest, SimulationRun, Solver,
+};
 use clusterflex_dynamics::{BeamModelKind, ConnectionKind, DynamicsOptions, TimeResponse};
 use clusterflex_model::{Gust, Vehicle};
-use clusterflex_report::document::{figure_files, report_html, report_markdown, Block, Report, Section};
+use clusterflex_report::document::{
+    figure_files, report_html, report_markdown, Block, Report, Section,
+};
 use clusterflex_report::figure::{figure_svg, panel_figure_svg, Figure, Series, Style};
 use clusterflex_report::metrics::{compare, signal_metrics};
-use clusterflex_report::schema::{output_record, ComparisonRecord, MetricsDocument, ModeRecord, OutputRecord};
+use clusterflex_report::schema::{
+    output_record, ComparisonRecord, MetricsDocument, ModeRecord, OutputRecord,
+};
 use rayon::prelude::*;
 
 /// One model variant of the study.
@@ -33,12 +39,48 @@ pub struct Variant {
 
 /// The six variants the paper's figures need.
 pub const VARIANTS: [Variant; 6] = [
-    variant("single_rigid", "single-beam, rigid, no slosh", BeamModelKind::Single, ConnectionKind::Rigid, false),
-    variant("multi_rigid", "multi-beam, rigid, no slosh", BeamModelKind::Multi, ConnectionKind::Rigid, false),
-    variant("single_rigid_slosh", "single-beam, rigid, slosh", BeamModelKind::Single, ConnectionKind::Rigid, true),
-    variant("multi_rigid_slosh", "multi-beam, rigid, slosh", BeamModelKind::Multi, ConnectionKind::Rigid, true),
-    variant("multi_elastic", "multi-beam, elastic, no slosh", BeamModelKind::Multi, ConnectionKind::Elastic, false),
-    variant("multi_elastic_slosh", "multi-beam, elastic, slosh", BeamModelKind::Multi, ConnectionKind::Elastic, true),
+    variant(
+        "single_rigid",
+        "single-beam, rigid, no slosh",
+        BeamModelKind::Single,
+        ConnectionKind::Rigid,
+        false,
+    ),
+    variant(
+        "multi_rigid",
+        "multi-beam, rigid, no slosh",
+        BeamModelKind::Multi,
+        ConnectionKind::Rigid,
+        false,
+    ),
+    variant(
+        "single_rigid_slosh",
+        "single-beam, rigid, slosh",
+        BeamModelKind::Single,
+        ConnectionKind::Rigid,
+        true,
+    ),
+    variant(
+        "multi_rigid_slosh",
+        "multi-beam, rigid, slosh",
+        BeamModelKind::Multi,
+        ConnectionKind::Rigid,
+        true,
+    ),
+    variant(
+        "multi_elastic",
+        "multi-beam, elastic, no slosh",
+        BeamModelKind::Multi,
+        ConnectionKind::Elastic,
+        false,
+    ),
+    variant(
+        "multi_elastic_slosh",
+        "multi-beam, elastic, slosh",
+        BeamModelKind::Multi,
+        ConnectionKind::Elastic,
+        true,
+    ),
 ];
 
 const fn variant(
@@ -193,12 +235,27 @@ fn options_of(vehicle: &Vehicle, v: &Variant) -> DynamicsOptions {
 
 /// Run the study: 3 modal analyses and 6 simulations, in parallel; `progress(done, total)` is called after
 /// each finished task (from worker threads).
-pub fn run_study(vehicle: &Vehicle, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<StudyRun, JobError> {
+pub fn run_study(
+    vehicle: &Vehicle,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<StudyRun, JobError> {
     let total = VARIANTS.len() + 3;
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let tick = || progress(done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1, total);
+    let tick = || {
+        progress(
+            done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1,
+            total,
+        )
+    };
     let modes = |kind, connection| -> Result<ModesRun, JobError> {
-        let run = run_modes(vehicle, ModesRequest { kind, connection: Some(connection), n_modes: 8 })?;
+        let run = run_modes(
+            vehicle,
+            ModesRequest {
+                kind,
+                connection: Some(connection),
+                n_modes: 8,
+            },
+        )?;
         tick();
         Ok(run)
     };
@@ -239,7 +296,10 @@ pub fn run_study(vehicle: &Vehicle, progress: &(dyn Fn(usize, usize) + Sync)) ->
 }
 
 fn run_of<'a>(runs: &'a [SimulationRun], key: &str) -> &'a SimulationRun {
-    let idx = VARIANTS.iter().position(|v| v.key == key).expect("comparison names a known variant");
+    let idx = VARIANTS
+        .iter()
+        .position(|v| v.key == key)
+        .expect("comparison names a known variant");
     &runs[idx]
 }
 
@@ -250,14 +310,25 @@ fn output_names(outputs: Outputs, response: &TimeResponse) -> Vec<String> {
         Outputs::Vertex(bodies) => names
             .filter(|n| {
                 n.strip_prefix("vertex_").is_some_and(|b| {
-                    bodies.iter().any(|want| b == *want || (*want == "booster" && b.starts_with("booster")))
+                    bodies
+                        .iter()
+                        .any(|want| b == *want || (*want == "booster" && b.starts_with("booster")))
                 })
             })
             .map(String::from)
             .collect(),
-        Outputs::Slosh => names.filter(|n| n.starts_with("slosh_") && n.ends_with("_1")).map(String::from).collect(),
-        Outputs::Connections => names.filter(|n| n.starts_with("connection_")).map(String::from).collect(),
-        Outputs::Connection(c) => names.filter(|n| *n == format!("connection_{c}")).map(String::from).collect(),
+        Outputs::Slosh => names
+            .filter(|n| n.starts_with("slosh_") && n.ends_with("_1"))
+            .map(String::from)
+            .collect(),
+        Outputs::Connections => names
+            .filter(|n| n.starts_with("connection_"))
+            .map(String::from)
+            .collect(),
+        Outputs::Connection(c) => names
+            .filter(|n| *n == format!("connection_{c}"))
+            .map(String::from)
+            .collect(),
     }
 }
 
@@ -271,7 +342,13 @@ fn channel_values(run: &SimulationRun, name: &str) -> (String, Vec<f64>) {
 
 fn comparison_record(spec: &ComparisonSpec, runs: &[SimulationRun]) -> ComparisonRecord {
     let (base, var) = (run_of(runs, spec.baseline), run_of(runs, spec.variant));
-    let label = |key: &str| VARIANTS.iter().find(|v| v.key == key).map_or(key, |v| v.label).to_string();
+    let label = |key: &str| {
+        VARIANTS
+            .iter()
+            .find(|v| v.key == key)
+            .map_or(key, |v| v.label)
+            .to_string()
+    };
     let outputs: Vec<OutputRecord> = output_names(spec.outputs, &var.response)
         .iter()
         .filter_map(|name| {
@@ -291,10 +368,17 @@ fn comparison_record(spec: &ComparisonSpec, runs: &[SimulationRun]) -> Compariso
     }
 }
 
-fn metrics_document(vehicle: &Vehicle, runs: &[SimulationRun], modes: &ModesRun) -> MetricsDocument {
+fn metrics_document(
+    vehicle: &Vehicle,
+    runs: &[SimulationRun],
+    modes: &ModesRun,
+) -> MetricsDocument {
     MetricsDocument {
         vehicle: vehicle.name.clone(),
-        comparisons: COMPARISONS.iter().map(|c| comparison_record(c, runs)).collect(),
+        comparisons: COMPARISONS
+            .iter()
+            .map(|c| comparison_record(c, runs))
+            .collect(),
         modes: modes
             .basis
             .modes
@@ -331,7 +415,9 @@ fn comparison_figure(vehicle: &Vehicle, spec: &ComparisonSpec, runs: &[Simulatio
             style: Style::Dashed,
         });
     }
-    let unit = names.first().map_or("m".to_string(), |n| channel_values(var, n).0);
+    let unit = names
+        .first()
+        .map_or("m".to_string(), |n| channel_values(var, n).0);
     Figure {
         title: format!("{} {}: {}", vehicle.name, spec.figure, spec.name),
         x_label: "time (s)".to_string(),
@@ -341,7 +427,10 @@ fn comparison_figure(vehicle: &Vehicle, spec: &ComparisonSpec, runs: &[Simulatio
 }
 
 fn label_of(key: &str) -> &'static str {
-    VARIANTS.iter().find(|v| v.key == key).map_or("?", |v| v.label)
+    VARIANTS
+        .iter()
+        .find(|v| v.key == key)
+        .map_or("?", |v| v.label)
 }
 
 fn pct(x: Option<f64>) -> String {
@@ -357,7 +446,14 @@ fn freq(x: Option<f64>) -> String {
 }
 
 fn modes_section(vehicle: &Vehicle, study: &StudyRun) -> Section {
-    let header = ["mode", "multi, rigid Hz", "character", "multi, elastic Hz", "character", "single-beam Hz"];
+    let header = [
+        "mode",
+        "multi, rigid Hz",
+        "character",
+        "multi, elastic Hz",
+        "character",
+        "single-beam Hz",
+    ];
     let rows = (0..study.modes_rigid.basis.modes.len())
         .map(|k| {
             let r = &study.modes_rigid.basis.modes[k];
@@ -397,8 +493,23 @@ fn modes_section(vehicle: &Vehicle, study: &StudyRun) -> Section {
     }
 }
 
-fn comparison_section(vehicle: &Vehicle, spec: &ComparisonSpec, record: &ComparisonRecord, runs: &[SimulationRun]) -> Section {
-    let header = ["output", "baseline max", "variant max", "baseline min", "variant min", "peak-to-peak change", "baseline Hz", "variant Hz", "finding"];
+fn comparison_section(
+    vehicle: &Vehicle,
+    spec: &ComparisonSpec,
+    record: &ComparisonRecord,
+    runs: &[SimulationRun],
+) -> Section {
+    let header = [
+        "output",
+        "baseline max",
+        "variant max",
+        "baseline min",
+        "variant min",
+        "peak-to-peak change",
+        "baseline Hz",
+        "variant Hz",
+        "finding",
+    ];
     let rows = record
         .outputs
         .iter()
@@ -438,10 +549,17 @@ fn comparison_section(vehicle: &Vehicle, spec: &ComparisonSpec, record: &Compari
 
 fn gust_words(gust: &Gust) -> String {
     match gust {
-        Gust::OneMinusCosine { peak_velocity, start, duration } => {
+        Gust::OneMinusCosine {
+            peak_velocity,
+            start,
+            duration,
+        } => {
             format!("a 1-cosine lateral gust of {peak_velocity} m/s peak from {start} s lasting {duration} s")
         }
-        Gust::Step { peak_velocity, start } => format!("a step lateral gust of {peak_velocity} m/s at {start} s"),
+        Gust::Step {
+            peak_velocity,
+            start,
+        } => format!("a step lateral gust of {peak_velocity} m/s at {start} s"),
         Gust::Table(rows) => format!("a tabulated lateral gust of {} points", rows.len()),
     }
 }
@@ -480,15 +598,23 @@ pub fn study_files(vehicle: &Vehicle, study: &StudyRun) -> Vec<(String, Vec<u8>)
     let report = study_report(vehicle, study);
     let mut files = vec![
         ("report.html".to_string(), report_html(&report).into_bytes()),
-        ("report.md".to_string(), report_markdown(&report).into_bytes()),
+        (
+            "report.md".to_string(),
+            report_markdown(&report).into_bytes(),
+        ),
         (
             "metrics.json".to_string(),
-            serde_json::to_string_pretty(&study.metrics).unwrap_or_default().into_bytes(),
+            serde_json::to_string_pretty(&study.metrics)
+                .unwrap_or_default()
+                .into_bytes(),
         ),
     ];
     files.extend(figure_files(&report));
     for (v, run) in VARIANTS.iter().zip(&study.runs) {
-        files.push((format!("data/{}.csv", v.key), simulation_csv(&run.response).into_bytes()));
+        files.push((
+            format!("data/{}.csv", v.key),
+            simulation_csv(&run.response).into_bytes(),
+        ));
     }
     files.push((
         "data/modes.csv".to_string(),
