@@ -1,0 +1,196 @@
+//! Attitude controller (PD on the sensed attitude and rate, optional bending filter) and the gimbal
+//! actuator (first-order lag; rate and position limits in the nonlinear model).
+
+use crate::error::DynamicsError;
+use crate::model::CoupledModel;
+use clusterflex_lti::StateSpace;
+use clusterflex_model::{ControlKind, Vehicle};
+
+/// Default rigid-body closed-loop damping ratio of the attitude loop.
+pub const DEFAULT_LOOP_DAMPING_RATIO: f64 = 0.7;
+/// Default closed-loop frequency as a multiple of √μ_α (when the vehicle is aerodynamically unstable).
+pub const DEFAULT_LOOP_FREQUENCY_FACTOR: f64 = 1.0;
+/// Smallest default closed-loop frequency, rad/s (used when μ_α is small or negative).
+pub const MIN_LOOP_FREQUENCY: f64 = 1.0;
+/// Default actuator time constant, s (a 10 rad/s first-order servo: at 0.05 s the rate gyro of RV-1
+/// destabilizes the first bending mode, see docs/dynamics.md §6).
+pub const DEFAULT_ACTUATOR_TIME_CONSTANT: f64 = 0.1;
+
+/// Where the gains came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GainSource {
+    /// Given in the vehicle file.
+    Given,
+    /// Chosen by [`default_gains`].
+    Default,
+}
+
+/// A proper SISO filter realized in controllable canonical form: ẋ = A x + B u, y = C x + D u.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Filter {
+    /// Numerator coefficients as given, highest power of s first.
+    pub numerator: Vec<f64>,
+    /// Denominator coefficients as given, highest power of s first.
+    pub denominator: Vec<f64>,
+    /// A, n_f × n_f row-major, 1/s.
+    pub a: Vec<f64>,
+    /// B, n_f.
+    pub b: Vec<f64>,
+    /// C, n_f.
+    pub c: Vec<f64>,
+    /// D.
+    pub d: f64,
+}
+
+impl Filter {
+    /// Number of filter states.
+    pub fn n_states(&self) -> usize {
+        self.b.len()
+    }
+}
+
+/// The attitude control law and actuator of a coupled model.
+///
+/// Sign convention (FORMULAS.md §3): δ > 0 turns the thrust toward +n, which pitches the nose toward −n.
+/// So the stabilizing law is δ_c = F(s) [K_p θ_s + K_d θ̇_s] + δ_cmd with positive gains, θ_s the
+/// sensed attitude (rigid pitch minus the local elastic slope at the attitude sensor, relative to the
+/// reference attitude) and θ̇_s the rate-gyro signal (with its local slope rate).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlLaw {
+    /// PD or open loop (then δ_c = δ_cmd).
+    pub kind: ControlKind,
+    /// K_p, rad of gimbal per rad of attitude.
+    pub attitude_gain: f64,
+    /// K_d, rad of gimbal per rad/s of rate (s).
+    pub rate_gain: f64,
+    /// Given or default gains.
+    pub gain_source: GainSource,
+    /// Bending filter in series with the PD output.
+    pub filter: Option<Filter>,
+    /// Actuator time constant τ, s: δ̇ = (δ_c − δ)/τ.
+    pub time_constant: f64,
+    /// Gimbal rate limit, rad/s (nonlinear model only).
+    pub rate_limit: Option<f64>,
+    /// Gimbal position limit, rad (nonlinear model only).
+    pub position_limit: Option<f64>,
+}
+
+impl ControlLaw {
+    pub(crate) fn open_loop() -> ControlLaw {
+        ControlLaw {
+            kind: ControlKind::Off,
+            attitude_gain: 0.0,
+            rate_gain: 0.0,
+            gain_source: GainSource::Default,
+            filter: None,
+            time_constant: DEFAULT_ACTUATOR_TIME_CONSTANT,
+            rate_limit: None,
+            position_limit: None,
+        }
+    }
+
+    /// Whether the PD loop is closed.
+    pub fn closed(&self) -> bool {
+        self.kind == ControlKind::Pd
+    }
+
+    /// Filter states (0 without filter or with the loop open).
+    pub fn n_filter_states(&self) -> usize {
+        if self.closed() {
+            self.filter.as_ref().map_or(0, Filter::n_states)
+        } else {
+            0
+        }
+    }
+}
+
+/// Rigid-body gain figures of a coupled model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidBodyGains {
+    /// μ_α = N_α l_α / I, 1/s² (N_α total normal-force slope, l_α centre of pressure forward of the
+    /// total CG, I total pitch inertia); > 0 is aerodynamically unstable.
+    pub mu_alpha: f64,
+    /// μ_c = T_c l_c / I, 1/s² (T_c gimballed thrust, l_c its thrust-weighted arm aft of the total CG).
+    pub mu_c: f64,
+    /// Chosen closed-loop frequency ω_c, rad/s.
+    pub loop_frequency: f64,
+    /// Chosen closed-loop damping ratio ζ_c.
+    pub loop_damping_ratio: f64,
+    /// K_p = (ω_c² + μ_α)/μ_c.
+    pub attitude_gain: f64,
+    /// K_d = 2 ζ_c ω_c / μ_c, s.
+    pub rate_gain: f64,
+}
+
+/// The default PD gains: the rigid attitude loop θ̈ = μ_α θ − μ_c δ with δ = K_p θ + K_d θ̇ gets the
+/// characteristic polynomial s² + μ_c K_d s + (μ_c K_p − μ_α), placed at ω_c = max(√μ_α, 1 rad/s)
+/// and ζ_c = 0.7. Drift, pitch damping, actuator lag, slosh and bending are left to the analysis.
+pub fn default_gains(cm: &CoupledModel) -> Result<RigidBodyGains, DynamicsError> {
+    let inertia = cm.total_pitch_inertia();
+    let cg = cm.total_cg_x();
+    let n_alpha: f64 = cm.aero.iter().map(|p| p.normal_force_slope).sum();
+    let n_alpha_arm: f64 = cm.aero.iter().map(|p| p.normal_force_slope * (cg - p.point.core_x)).sum();
+    let mu_alpha = n_alpha_arm / inertia;
+    let gimballed = cm.engines.iter().filter(|e| e.gimbaled);
+    let t_c: f64 = gimballed.clone().map(|e| e.thrust).sum();
+    let t_c_arm: f64 = gimballed.map(|e| e.thrust * (e.point.core_x - cg)).sum();
+    if t_c <= 0.0 {
+        return Err(DynamicsError::NoControlAuthority { reason: "no gimballed thrust" });
+    }
+    if t_c_arm <= 0.0 {
+        return Err(DynamicsError::NoControlAuthority { reason: "the gimballed thrust does not act aft of the CG" });
+    }
+    let _ = n_alpha;
+    let mu_c = t_c_arm / inertia;
+    let loop_frequency = (DEFAULT_LOOP_FREQUENCY_FACTOR * mu_alpha.max(0.0).sqrt()).max(MIN_LOOP_FREQUENCY);
+    let zeta = DEFAULT_LOOP_DAMPING_RATIO;
+    Ok(RigidBodyGains {
+        mu_alpha,
+        mu_c,
+        loop_frequency,
+        loop_damping_ratio: zeta,
+        attitude_gain: (loop_frequency * loop_frequency + mu_alpha) / mu_c,
+        rate_gain: 2.0 * zeta * loop_frequency / mu_c,
+    })
+}
+
+/// The control law of `cm`: the file's gains or the defaults, the file's filter, the actuator.
+pub(crate) fn control_law(vehicle: &Vehicle, cm: &CoupledModel, kind: ControlKind) -> Result<ControlLaw, DynamicsError> {
+    let settings = &vehicle.control;
+    let actuator = &vehicle.actuator;
+    let mut law = ControlLaw {
+        kind,
+        time_constant: actuator.time_constant.unwrap_or(DEFAULT_ACTUATOR_TIME_CONSTANT),
+        rate_limit: actuator.rate_limit,
+        position_limit: actuator.position_limit,
+        ..ControlLaw::open_loop()
+    };
+    if kind == ControlKind::Off {
+        return Ok(law);
+    }
+    match (settings.attitude_gain, settings.rate_gain) {
+        (Some(kp), Some(kd)) => {
+            law.attitude_gain = kp;
+            law.rate_gain = kd;
+            law.gain_source = GainSource::Given;
+        }
+        (kp, kd) => {
+            let gains = default_gains(cm)?;
+            law.attitude_gain = kp.unwrap_or(gains.attitude_gain);
+            law.rate_gain = kd.unwrap_or(gains.rate_gain);
+        }
+    }
+    if let Some((num, den)) = &settings.filter {
+        let ss = StateSpace::from_transfer_function(num, den, "pd", "gimbal_command")?;
+        let n = ss.n_states();
+        law.filter = Some(Filter {
+            numerator: num.clone(),
+            denominator: den.clone(),
+            a: (0..n * n).map(|k| ss.a[(k / n, k % n)]).collect(),
+            b: (0..n).map(|i| ss.b[(i, 0)]).collect(),
+            c: (0..n).map(|i| ss.c[(0, i)]).collect(),
+            d: ss.d[(0, 0)],
+        });
+    }
+    Ok(law)
+}

@@ -1,0 +1,404 @@
+//! The linear time-invariant model of the time slice: the first-order expansion of the nonlinear
+//! equations (docs/dynamics.md §5) about the trimmed straight, accelerating flight, assembled term by term.
+
+use crate::model::{CoupledModel, ModalPoint};
+use clusterflex_lti::{SignalNames, StateSpace};
+use faer::Mat;
+use nalgebra::{DMatrix, DVector};
+
+/// Input names of [`linear_model`]: lateral wind toward +n (m/s), gimbal command added to the
+/// controller output (rad).
+pub const INPUTS: [&str; 2] = ["wind", "gimbal_command"];
+
+/// Index layout of the linear coordinates q = (z, θ, η₁…ηₙ, s₁…s_m) and state x = (q, q̇, δ, x_f).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Layout {
+    pub n_modes: usize,
+    pub n_slosh: usize,
+    pub n_filter: usize,
+}
+
+impl Layout {
+    pub fn of(cm: &CoupledModel) -> Layout {
+        Layout { n_modes: cm.n_modes, n_slosh: cm.slosh.len(), n_filter: cm.control.n_filter_states() }
+    }
+    pub fn n_q(&self) -> usize {
+        2 + self.n_modes + self.n_slosh
+    }
+    pub fn n_x(&self) -> usize {
+        2 * self.n_q() + 1 + self.n_filter
+    }
+    pub fn eta(&self, i: usize) -> usize {
+        2 + i
+    }
+    pub fn slosh(&self, k: usize) -> usize {
+        2 + self.n_modes + k
+    }
+    pub fn delta(&self) -> usize {
+        2 * self.n_q()
+    }
+    pub fn filter(&self, j: usize) -> usize {
+        2 * self.n_q() + 1 + j
+    }
+}
+
+/// A channel name cell: blanks become `_`.
+pub(crate) fn cell(name: &str) -> String {
+    name.split_whitespace().collect::<Vec<_>>().join("_")
+}
+
+/// Second-order form M q̈ + C q̇ + K q + k_δ δ + e δ̈ = f_w w.
+struct SecondOrder {
+    m: DMatrix<f64>,
+    c: DMatrix<f64>,
+    k: DMatrix<f64>,
+    k_delta: DVector<f64>,
+    e: DVector<f64>,
+    f_wind: DVector<f64>,
+}
+
+/// The lateral row of a structure point: n-displacement = z + d θ + φᵀη.
+fn lateral_row(lay: &Layout, p: &ModalPoint) -> DVector<f64> {
+    let mut h = DVector::zeros(lay.n_q());
+    h[0] = 1.0;
+    h[1] = p.arm;
+    for i in 0..lay.n_modes {
+        h[lay.eta(i)] = p.shape[i];
+    }
+    h
+}
+
+/// The tilt row of a structure point: local section angle θ − w′.
+fn tilt_row(lay: &Layout, p: &ModalPoint) -> DVector<f64> {
+    let mut h = DVector::zeros(lay.n_q());
+    h[1] = 1.0;
+    for i in 0..lay.n_modes {
+        h[lay.eta(i)] = -p.slope[i];
+    }
+    h
+}
+
+fn second_order(cm: &CoupledModel, lay: &Layout) -> SecondOrder {
+    let n_q = lay.n_q();
+    let n = lay.n_modes;
+    let mut so = SecondOrder {
+        m: DMatrix::zeros(n_q, n_q),
+        c: DMatrix::zeros(n_q, n_q),
+        k: DMatrix::zeros(n_q, n_q),
+        k_delta: DVector::zeros(n_q),
+        e: DVector::zeros(n_q),
+        f_wind: DVector::zeros(n_q),
+    };
+    let a = cm.flight.axial_acceleration;
+    let v = cm.flight.velocity;
+    // Structure (mean axes): m_s z̈, I_s θ̈, η̈ + (2ζω + C_conn) η̇ + ω² η.
+    so.m[(0, 0)] = cm.structure_mass;
+    so.m[(1, 1)] = cm.structure_pitch_inertia;
+    for i in 0..n {
+        let ii = lay.eta(i);
+        so.m[(ii, ii)] = 1.0;
+        so.k[(ii, ii)] = cm.angular_frequency[i].powi(2);
+        so.c[(ii, ii)] = 2.0 * cm.damping_ratio[i] * cm.angular_frequency[i];
+        for j in 0..n {
+            so.c[(ii, lay.eta(j))] += cm.connection_damping[i * n + j];
+        }
+    }
+    // Slosh masses: point mass in the accelerating vehicle, moving along the local tank normal.
+    for (k, sp) in cm.slosh.iter().enumerate() {
+        let is = lay.slosh(k);
+        let (m, d) = (sp.mass, sp.point.arm);
+        let mut g = lateral_row(lay, &sp.point);
+        g[is] = 1.0;
+        so.m += m * &g * g.transpose();
+        // θ row: −m a (d θ + w + s); η_i row: m a (s φ′_i − φ_i θ); s row: m a (w′ − θ).
+        let mut b_row = g.clone();
+        b_row[0] = 0.0;
+        b_row[1] = d;
+        for j in 0..n_q {
+            so.k[(1, j)] -= m * a * b_row[j];
+        }
+        for i in 0..n {
+            let ii = lay.eta(i);
+            so.k[(ii, is)] += m * a * sp.point.slope[i];
+            so.k[(ii, 1)] -= m * a * sp.point.shape[i];
+            so.k[(is, ii)] += m * a * sp.point.slope[i];
+        }
+        so.k[(is, 1)] -= m * a;
+        so.k[(is, is)] += sp.stiffness;
+        so.c[(is, is)] += sp.damping;
+    }
+    // Engines: thrust along the local axis at the gimbal, plus the moving engine mass.
+    for eng in &cm.engines {
+        let p = &eng.point;
+        let gimbal = if eng.gimbaled { 1.0 } else { 0.0 };
+        let t = eng.thrust;
+        let h = lateral_row(lay, p);
+        // Generalized force T (δ − w′) h − T w e_θ + T θ e_z (the last from the tilted thrust line).
+        let tilt = tilt_row(lay, p);
+        for j in 0..n_q {
+            // T(θ − w′) per lateral row, minus T θ on the rows where the thrust line's tilt θ cancels.
+            let slope_part = tilt[j] - if j == 1 { 1.0 } else { 0.0 };
+            for r in 0..n_q {
+                so.k[(r, j)] -= t * h[r] * slope_part;
+            }
+        }
+        so.k[(0, 1)] -= t;
+        for i in 0..n {
+            so.k[(1, lay.eta(i))] += t * p.shape[i];
+        }
+        so.k_delta -= gimbal * t * &h;
+        if let Some(mm) = eng.moving_mass {
+            let (m, l) = (mm.mass, mm.cg_offset);
+            let arm = p.arm - l;
+            let mut g = DVector::zeros(n_q);
+            g[0] = 1.0;
+            g[1] = arm;
+            for i in 0..n {
+                g[lay.eta(i)] = p.shape[i] + l * p.slope[i];
+            }
+            so.m += m * &g * g.transpose();
+            so.e += -m * l * &g;
+            // θ row: −m a (A₀ θ + B), B = gᵀη − l δ.
+            let mut b_row = g.clone();
+            b_row[0] = 0.0;
+            for j in 0..n_q {
+                so.k[(1, j)] -= m * a * b_row[j];
+            }
+            so.k_delta[1] += m * a * l;
+            // η_i rows: m a (−l φ′_i (δ − φ′ᵀη) − (φ_i + l φ′_i) θ).
+            for i in 0..n {
+                let ii = lay.eta(i);
+                so.k_delta[ii] -= m * a * l * p.slope[i];
+                so.k[(ii, 1)] -= m * a * (p.shape[i] + l * p.slope[i]);
+                for j in 0..n {
+                    so.k[(ii, lay.eta(j))] += m * a * l * p.slope[i] * p.slope[j];
+                }
+            }
+            let rot = tilt_row(lay, p);
+            so.m += mm.inertia_about_cg * &rot * rot.transpose();
+            so.e += mm.inertia_about_cg * &rot;
+        }
+    }
+    // Drag −D e₁ at the structure CG: lateral component −D θ.
+    so.k[(0, 1)] += cm.flight.drag;
+    // Aerodynamics: F = c α h with α = θ − w′ − (ż + d θ̇ + ẇ)/V + w_g/V.
+    for ap in &cm.aero {
+        let c = ap.normal_force_slope;
+        let h = lateral_row(lay, &ap.point);
+        let tilt = tilt_row(lay, &ap.point);
+        so.k -= c * &h * tilt.transpose();
+        so.c += (c / v) * &h * h.transpose();
+        so.f_wind += (c / v) * &h;
+    }
+    so
+}
+
+/// Linear functionals of (x, u) that the controller and actuator produce.
+struct ActuatorRows {
+    /// δ̇ = delta_rate_x · x + delta_rate_u · u.
+    delta_rate_x: DVector<f64>,
+    delta_rate_u: DVector<f64>,
+    /// δ̈ = accel_x · x + accel_u · u + accel_qdd · q̈.
+    accel_x: DVector<f64>,
+    accel_u: DVector<f64>,
+    accel_qdd: DVector<f64>,
+    /// Filter state rows: ẋ_f = filter_x · x (n_f × n_x).
+    filter_x: DMatrix<f64>,
+}
+
+fn actuator_rows(cm: &CoupledModel, lay: &Layout) -> ActuatorRows {
+    let (n_q, n_x, n_f) = (lay.n_q(), lay.n_x(), lay.n_filter);
+    let law = &cm.control;
+    let tau = law.time_constant;
+    // PD: u_pd = p_q · q + p_v · q̇; its rate u̇_pd = p_q · q̇ + p_v · q̈.
+    let mut p_q = DVector::zeros(n_q);
+    let mut p_v = DVector::zeros(n_q);
+    if law.closed() {
+        p_q[1] = law.attitude_gain;
+        p_v[1] = law.rate_gain;
+        for i in 0..lay.n_modes {
+            p_q[lay.eta(i)] = -law.attitude_gain * cm.attitude_sensor.slope[i];
+            p_v[lay.eta(i)] = -law.rate_gain * cm.rate_gyro.slope[i];
+        }
+    }
+    let on_x = |pq: &DVector<f64>, pv: &DVector<f64>| {
+        let mut row = DVector::zeros(n_x);
+        row.rows_mut(0, n_q).copy_from(pq);
+        row.rows_mut(n_q, n_q).copy_from(pv);
+        row
+    };
+    let u_pd = on_x(&p_q, &p_v);
+    let u_pd_rate = on_x(&DVector::zeros(n_q), &p_q);
+    let (mut command_x, mut command_rate_x) = (DVector::zeros(n_x), DVector::zeros(n_x));
+    let mut filter_x = DMatrix::zeros(n_f, n_x);
+    let mut d_f = 1.0;
+    match law.filter.as_ref().filter(|_| law.closed()) {
+        Some(f) => {
+            d_f = f.d;
+            for i in 0..n_f {
+                let mut row = f.b[i] * &u_pd;
+                for j in 0..n_f {
+                    row[lay.filter(j)] += f.a[i * n_f + j];
+                }
+                filter_x.set_row(i, &row.transpose());
+                command_x[lay.filter(i)] = f.c[i];
+                command_rate_x += f.c[i] * row;
+            }
+            command_x += f.d * &u_pd;
+            command_rate_x += f.d * &u_pd_rate;
+        }
+        None => {
+            command_x += &u_pd;
+            command_rate_x += &u_pd_rate;
+        }
+    }
+    let command_u = DVector::from_vec(vec![0.0, 1.0]);
+    let mut delta_rate_x = command_x / tau;
+    delta_rate_x[lay.delta()] -= 1.0 / tau;
+    let delta_rate_u = &command_u / tau;
+    ActuatorRows {
+        accel_x: (command_rate_x - &delta_rate_x) / tau,
+        accel_u: -&delta_rate_u / tau,
+        accel_qdd: d_f * p_v / tau,
+        delta_rate_x,
+        delta_rate_u,
+        filter_x,
+    }
+}
+
+/// The linear model: states, inputs [`INPUTS`] and outputs as listed in docs/dynamics.md §7.
+///
+/// States, in order: `drift` (z, m: lateral displacement of the structure CG normal to the reference
+/// path), `pitch` (θ, rad), `modal_1…` (η, √kg m), `slosh_<tank>_<mode>` (m), then their rates
+/// (`drift_rate`, `pitch_rate`, `modal_rate_<k>`, `slosh_rate_<tank>_<mode>`), `gimbal` (δ, rad) and
+/// `filter_<k>`.
+pub fn linear_model(cm: &CoupledModel) -> StateSpace {
+    let lay = Layout::of(cm);
+    let (n_q, n_x) = (lay.n_q(), lay.n_x());
+    let so = second_order(cm, &lay);
+    let act = actuator_rows(cm, &lay);
+    // (M + e κᵀ) q̈ = −K q − C q̇ − k_δ δ − e (α_x x + α_u u) + f_w w.
+    let m_tilde = &so.m + &so.e * act.accel_qdd.transpose();
+    let mut rhs_x = DMatrix::zeros(n_q, n_x);
+    rhs_x.columns_mut(0, n_q).copy_from(&(-&so.k));
+    rhs_x.columns_mut(n_q, n_q).copy_from(&(-&so.c));
+    rhs_x.column_mut(lay.delta()).copy_from(&(-&so.k_delta));
+    rhs_x -= &so.e * act.accel_x.transpose();
+    let mut rhs_u = DMatrix::zeros(n_q, 2);
+    rhs_u.column_mut(0).copy_from(&so.f_wind);
+    rhs_u -= &so.e * act.accel_u.transpose();
+    let lu = m_tilde.lu();
+    let qdd_x = lu.solve(&rhs_x).expect("the generalized mass matrix is positive definite");
+    let qdd_u = lu.solve(&rhs_u).expect("the generalized mass matrix is positive definite");
+    let mut a = DMatrix::zeros(n_x, n_x);
+    let mut b = DMatrix::zeros(n_x, 2);
+    for i in 0..n_q {
+        a[(i, n_q + i)] = 1.0;
+    }
+    a.rows_mut(n_q, n_q).copy_from(&qdd_x);
+    b.rows_mut(n_q, n_q).copy_from(&qdd_u);
+    a.set_row(lay.delta(), &act.delta_rate_x.transpose());
+    b.set_row(lay.delta(), &act.delta_rate_u.transpose());
+    for j in 0..lay.n_filter {
+        a.set_row(lay.filter(j), &act.filter_x.row(j));
+    }
+    let (c, d, outputs) = output_rows(cm, &lay, &a, &b);
+    StateSpace::new(to_faer(&a), to_faer(&b), to_faer(&c), to_faer(&d), SignalNames {
+        states: state_names(cm),
+        inputs: INPUTS.iter().map(|s| s.to_string()).collect(),
+        outputs,
+    })
+    .expect("the assembled model has consistent shapes, finite entries and unique names")
+}
+
+fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
+    Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+}
+
+/// Slosh channel names `slosh_<body>_<tank>_<mode>`, in coordinate order (tank names are unique only
+/// within a body: RV-1's boosters both have `booster LOX`).
+pub(crate) fn slosh_names(cm: &CoupledModel) -> Vec<String> {
+    cm.slosh
+        .iter()
+        .map(|s| format!("slosh_{}_{}_{}", cell(&cm.body_names[s.point.body]), cell(&s.tank), s.mode))
+        .collect()
+}
+
+fn state_names(cm: &CoupledModel) -> Vec<String> {
+    let modal = (1..=cm.n_modes).map(|k| format!("modal_{k}"));
+    let slosh = slosh_names(cm);
+    let mut names: Vec<String> = vec!["drift".into(), "pitch".into()];
+    names.extend(modal.clone());
+    names.extend(slosh.iter().cloned());
+    names.extend(["drift_rate".to_string(), "pitch_rate".to_string()]);
+    names.extend((1..=cm.n_modes).map(|k| format!("modal_rate_{k}")));
+    names.extend(slosh.iter().map(|s| s.replacen("slosh_", "slosh_rate_", 1)));
+    names.push("gimbal".into());
+    names.extend((1..=cm.control.n_filter_states()).map(|k| format!("filter_{k}")));
+    names
+}
+
+/// Output rows: see docs/dynamics.md §7. The total-CG drift adds each mass point's lateral offset.
+fn output_rows(cm: &CoupledModel, lay: &Layout, a: &DMatrix<f64>, b: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>, Vec<String>) {
+    let (n_q, n_x, n) = (lay.n_q(), lay.n_x(), lay.n_modes);
+    let mut rows: Vec<(String, DVector<f64>, [f64; 2])> = Vec::new();
+    let modal_row = |shape: &[f64]| {
+        let mut r = DVector::zeros(n_x);
+        for i in 0..n {
+            r[lay.eta(i)] = shape[i];
+        }
+        r
+    };
+    for (name, nose) in cm.body_names.iter().zip(&cm.noses) {
+        rows.push((format!("vertex_{}", cell(name)), modal_row(&nose.shape), [0.0; 2]));
+    }
+    for (k, name) in slosh_names(cm).into_iter().enumerate() {
+        let mut r = DVector::zeros(n_x);
+        r[lay.slosh(k)] = 1.0;
+        rows.push((name, r, [0.0; 2]));
+    }
+    for c in &cm.connections {
+        rows.push((format!("connection_{}", cell(&c.name)), modal_row(&c.relative_shape), [0.0; 2]));
+    }
+    let unit = |idx: usize| {
+        let mut r = DVector::zeros(n_x);
+        r[idx] = 1.0;
+        r
+    };
+    rows.push(("pitch".into(), unit(1), [0.0; 2]));
+    rows.push(("pitch_rate".into(), unit(n_q + 1), [0.0; 2]));
+    // drift of the total CG: z + Σ m_p (A₀ θ + B_p) / m_total.
+    let total = cm.total_mass();
+    let mut drift = unit(0);
+    for (k, sp) in cm.slosh.iter().enumerate() {
+        let mut g = modal_row(&sp.point.shape);
+        g[1] = sp.point.arm;
+        g[lay.slosh(k)] = 1.0;
+        drift += sp.mass / total * g;
+    }
+    for eng in &cm.engines {
+        if let Some(mm) = eng.moving_mass {
+            let p = &eng.point;
+            let mut g = DVector::zeros(n_x);
+            g[1] = p.arm - mm.cg_offset;
+            for i in 0..n {
+                g[lay.eta(i)] = p.shape[i] + mm.cg_offset * p.slope[i];
+            }
+            g[lay.delta()] = -mm.cg_offset;
+            drift += mm.mass / total * g;
+        }
+    }
+    // α = θ − ḋrift/V + w/V, with ḋrift = drift · (A x + B u).
+    let v = cm.flight.velocity;
+    let alpha = unit(1) - (a.transpose() * &drift) / v;
+    let alpha_d = b.transpose() * &drift / -v;
+    rows.push(("angle_of_attack".into(), alpha, [alpha_d[0] + 1.0 / v, alpha_d[1]]));
+    rows.push(("gimbal".into(), unit(lay.delta()), [0.0; 2]));
+    rows.push(("drift".into(), drift, [0.0; 2]));
+    for k in 0..n {
+        rows.push((format!("modal_{}", k + 1), unit(lay.eta(k)), [0.0; 2]));
+    }
+    let c = DMatrix::from_fn(rows.len(), n_x, |i, j| rows[i].1[j]);
+    let d = DMatrix::from_fn(rows.len(), 2, |i, j| rows[i].2[j]);
+    (c, d, rows.into_iter().map(|r| r.0).collect())
+}

@@ -1,0 +1,455 @@
+//! Vehicle → [`CoupledModel`]: the structure (with the frozen or fixed liquid), its free–free modes, the
+//! slosh masses, and every force point of the coupled equations, all in modal coordinates.
+
+use crate::control::{control_law, ControlLaw};
+use crate::error::DynamicsError;
+use clusterflex_model::{ConnectionKind, ControlKind, Vehicle};
+use clusterflex_liquid::{fixed_liquid, vehicle_slosh};
+use clusterflex_structure::{
+    build_structure, eval_row, free_free_modes, frozen_liquid, BeamModel, BeamModelKind, LiquidLoad, ModalBasis,
+    StructureOptions,
+};
+
+/// Default number of elastic modes kept.
+pub const DEFAULT_N_MODES: usize = 20;
+
+/// Gauss–Legendre points per element for the aerodynamic integrals. Four points integrate a degree-7
+/// polynomial exactly; the linear integrand (constant dC_Nα/dx × cubic α × cubic φ) has degree 6.
+const GAUSS_4: [(f64, f64); 4] = [
+    (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+    (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+];
+
+/// What goes into the coupled model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DynamicsOptions {
+    /// Multi-beam (core and boosters bend) or single-beam (boosters follow the core).
+    pub kind: BeamModelKind,
+    /// Override every connection's kind (`None`: as in the file).
+    pub connection: Option<ConnectionKind>,
+    /// Slosh masses on (each tank's liquid split into slosh modes and a fixed part) or off (frozen liquid).
+    pub slosh: bool,
+    /// Attitude control: PD (with the file's optional filter) or open loop.
+    pub control: ControlKind,
+    /// Elastic modes kept (0 keeps a rigid vehicle).
+    pub n_modes: usize,
+    /// Aerodynamic normal force and axial drag.
+    pub aero: bool,
+    /// Engine thrust.
+    pub thrust: bool,
+    /// Gravity (nonlinear model only; see docs/dynamics.md for why the time-slice linear model has none).
+    pub gravity: bool,
+    /// Structural modal damping, slosh damping and connection dampers.
+    pub damping: bool,
+    /// Motion of the gimballed engine masses (tail-wags-dog), for engines that give one.
+    pub tail_wags_dog: bool,
+}
+
+impl Default for DynamicsOptions {
+    /// Multi-beam, connections as in the file, slosh on, PD control, 20 modes, aero and thrust on,
+    /// gravity off, damping on, tail-wags-dog on.
+    fn default() -> Self {
+        DynamicsOptions {
+            kind: BeamModelKind::Multi,
+            connection: None,
+            slosh: true,
+            control: ControlKind::Pd,
+            n_modes: DEFAULT_N_MODES,
+            aero: true,
+            thrust: true,
+            gravity: false,
+            damping: true,
+            tail_wags_dog: true,
+        }
+    }
+}
+
+impl DynamicsOptions {
+    /// The defaults with the controller kind of the vehicle file.
+    pub fn for_vehicle(vehicle: &Vehicle) -> DynamicsOptions {
+        DynamicsOptions {
+            control: vehicle.control.kind,
+            ..DynamicsOptions::default()
+        }
+    }
+}
+
+/// A structure point in modal form: the lateral displacement w = `shape`·η (m) and the slope
+/// dw/dX = `slope`·η (rad) at one station, X the core station (positive aft).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalPoint {
+    /// Body index in `Vehicle::bodies`.
+    pub body: usize,
+    /// Core station X, m.
+    pub core_x: f64,
+    /// Arm d = X_cg − X from the structure CG, m (positive when the point is forward of the CG).
+    pub arm: f64,
+    /// φᵢ at the point, one per kept mode, m/√kg.
+    pub shape: Vec<f64>,
+    /// dφᵢ/dX at the point, one per kept mode, rad/√kg (X positive aft).
+    pub slope: Vec<f64>,
+}
+
+/// One slosh mode as a point mass on a spring in its tank.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SloshPoint {
+    /// Tank name.
+    pub tank: String,
+    /// Mode number from 1.
+    pub mode: usize,
+    /// Where the slosh mass sits (station = tank bottom − slosh-mass height).
+    pub point: ModalPoint,
+    /// Slosh mass m_n, kg.
+    pub mass: f64,
+    /// Spring k_n, N/m.
+    pub stiffness: f64,
+    /// Dashpot c_n, N s/m (0 with damping off).
+    pub damping: f64,
+}
+
+/// The moving part of a gimballed engine (tail-wags-dog).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EngineMass {
+    /// Mass m_e, kg.
+    pub mass: f64,
+    /// Pitch inertia about its own CG, kg m² (= inertia about the gimbal − m_e l_e²).
+    pub inertia_about_cg: f64,
+    /// CG distance l_e aft of the gimbal, m.
+    pub cg_offset: f64,
+}
+
+/// An engine: thrust along the local body axis at the gimbal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnginePoint {
+    /// Engine name.
+    pub name: String,
+    /// Gimbal point.
+    pub point: ModalPoint,
+    /// Thrust T, N (0 with thrust off).
+    pub thrust: f64,
+    /// Takes the gimbal deflection δ.
+    pub gimbaled: bool,
+    /// Moving mass, if modelled and tail-wags-dog is on.
+    pub moving_mass: Option<EngineMass>,
+}
+
+/// One aerodynamic quadrature point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AeroPoint {
+    /// The point.
+    pub point: ModalPoint,
+    /// q S (dC_Nα/dx) × Gauss weight × element half-length: normal force per rad of local angle of
+    /// attack, N/rad.
+    pub normal_force_slope: f64,
+}
+
+/// An elastic connection: deflection Δ = w_booster − w_core = `relative_shape`·η, m.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConnectionPoint {
+    /// Connection name.
+    pub name: String,
+    /// Δφᵢ, one per kept mode, m/√kg.
+    pub relative_shape: Vec<f64>,
+    /// Lateral stiffness, N/m.
+    pub stiffness: f64,
+    /// Lateral damping, N s/m.
+    pub damping: f64,
+}
+
+/// The flight condition as the equations use it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlightData {
+    /// Dynamic pressure q, Pa (frozen over the time slice).
+    pub dynamic_pressure: f64,
+    /// Airspeed V, m/s (frozen along the path for the aerodynamics).
+    pub velocity: f64,
+    /// Axial acceleration a of the reference motion, m/s²: (thrust − drag)/total mass with the options'
+    /// forces (equals `flight.axial_acceleration` with thrust and aero on).
+    pub axial_acceleration: f64,
+    /// Axial drag D, N: Σ T − m a_x from the flight condition (0 with aero off).
+    pub drag: f64,
+    /// Gravity g, m/s² (0 with gravity off).
+    pub gravity: f64,
+    /// Flight-path angle γ of the reference path above the horizontal, rad.
+    pub flight_path_angle: f64,
+}
+
+/// The assembled coupled model of one time slice.
+#[derive(Debug, Clone)]
+pub struct CoupledModel {
+    /// Vehicle name.
+    pub vehicle_name: String,
+    /// The options it was built with.
+    pub options: DynamicsOptions,
+    /// Body names, `Vehicle::bodies` order.
+    pub body_names: Vec<String>,
+    /// The structure (carrying frozen liquid, or only the fixed parts with slosh on).
+    pub beam: BeamModel,
+    /// Its free–free modes; `n_modes` elastic ones are kept.
+    pub basis: ModalBasis,
+    /// Elastic modes kept.
+    pub n_modes: usize,
+    /// Structure mass m_s, kg (without slosh masses and moving engine masses).
+    pub structure_mass: f64,
+    /// Structure CG, core station, m.
+    pub structure_cg_x: f64,
+    /// Structure pitch inertia about its CG, kg m².
+    pub structure_pitch_inertia: f64,
+    /// ωᵢ of the kept modes, rad/s.
+    pub angular_frequency: Vec<f64>,
+    /// Modal damping ratio ζᵢ (0 with damping off).
+    pub damping_ratio: Vec<f64>,
+    /// G = Φᵀ M_translation Φ, n_modes × n_modes row-major: ∫ w² dm = ηᵀ G η (the change of pitch inertia
+    /// with deformation; the point inertias J are excluded).
+    pub deformation_inertia: Vec<f64>,
+    /// Connection damping in modal form, Σ c Δφ Δφᵀ, n_modes × n_modes row-major, N s/m per (√kg)².
+    pub connection_damping: Vec<f64>,
+    /// Slosh masses (empty with slosh off).
+    pub slosh: Vec<SloshPoint>,
+    /// Engines.
+    pub engines: Vec<EnginePoint>,
+    /// Aerodynamic quadrature points (empty with aero off).
+    pub aero: Vec<AeroPoint>,
+    /// Nose (vertex) of every body, `Vehicle::bodies` order.
+    pub noses: Vec<ModalPoint>,
+    /// Elastic connections (rigid ones have no deflection).
+    pub connections: Vec<ConnectionPoint>,
+    /// Attitude sensor on the core.
+    pub attitude_sensor: ModalPoint,
+    /// Rate gyro on the core.
+    pub rate_gyro: ModalPoint,
+    /// Flight condition.
+    pub flight: FlightData,
+    /// Controller and actuator.
+    pub control: ControlLaw,
+}
+
+impl CoupledModel {
+    /// Total mass, kg: structure, slosh masses and moving engine masses.
+    pub fn total_mass(&self) -> f64 {
+        self.structure_mass + self.points().map(|(m, _)| m).sum::<f64>()
+    }
+
+    /// Mass points other than the structure: (mass kg, arm m of its rest position from the structure CG,
+    /// positive forward).
+    pub(crate) fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let slosh = self.slosh.iter().map(|s| (s.mass, s.point.arm));
+        let engines = self
+            .engines
+            .iter()
+            .filter_map(|e| e.moving_mass.map(|m| (m.mass, e.point.arm - m.cg_offset)));
+        slosh.chain(engines)
+    }
+
+    /// Total CG, core station, m.
+    pub fn total_cg_x(&self) -> f64 {
+        let moment: f64 = self.points().map(|(m, d)| m * d).sum();
+        self.structure_cg_x - moment / self.total_mass()
+    }
+
+    /// Total pitch inertia about the total CG, kg m² (moving engines' own inertia included).
+    pub fn total_pitch_inertia(&self) -> f64 {
+        let shift = self.structure_cg_x - self.total_cg_x();
+        let engines: f64 = self.engines.iter().filter_map(|e| e.moving_mass).map(|m| m.inertia_about_cg).sum();
+        self.structure_pitch_inertia
+            + self.structure_mass * shift * shift
+            + self.points().map(|(m, d)| m * (d - shift).powi(2)).sum::<f64>()
+            + engines
+    }
+
+    /// φᵢ and dφᵢ/dX (X positive aft) of the kept modes at station `x` (m from the body's nose) of body
+    /// `body`: the modal data any independent assembly of the equations needs.
+    pub fn mode_shape(&self, body: usize, x: f64) -> (Vec<f64>, Vec<f64>) {
+        let (w_row, slope_row) = self.beam.point_rows(body, x);
+        let modes = &self.basis.modes[..self.n_modes];
+        (
+            modes.iter().map(|m| eval_row(&w_row, &m.shape)).collect(),
+            modes.iter().map(|m| eval_row(&slope_row, &m.shape)).collect(),
+        )
+    }
+
+    fn modal_point(&self, vehicle: &Vehicle, body: usize, x: f64) -> ModalPoint {
+        let (shape, slope) = self.mode_shape(body, x);
+        let core_x = vehicle.bodies[body].core_station(x);
+        ModalPoint {
+            body,
+            core_x,
+            arm: self.structure_cg_x - core_x,
+            shape,
+            slope,
+        }
+    }
+}
+
+/// Builds the structure (with the slosh split when slosh is on), its modes and the coupled equations' data.
+pub fn coupled_model(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<CoupledModel, DynamicsError> {
+    let tanks = if options.slosh { vehicle_slosh(vehicle)? } else { Vec::new() };
+    let liquid = if options.slosh { fixed_liquid(vehicle, &tanks)? } else { frozen_liquid(vehicle) };
+    let structure_options = StructureOptions {
+        kind: options.kind,
+        connection: options.connection,
+        liquid,
+    };
+    let beam = build_structure(vehicle, &structure_options)?;
+    let basis = free_free_modes(vehicle, &beam, options.n_modes)?;
+    let n_modes = options.n_modes;
+    let flight = &vehicle.flight;
+    let zeta = if options.damping { flight.structural_damping_ratio } else { 0.0 };
+    let mut cm = CoupledModel {
+        vehicle_name: vehicle.name.clone(),
+        options: options.clone(),
+        body_names: vehicle.bodies.iter().map(|b| b.name.clone()).collect(),
+        structure_mass: basis.rigid.mass,
+        structure_cg_x: basis.rigid.cg_core_x,
+        structure_pitch_inertia: basis.rigid.pitch_inertia,
+        angular_frequency: basis.modes.iter().map(|m| m.angular_frequency).collect(),
+        damping_ratio: vec![zeta; n_modes],
+        beam,
+        basis,
+        n_modes,
+        deformation_inertia: Vec::new(),
+        connection_damping: vec![0.0; n_modes * n_modes],
+        slosh: Vec::new(),
+        engines: Vec::new(),
+        aero: Vec::new(),
+        noses: Vec::new(),
+        connections: Vec::new(),
+        attitude_sensor: ModalPoint { body: 0, core_x: 0.0, arm: 0.0, shape: vec![], slope: vec![] },
+        rate_gyro: ModalPoint { body: 0, core_x: 0.0, arm: 0.0, shape: vec![], slope: vec![] },
+        flight: FlightData {
+            dynamic_pressure: flight.dynamic_pressure,
+            velocity: flight.velocity,
+            axial_acceleration: 0.0,
+            drag: 0.0,
+            gravity: if options.gravity { flight.gravity } else { 0.0 },
+            flight_path_angle: flight.flight_path_angle,
+        },
+        control: ControlLaw::open_loop(),
+    };
+    cm.deformation_inertia = deformation_inertia(vehicle, &cm, &structure_options.liquid);
+    cm.noses = (0..vehicle.bodies.len()).map(|b| cm.modal_point(vehicle, b, 0.0)).collect();
+    cm.attitude_sensor = cm.modal_point(vehicle, 0, vehicle.sensors.attitude_core_x);
+    cm.rate_gyro = cm.modal_point(vehicle, 0, vehicle.sensors.rate_gyro_core_x);
+    cm.connections = connection_points(vehicle, &cm, options.damping);
+    for c in &cm.connections {
+        for i in 0..n_modes {
+            for j in 0..n_modes {
+                cm.connection_damping[i * n_modes + j] += c.damping * c.relative_shape[i] * c.relative_shape[j];
+            }
+        }
+    }
+    cm.slosh = tanks
+        .iter()
+        .flat_map(|t| {
+            t.model.modes.iter().enumerate().map(|(k, m)| SloshPoint {
+                tank: t.tank.clone(),
+                mode: k + 1,
+                point: cm.modal_point(vehicle, t.body, t.mode_station(k)),
+                mass: m.mass,
+                stiffness: m.stiffness,
+                damping: if options.damping { m.damping_coefficient } else { 0.0 },
+            })
+        })
+        .collect::<Vec<_>>();
+    cm.engines = engine_points(vehicle, &cm, options);
+    if options.aero {
+        cm.aero = aero_points(vehicle, &cm);
+    }
+    let nominal_thrust: f64 = vehicle.bodies.iter().flat_map(|b| &b.engines).map(|e| e.thrust).sum();
+    let total_mass = cm.total_mass();
+    let drag = if options.aero { nominal_thrust - total_mass * flight.axial_acceleration } else { 0.0 };
+    let thrust: f64 = cm.engines.iter().map(|e| e.thrust).sum();
+    cm.flight.drag = drag;
+    cm.flight.axial_acceleration = (thrust - drag) / total_mass;
+    cm.control = control_law(vehicle, &cm, options.control)?;
+    Ok(cm)
+}
+
+/// G = I − Σ J φ′ φ′ᵀ over every point inertia J of the structure (point masses and fixed-liquid
+/// inertias), since ΦᵀMΦ = I and M = M_translation + Σ J (slope row)(slope row)ᵀ.
+fn deformation_inertia(vehicle: &Vehicle, cm: &CoupledModel, liquid: &[LiquidLoad]) -> Vec<f64> {
+    let n = cm.n_modes;
+    let mut g = vec![0.0; n * n];
+    (0..n).for_each(|i| g[i * n + i] = 1.0);
+    let point_inertias = vehicle
+        .bodies
+        .iter()
+        .enumerate()
+        .flat_map(|(b, body)| body.point_masses.iter().map(move |p| (b, p.x, p.pitch_inertia)))
+        .chain(liquid.iter().filter_map(|l| l.point.map(|p| (l.body, p.station, p.pitch_inertia))));
+    for (b, x, j) in point_inertias {
+        // Point inertias sit on nodes, where the Hermite slope row is the nodal rotation DOF.
+        let (_, slope) = cm.mode_shape(b, x);
+        for i in 0..n {
+            for k in 0..n {
+                g[i * n + k] -= j * slope[i] * slope[k];
+            }
+        }
+    }
+    g
+}
+
+fn connection_points(vehicle: &Vehicle, cm: &CoupledModel, damping: bool) -> Vec<ConnectionPoint> {
+    cm.beam
+        .connections
+        .iter()
+        .filter(|l| l.kind == ConnectionKind::Elastic && cm.beam.kind == BeamModelKind::Multi)
+        .map(|l| {
+            let booster = cm.mode_shape(l.booster, l.booster_x).0;
+            let core = cm.mode_shape(0, l.core_x).0;
+            let _ = vehicle;
+            ConnectionPoint {
+                name: l.name.clone(),
+                relative_shape: booster.iter().zip(&core).map(|(b, c)| b - c).collect(),
+                stiffness: l.lateral_stiffness,
+                damping: if damping { l.lateral_damping } else { 0.0 },
+            }
+        })
+        .collect()
+}
+
+fn engine_points(vehicle: &Vehicle, cm: &CoupledModel, options: &DynamicsOptions) -> Vec<EnginePoint> {
+    vehicle
+        .bodies
+        .iter()
+        .enumerate()
+        .flat_map(|(b, body)| body.engines.iter().map(move |e| (b, e)))
+        .map(|(b, e)| EnginePoint {
+            name: e.name.clone(),
+            point: cm.modal_point(vehicle, b, e.x),
+            thrust: if options.thrust { e.thrust } else { 0.0 },
+            gimbaled: e.gimbaled,
+            moving_mass: e.gimballed_mass.filter(|_| options.tail_wags_dog && e.gimbaled).map(|g| EngineMass {
+                mass: g.mass,
+                inertia_about_cg: (g.inertia_about_gimbal - g.mass * g.cg_offset * g.cg_offset).max(0.0),
+                cg_offset: g.cg_offset,
+            }),
+        })
+        .collect()
+}
+
+/// Gauss points of every aerodynamic segment, split at the mesh nodes so each piece is one element.
+fn aero_points(vehicle: &Vehicle, cm: &CoupledModel) -> Vec<AeroPoint> {
+    let q_s = vehicle.flight.dynamic_pressure * vehicle.flight.reference_area;
+    let mut points = Vec::new();
+    for (b, body) in vehicle.bodies.iter().enumerate() {
+        let nodes = &cm.beam.bodies[b].nodes;
+        for seg in &body.aero {
+            let mut cuts: Vec<f64> = vec![seg.x0, seg.x1];
+            cuts.extend(nodes.iter().copied().filter(|&x| x > seg.x0 && x < seg.x1));
+            cuts.sort_by(f64::total_cmp);
+            for w in cuts.windows(2) {
+                let (mid, half) = (0.5 * (w[0] + w[1]), 0.5 * (w[1] - w[0]));
+                for &(xi, weight) in &GAUSS_4 {
+                    points.push(AeroPoint {
+                        point: cm.modal_point(vehicle, b, mid + half * xi),
+                        normal_force_slope: q_s * seg.dcna_dx * weight * half,
+                    });
+                }
+            }
+        }
+    }
+    points
+}

@@ -1,0 +1,516 @@
+//! Scenarios → time responses, by the exact linear model or the nonlinear equations.
+
+use crate::error::DynamicsError;
+use crate::linear::{cell, linear_model, slosh_names, Layout};
+use crate::model::CoupledModel;
+use crate::nonlinear::{actuator, angle_of, dot, point_bodies, rhs, AeroTable, Inputs, Kinematics, NlLayout};
+use clusterflex_model::{Gust, Scenario};
+use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector};
+use std::cell::{Cell, RefCell};
+
+/// Largest number of output samples (the model crate allows 10 million steps).
+const MAX_SAMPLES: f64 = 1.0e7;
+
+/// One named time history.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Channel {
+    /// Stable name (docs/dynamics.md §7), e.g. `vertex_core`.
+    pub name: String,
+    /// SI unit, e.g. `m`.
+    pub unit: String,
+    /// One value per sample time.
+    pub values: Vec<f64>,
+}
+
+/// What the solver did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SolverStats {
+    /// `"matrix exponential (first-order hold)"` or the ODE method.
+    pub method: String,
+    /// Number of states integrated.
+    pub n_states: usize,
+    /// Right-hand-side evaluations (0 for the linear solver).
+    pub n_rhs_evaluations: usize,
+    /// Accepted internal steps (the output steps for the linear solver).
+    pub n_steps: usize,
+}
+
+/// Sampled response at t_k = k · output_step, k = 0 … ⌊duration/output_step⌋.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeResponse {
+    /// Sample times, s.
+    pub t: Vec<f64>,
+    /// Channels, in the order of docs/dynamics.md §7.
+    pub channels: Vec<Channel>,
+    /// Solver statistics.
+    pub stats: SolverStats,
+}
+
+impl TimeResponse {
+    /// The channel with this name.
+    pub fn channel(&self, name: &str) -> Option<&Channel> {
+        self.channels.iter().find(|c| c.name == name)
+    }
+}
+
+/// ODE method of the nonlinear solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NonlinearMethod {
+    /// Tsitouras 5(4) explicit Runge–Kutta (diffsol `tsit45`).
+    Explicit,
+    /// Variable-order BDF with a finite-difference Jacobian (diffsol `bdf`).
+    Implicit,
+    /// ESDIRK 3(4), L-stable, finite-difference Jacobian (diffsol `esdirk34`).
+    ImplicitRungeKutta,
+}
+
+/// Settings of the nonlinear solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NonlinearSettings {
+    /// Relative tolerance of the adaptive step (default 1e-6).
+    pub relative_tolerance: f64,
+    /// Absolute tolerance of every state (default 1e-9, in the state's SI unit).
+    pub absolute_tolerance: f64,
+    /// Integration method (default explicit).
+    pub method: NonlinearMethod,
+    /// Add the conserved quantities as channels (`energy_*`, `momentum_x`, `momentum_y`,
+    /// `angular_momentum`), for checks.
+    pub invariant_channels: bool,
+}
+
+impl Default for NonlinearSettings {
+    fn default() -> Self {
+        NonlinearSettings {
+            relative_tolerance: 1e-6,
+            absolute_tolerance: 1e-9,
+            method: NonlinearMethod::Explicit,
+            invariant_channels: false,
+        }
+    }
+}
+
+impl NonlinearSettings {
+    /// Defaults with this relative tolerance.
+    pub fn with_tolerance(relative_tolerance: f64) -> NonlinearSettings {
+        NonlinearSettings { relative_tolerance, ..NonlinearSettings::default() }
+    }
+}
+
+fn out_of_range(quantity: &'static str, value: f64, allowed: &str) -> DynamicsError {
+    DynamicsError::ScenarioOutOfRange { quantity, value, allowed: allowed.to_string() }
+}
+
+/// Sample times of a scenario, after checking duration and step.
+fn sample_times(scenario: &Scenario) -> Result<Vec<f64>, DynamicsError> {
+    let (duration, step) = (scenario.duration, scenario.output_step);
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(out_of_range("duration", duration, "(0, ∞) s"));
+    }
+    if !(step.is_finite() && step > 0.0 && step <= duration) {
+        return Err(out_of_range("output_step", step, &format!("(0, {duration}] s (at most the duration)")));
+    }
+    let n = (duration / step * (1.0 + 1e-12)).floor();
+    if n + 1.0 > MAX_SAMPLES {
+        return Err(out_of_range("output_step", step, "at least duration / 1e7"));
+    }
+    Ok((0..=n as usize).map(|k| k as f64 * step).collect())
+}
+
+/// Modal and slosh initial conditions checked against the model.
+struct Initial {
+    pitch: f64,
+    pitch_rate: f64,
+    modal: Vec<(usize, f64, f64)>,
+    slosh: Vec<(usize, f64, f64)>,
+}
+
+fn initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Initial, DynamicsError> {
+    let ic = &scenario.initial;
+    let modal = ic
+        .modal
+        .iter()
+        .map(|&(mode, x, v)| {
+            if mode == 0 || mode > cm.n_modes {
+                Err(DynamicsError::ModeNotKept { mode, n_modes: cm.n_modes })
+            } else {
+                Ok((mode - 1, x, v))
+            }
+        })
+        .collect::<Result<_, _>>()?;
+    let slosh = ic
+        .slosh
+        .iter()
+        .map(|(tank, mode, x, v)| {
+            let fail = |reason| DynamicsError::SloshNotModelled { tank: tank.clone(), mode: *mode, reason };
+            if !cm.options.slosh {
+                return Err(fail("slosh is off"));
+            }
+            cm.slosh
+                .iter()
+                .position(|s| &s.tank == tank && s.mode == *mode)
+                .map(|k| (k, *x, *v))
+                .ok_or_else(|| fail("the model has no such slosh mode"))
+        })
+        .collect::<Result<_, _>>()?;
+    for (name, value) in [("initial.pitch", ic.pitch), ("initial.pitch_rate", ic.pitch_rate)] {
+        if !value.is_finite() {
+            return Err(out_of_range(name, value, "finite values"));
+        }
+    }
+    Ok(Initial { pitch: ic.pitch, pitch_rate: ic.pitch_rate, modal, slosh })
+}
+
+/// Scenario inputs as functions of time.
+struct ScenarioInputs<'a> {
+    gust: Option<&'a Gust>,
+    pulse: Option<(f64, f64, f64)>,
+}
+
+impl Inputs for ScenarioInputs<'_> {
+    fn wind(&self, t: f64) -> f64 {
+        self.gust.map_or(0.0, |g| g.velocity(t))
+    }
+    fn command(&self, t: f64) -> f64 {
+        match self.pulse {
+            Some((start, duration, amplitude)) if t >= start && t < start + duration => amplitude,
+            _ => 0.0,
+        }
+    }
+}
+
+impl ScenarioInputs<'_> {
+    fn of(scenario: &Scenario) -> ScenarioInputs<'_> {
+        ScenarioInputs { gust: scenario.gust.as_ref(), pulse: scenario.gimbal_pulse }
+    }
+    /// Times where an input jumps or kinks, for the nonlinear solver to stop at.
+    fn breakpoints(&self) -> Vec<f64> {
+        let mut t = Vec::new();
+        match self.gust {
+            Some(Gust::OneMinusCosine { start, duration, .. }) => t.extend([*start, start + duration]),
+            Some(Gust::Step { start, .. }) => t.push(*start),
+            Some(Gust::Table(rows)) => t.extend(rows.iter().map(|r| r.0)),
+            None => {}
+        }
+        if let Some((start, duration, _)) = self.pulse {
+            t.extend([start, start + duration]);
+        }
+        t
+    }
+}
+
+/// Exact response of [`linear_model`] (matrix exponential, inputs linear between output samples).
+pub fn simulate_linear(cm: &CoupledModel, scenario: &Scenario) -> Result<TimeResponse, DynamicsError> {
+    let t = sample_times(scenario)?;
+    let ic = initial(cm, scenario)?;
+    let sys = linear_model(cm);
+    let lay = Layout::of(cm);
+    let n_q = lay.n_q();
+    let mut x0 = vec![0.0; lay.n_x()];
+    x0[1] = ic.pitch;
+    x0[n_q + 1] = ic.pitch_rate;
+    for &(i, x, v) in &ic.modal {
+        x0[lay.eta(i)] = x;
+        x0[n_q + lay.eta(i)] = v;
+    }
+    for &(k, x, v) in &ic.slosh {
+        x0[lay.slosh(k)] = x;
+        x0[n_q + lay.slosh(k)] = v;
+    }
+    let inputs_fn = ScenarioInputs::of(scenario);
+    let inputs: Vec<Vec<f64>> = t.iter().map(|&tk| vec![inputs_fn.wind(tk), inputs_fn.command(tk)]).collect();
+    let response = clusterflex_lti::simulate(&sys, scenario.output_step, &inputs, &x0)?;
+    let units = output_units(cm);
+    let channels = sys
+        .output_names
+        .iter()
+        .enumerate()
+        .map(|(row, name)| Channel {
+            name: name.clone(),
+            unit: units(name),
+            values: (0..t.len()).map(|k| response.outputs[(row, k)]).collect(),
+        })
+        .collect();
+    Ok(TimeResponse {
+        channels,
+        stats: SolverStats {
+            method: "matrix exponential (first-order hold)".into(),
+            n_states: sys.n_states(),
+            n_rhs_evaluations: 0,
+            n_steps: t.len() - 1,
+        },
+        t,
+    })
+}
+
+fn output_units(cm: &CoupledModel) -> impl Fn(&str) -> String + '_ {
+    |name: &str| {
+        let unit = match name {
+            "pitch" | "angle_of_attack" | "gimbal" => "rad",
+            "pitch_rate" => "rad/s",
+            n if n.starts_with("modal_") => "√kg m",
+            n if n.starts_with("energy_") => "J",
+            "momentum_x" | "momentum_y" => "kg m/s",
+            "angular_momentum" => "kg m²/s",
+            _ => "m",
+        };
+        let _ = cm;
+        unit.to_string()
+    }
+}
+
+/// Initial nonlinear state: on the reference path, at the time slice's speed along it.
+fn initial_state(cm: &CoupledModel, ic: &Initial) -> Vec<f64> {
+    let lay = NlLayout::of(cm);
+    let n_q = lay.n_q();
+    let mut y = vec![0.0; lay.n_y()];
+    let gamma = cm.flight.flight_path_angle;
+    let v = cm.flight.velocity;
+    y[2] = gamma + ic.pitch;
+    y[n_q] = v * gamma.cos();
+    y[n_q + 1] = v * gamma.sin();
+    y[n_q + 2] = ic.pitch_rate;
+    for &(i, x, rate) in &ic.modal {
+        y[3 + i] = x;
+        y[n_q + 3 + i] = rate;
+    }
+    for &(k, x, rate) in &ic.slosh {
+        y[lay.slosh(k)] = x;
+        y[n_q + lay.slosh(k)] = rate;
+    }
+    let r = lay.reference();
+    y[r + 2] = v;
+    y[r + 3] = gamma;
+    y
+}
+
+/// The nonlinear equations integrated by diffsol's adaptive Tsitouras 5(4) method.
+pub fn simulate_nonlinear(
+    cm: &CoupledModel,
+    scenario: &Scenario,
+    settings: &NonlinearSettings,
+) -> Result<TimeResponse, DynamicsError> {
+    let t_out = sample_times(scenario)?;
+    let ic = initial(cm, scenario)?;
+    for (quantity, value) in
+        [("relative_tolerance", settings.relative_tolerance), ("absolute_tolerance", settings.absolute_tolerance)]
+    {
+        if !(value.is_finite() && value > 0.0 && value < 1.0) {
+            return Err(DynamicsError::OptionOutOfRange { quantity, value, allowed: "(0, 1)".into() });
+        }
+    }
+    let y0 = initial_state(cm, &ic);
+    let n_y = y0.len();
+    let inputs = ScenarioInputs::of(scenario);
+    let aero = AeroTable::of(cm);
+    let evaluations = Cell::new(0usize);
+    let solver_error = |t: f64, e: diffsol::DiffsolError| DynamicsError::Solver { t, cause: e.to_string() };
+    let call = |y: &[f64], t: f64, dy: &mut [f64]| {
+        evaluations.set(evaluations.get() + 1);
+        rhs(cm, &aero, &inputs, t, y, dy);
+    };
+    let base_point = RefCell::new((f64::NAN, Vec::<f64>::new(), Vec::<f64>::new()));
+    // Jacobian-vector products by a forward difference with a step scaled to each state's size.
+    let jacobian_times = |y: &[f64], t: f64, v: &[f64], jv: &mut [f64]| {
+        let norm_v = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm_v == 0.0 {
+            jv.iter_mut().for_each(|x| *x = 0.0);
+            return;
+        }
+        let norm_y = y.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let eps = f64::EPSILON.sqrt() * (1.0 + norm_y) / norm_v;
+        let shifted: Vec<f64> = y.iter().zip(v).map(|(a, b)| a + eps * b).collect();
+        // f(y) is the same for the n_y products that build one Jacobian: keep it.
+        let mut base = base_point.borrow_mut();
+        if base.0 != t || base.1 != y {
+            base.0 = t;
+            base.1 = y.to_vec();
+            base.2.resize(y.len(), 0.0);
+            call(y, t, &mut base.2);
+        }
+        call(&shifted, t, jv);
+        jv.iter_mut().zip(&base.2).for_each(|(j, f)| *j = (*j - f) / eps);
+    };
+    let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
+        .rtol(settings.relative_tolerance)
+        .atol([settings.absolute_tolerance])
+        .h0(scenario.output_step.min(1e-3))
+        .rhs_implicit(
+            |y: &[f64], _p: &[f64], t: f64, dy: &mut [f64]| call(y, t, dy),
+            |y: &[f64], _p: &[f64], t: f64, v: &[f64], jv: &mut [f64]| jacobian_times(y, t, v, jv),
+        )
+        .init(|_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y0), n_y)
+        .build()
+        .map_err(|e| solver_error(0.0, e))?;
+    problem.ode_options.max_number_timesteps = usize::MAX;
+    let t_end = *t_out.last().expect("at least one sample");
+    let mut stops: Vec<f64> = inputs.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end).collect();
+    stops.push(t_end);
+    stops.sort_by(f64::total_cmp);
+    stops.dedup();
+    let (samples, n_steps, method) = match settings.method {
+        NonlinearMethod::Explicit => {
+            let solver = problem.tsit45().map_err(|e| solver_error(0.0, e))?;
+            let (samples, n_steps) = integrate(solver, &stops, &t_out)?;
+            (samples, n_steps, "Tsitouras 5(4), adaptive (diffsol)")
+        }
+        NonlinearMethod::Implicit => {
+            let solver = problem.bdf::<NalgebraLU<f64>>().map_err(|e| solver_error(0.0, e))?;
+            let (samples, n_steps) = integrate(solver, &stops, &t_out)?;
+            (samples, n_steps, "BDF 1-5, adaptive (diffsol)")
+        }
+        NonlinearMethod::ImplicitRungeKutta => {
+            let solver = problem.esdirk34::<NalgebraLU<f64>>().map_err(|e| solver_error(0.0, e))?;
+            let (samples, n_steps) = integrate(solver, &stops, &t_out)?;
+            (samples, n_steps, "ESDIRK 3(4), adaptive (diffsol)")
+        }
+    };
+    let channels = nonlinear_channels(cm, &t_out, &samples, &inputs, settings.invariant_channels);
+    Ok(TimeResponse {
+        t: t_out,
+        channels,
+        stats: SolverStats {
+            method: method.into(),
+            n_states: n_y,
+            n_rhs_evaluations: evaluations.get(),
+            n_steps,
+        },
+    })
+}
+
+/// Steps `solver` through `stops` (input breakpoints, then the end), sampling the state at `t_out`.
+fn integrate<'a, Eqn, S>(mut solver: S, stops: &[f64], t_out: &[f64]) -> Result<(Vec<Vec<f64>>, usize), DynamicsError>
+where
+    Eqn: diffsol::OdeEquations<T = f64, V = diffsol::NalgebraVec<f64>> + 'a,
+    S: OdeSolverMethod<'a, Eqn>,
+{
+    let solver_error = |t: f64, e: diffsol::DiffsolError| DynamicsError::Solver { t, cause: e.to_string() };
+    let mut samples: Vec<Vec<f64>> = Vec::with_capacity(t_out.len());
+    let (mut n_steps, mut next) = (0, 0);
+    for &stop in stops {
+        if stop <= solver.state().t {
+            continue;
+        }
+        solver.set_stop_time(stop).map_err(|e| solver_error(solver.state().t, e))?;
+        loop {
+            let reason = solver.step().map_err(|e| solver_error(solver.state().t, e))?;
+            n_steps += 1;
+            let t_now = solver.state().t;
+            while next < t_out.len() && t_out[next] <= t_now {
+                let y = if t_out[next] == t_now {
+                    solver.state().y.clone_as_vec()
+                } else {
+                    solver.interpolate(t_out[next]).map_err(|e| solver_error(t_now, e))?.clone_as_vec()
+                };
+                if y.iter().any(|v| !v.is_finite()) {
+                    return Err(DynamicsError::Diverged { t: t_out[next] });
+                }
+                samples.push(y);
+                next += 1;
+            }
+            if matches!(reason, OdeSolverStopReason::TstopReached) {
+                break;
+            }
+        }
+    }
+    while samples.len() < t_out.len() {
+        samples.push(solver.state().y.clone_as_vec());
+    }
+    Ok((samples, n_steps))
+}
+
+fn nonlinear_channels(
+    cm: &CoupledModel,
+    t: &[f64],
+    samples: &[Vec<f64>],
+    inputs: &ScenarioInputs,
+    invariants: bool,
+) -> Vec<Channel> {
+    let units = output_units(cm);
+    let mut names: Vec<String> = cm.body_names.iter().map(|b| format!("vertex_{}", cell(b))).collect();
+    names.extend(slosh_names(cm));
+    names.extend(cm.connections.iter().map(|c| format!("connection_{}", cell(&c.name))));
+    names.extend(["pitch", "pitch_rate", "angle_of_attack", "gimbal", "drift"].map(String::from));
+    names.extend((1..=cm.n_modes).map(|k| format!("modal_{k}")));
+    if invariants {
+        names.extend(
+            ["energy_kinetic", "energy_strain", "energy_connection", "energy_slosh", "momentum_x", "momentum_y", "angular_momentum"]
+                .map(String::from),
+        );
+    }
+    let rows: Vec<Vec<f64>> = t
+        .iter()
+        .zip(samples)
+        .map(|(&tk, y)| sample_outputs(cm, y, inputs, tk, invariants))
+        .collect();
+    names
+        .into_iter()
+        .enumerate()
+        .map(|(j, name)| Channel { unit: units(&name), values: rows.iter().map(|r| r[j]).collect(), name })
+        .collect()
+}
+
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+/// Output values of one nonlinear state, in the order of [`nonlinear_channels`].
+fn sample_outputs(cm: &CoupledModel, y: &[f64], inputs: &ScenarioInputs, t: f64, invariants: bool) -> Vec<f64> {
+    let k = Kinematics::new(cm, y);
+    let lay = k.lay;
+    let n_q = lay.n_q();
+    let eta = k.eta();
+    let mut out: Vec<f64> = cm.noses.iter().map(|p| dot(&p.shape, eta)).collect();
+    out.extend((0..cm.slosh.len()).map(|i| y[lay.slosh(i)]));
+    out.extend(cm.connections.iter().map(|c| dot(&c.relative_shape, eta)));
+    let r = k.reference;
+    let g = cm.flight.gravity;
+    out.push(y[2] - r.path_angle);
+    out.push(k.pitch_rate() + g * r.path_angle.cos() / r.speed);
+    let act = actuator(cm, &k, inputs.command(t));
+    let points = point_bodies(cm, &k, act.rate);
+    let total = cm.total_mass();
+    let vc = k.cg_velocity();
+    let mut momentum = [cm.structure_mass * vc[0], cm.structure_mass * vc[1]];
+    let mut moment = [cm.structure_mass * y[0], cm.structure_mass * y[1]];
+    for p in &points {
+        let (v, x) = (p.velocity(&k), p.position(&k));
+        momentum = [momentum[0] + p.mass * v[0], momentum[1] + p.mass * v[1]];
+        moment = [moment[0] + p.mass * x[0], moment[1] + p.mass * x[1]];
+    }
+    let (tr, nr) = (r.tangent(), r.normal());
+    let wind = inputs.wind(t);
+    let air = [
+        momentum[0] / total + (cm.flight.velocity - r.speed) * tr[0] - wind * nr[0],
+        momentum[1] / total + (cm.flight.velocity - r.speed) * tr[1] - wind * nr[1],
+    ];
+    let air_b = [dot(&air, &k.e1), dot(&air, &k.e2)];
+    out.push(angle_of(-air_b[1], air_b[0]));
+    out.push(k.gimbal(cm));
+    out.push((moment[0] / total - r.x) * nr[0] + (moment[1] / total - r.y) * nr[1]);
+    out.extend_from_slice(eta);
+    if invariants {
+        let eta_rate = k.eta_rate();
+        let n = lay.n_modes;
+        let g_eta: Vec<f64> = (0..n).map(|i| dot(&cm.deformation_inertia[i * n..(i + 1) * n], eta)).collect();
+        let inertia = cm.structure_pitch_inertia + dot(eta, &g_eta);
+        let th_rate = k.pitch_rate();
+        let mut kinetic = 0.5 * cm.structure_mass * dot(&vc, &vc) + 0.5 * inertia * th_rate * th_rate + 0.5 * dot(eta_rate, eta_rate);
+        let mut angular = cm.structure_mass * cross([y[0], y[1]], vc) + inertia * th_rate;
+        for p in &points {
+            let (v, x) = (p.velocity(&k), p.position(&k));
+            kinetic += 0.5 * p.mass * dot(&v, &v);
+            angular += p.mass * cross(x, v);
+            if let Some(j) = p.rotary {
+                let w = p.angular_rate(&k, act.rate);
+                kinetic += 0.5 * j * w * w;
+                angular += j * w;
+            }
+        }
+        let modal: f64 = (0..n).map(|i| 0.5 * (cm.angular_frequency[i] * eta[i]).powi(2)).sum();
+        let connection: f64 = cm.connections.iter().map(|c| 0.5 * c.stiffness * dot(&c.relative_shape, eta).powi(2)).sum();
+        let slosh: f64 = cm.slosh.iter().enumerate().map(|(i, s)| 0.5 * s.stiffness * y[lay.slosh(i)].powi(2)).sum();
+        out.extend([kinetic, modal - connection, connection, slosh, momentum[0], momentum[1], angular]);
+    }
+    let _ = n_q;
+    out
+}
