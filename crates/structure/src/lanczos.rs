@@ -64,8 +64,18 @@ impl Csr {
     }
 }
 
+/// Dot product with eight independent partial sums, so that the compiler can keep it in SIMD registers
+/// (a plain `sum()` is one serial chain of additions, which it may not reorder).
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let mut acc = [0.0; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    for (xa, xb) in ca.zip(cb) {
+        for k in 0..8 {
+            acc[k] += xa[k] * xb[k];
+        }
+    }
+    acc.iter().sum::<f64>() + tail
 }
 
 fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
