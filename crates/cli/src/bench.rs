@@ -55,7 +55,11 @@ pub fn run(vehicle: &Vehicle) -> Result<()> {
     }
     simulations(vehicle)?;
     let t = best_of(3, || Ok(run_study(vehicle, &|_, _| {})?))?;
-    report("study: 3 modal analyses + 6 simulations (all cores)", t, Duration::from_secs(2));
+    report(
+        "study: 3 modal analyses + 6 simulations (all cores)",
+        t,
+        Duration::from_secs(2),
+    );
     Ok(())
 }
 
@@ -75,7 +79,11 @@ fn simulations(vehicle: &Vehicle) -> Result<()> {
     };
     for (name, solver, target_ms) in [
         ("linear", Solver::Linear, 10),
-        ("nonlinear", Solver::Nonlinear(NonlinearSettings::default()), 200),
+        (
+            "nonlinear",
+            Solver::Nonlinear(NonlinearSettings::default()),
+            200,
+        ),
     ] {
         let request = SimulateRequest {
             options: options.clone(),
@@ -89,7 +97,9 @@ fn simulations(vehicle: &Vehicle) -> Result<()> {
             let scenario = &run.scenario;
             match solver {
                 Solver::Linear => Ok(clusterflex::dynamics::simulate_linear(model, scenario)?),
-                Solver::Nonlinear(s) => Ok(clusterflex::dynamics::simulate_nonlinear(model, scenario, &s)?),
+                Solver::Nonlinear(s) => Ok(clusterflex::dynamics::simulate_nonlinear(
+                    model, scenario, &s,
+                )?),
             }
         })?;
         let stats = &run.response.stats;

@@ -8,7 +8,10 @@ fn example() -> PathBuf {
 }
 
 fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_clusterflex")).args(args).output().expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_clusterflex"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
 }
 
 fn temp(name: &str) -> PathBuf {
@@ -19,8 +22,18 @@ fn temp(name: &str) -> PathBuf {
 
 #[test]
 fn modes_json_lists_rigid_and_elastic_modes_with_energy_shares() {
-    let out = run(&["modes", example().to_str().unwrap(), "--modes", "4", "--json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = run(&[
+        "modes",
+        example().to_str().unwrap(),
+        "--modes",
+        "4",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
     let modes = v["modes"].as_array().unwrap();
     assert_eq!(modes.len(), 6);
@@ -38,14 +51,23 @@ fn modes_json_lists_rigid_and_elastic_modes_with_energy_shares() {
 fn modes_out_writes_csv_and_svg_and_refuses_to_overwrite() {
     let dir = temp("modes");
     let vehicle = example();
-    let args = ["modes", vehicle.to_str().unwrap(), "--out", dir.to_str().unwrap()];
+    let args = [
+        "modes",
+        vehicle.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ];
     assert!(run(&args).status.success());
     for f in ["modes.csv", "mode_shapes.csv", "mode_shapes.svg"] {
         assert!(dir.join(f).metadata().unwrap().len() > 100, "{f}");
     }
     let again = run(&args);
     assert!(!again.status.success());
-    assert!(String::from_utf8_lossy(&again.stderr).contains("not empty"), "{}", String::from_utf8_lossy(&again.stderr));
+    assert!(
+        String::from_utf8_lossy(&again.stderr).contains("not empty"),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
     let mut forced = args.to_vec();
     forced.push("--force");
     assert!(run(&forced).status.success());
@@ -56,17 +78,26 @@ fn modes_out_writes_csv_and_svg_and_refuses_to_overwrite() {
 fn bad_input_names_file_field_and_range_and_exits_non_zero() {
     let dir = temp("bad");
     std::fs::create_dir_all(&dir).unwrap();
-    let text = std::fs::read_to_string(example()).unwrap().replacen("radius = 2.5", "radius = -2.5", 1);
+    let text =
+        std::fs::read_to_string(example())
+            .unwrap()
+            .replacen("radius = 2.5", "radius = -2.5", 1);
     let file = dir.join("bad.toml");
     std::fs::write(&file, text).unwrap();
     let out = run(&["modes", file.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("bad.toml: bodies[0].tanks[0].radius: -2.5 is outside the allowed range (0, 50] m"), "{err}");
+    assert!(
+        err.contains(
+            "bad.toml: bodies[0].tanks[0].radius: -2.5 is outside the allowed range (0, 50] m"
+        ),
+        "{err}"
+    );
     assert!(!err.contains("panicked"));
     let out = run(&["simulate", example().to_str().unwrap(), "--duration=-3"]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--duration = -3 is outside the allowed range"));
+    assert!(String::from_utf8_lossy(&out.stderr)
+        .contains("--duration = -3 is outside the allowed range"));
     let out = run(&["modes", dir.join("missing.toml").to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read vehicle file"));
     let _ = std::fs::remove_dir_all(&dir);
@@ -74,18 +105,34 @@ fn bad_input_names_file_field_and_range_and_exits_non_zero() {
 
 #[test]
 fn slosh_json_has_the_documented_shape() {
-    let out = run(&["slosh", example().to_str().unwrap(), "--modes", "2", "--json"]);
+    let out = run(&[
+        "slosh",
+        example().to_str().unwrap(),
+        "--modes",
+        "2",
+        "--json",
+    ]);
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let tanks = v["tanks"].as_array().unwrap();
-    assert_eq!(tanks.len(), 8, "six tank descriptions, the booster's two copied to booster2");
+    assert_eq!(
+        tanks.len(),
+        8,
+        "six tank descriptions, the booster's two copied to booster2"
+    );
     for t in tanks {
         assert_eq!(t["modes"].as_array().unwrap().len(), 2);
         for key in ["fixed_mass", "fixed_station", "fixed_inertia"] {
             assert!(t[key].as_f64().unwrap() > 0.0, "{key}");
         }
         let m = &t["modes"][0];
-        for key in ["frequency_hz", "mass", "stiffness", "station", "damping_ratio"] {
+        for key in [
+            "frequency_hz",
+            "mass",
+            "stiffness",
+            "station",
+            "damping_ratio",
+        ] {
             assert!(m[key].as_f64().unwrap() > 0.0, "{key}");
         }
     }

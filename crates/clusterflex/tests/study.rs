@@ -22,18 +22,30 @@ fn rv1_study_produces_every_figure_table_and_valid_metrics_and_renders() {
         calls.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
     })
     .expect("the study runs");
-    assert_eq!(calls.into_inner(), VARIANTS.len() + 3, "progress is reported once per run");
+    assert_eq!(
+        calls.into_inner(),
+        VARIANTS.len() + 3,
+        "progress is reported once per run"
+    );
 
     // Every comparison has outputs with non-degenerate variant signals.
     assert_eq!(study.metrics.comparisons.len(), COMPARISONS.len());
     for c in &study.metrics.comparisons {
         assert!(!c.outputs.is_empty(), "{}: no outputs", c.figure);
         for o in &c.outputs {
-            assert!(o.variant.peak_to_peak > 0.0, "{} {}: flat variant signal", c.figure, o.output);
+            assert!(
+                o.variant.peak_to_peak > 0.0,
+                "{} {}: flat variant signal",
+                c.figure,
+                o.output
+            );
             assert!(!o.finding.is_empty());
         }
     }
-    assert!(study.metrics.modes.len() >= 4, "Table 1 has at least four modes");
+    assert!(
+        study.metrics.modes.len() >= 4,
+        "Table 1 has at least four modes"
+    );
 
     let json = serde_json::to_value(&study.metrics).unwrap();
     validate_metrics(&json).expect("metrics.json validates against its schema");
@@ -48,14 +60,26 @@ fn rv1_study_produces_every_figure_table_and_valid_metrics_and_renders() {
         assert!(names.contains(&svg.as_str()), "missing {svg}");
     }
     for v in VARIANTS {
-        assert!(names.contains(&format!("data/{}.csv", v.key).as_str()), "missing data for {}", v.key);
+        assert!(
+            names.contains(&format!("data/{}.csv", v.key).as_str()),
+            "missing data for {}",
+            v.key
+        );
     }
     for (name, bytes) in &files {
         assert!(bytes.len() > 100, "{name} is (nearly) empty");
         let text = String::from_utf8_lossy(bytes);
         assert!(!text.contains("NaN"), "{name} contains NaN");
     }
-    let html = String::from_utf8(files.iter().find(|f| f.0 == "report.html").unwrap().1.clone()).unwrap();
+    let html = String::from_utf8(
+        files
+            .iter()
+            .find(|f| f.0 == "report.html")
+            .unwrap()
+            .1
+            .clone(),
+    )
+    .unwrap();
     // One inline SVG per comparison, plus the two mode-shape figures.
     assert_eq!(html.matches("<svg").count(), COMPARISONS.len() + 2);
     assert!(html.matches("<table").count() >= COMPARISONS.len() + 1);
@@ -67,7 +91,8 @@ fn rv1_study_produces_every_figure_table_and_valid_metrics_and_renders() {
         height_px: 4000,
         ..ScreenshotOptions::default()
     };
-    screenshot_html(&dir.join("report.html"), &png, &options).expect("headless Chromium renders the report");
+    screenshot_html(&dir.join("report.html"), &png, &options)
+        .expect("headless Chromium renders the report");
     let ink = non_white_fraction(&png).unwrap();
     // A blank page measures below 1e-4 (the report crate's test); text, tables and plots cover a few per cent.
     assert!(ink > 0.01, "screenshot is nearly blank: {ink}");

@@ -7,8 +7,8 @@
 
 use clusterflex_model::{Tank, TankShape as VehicleTankShape, Vehicle};
 use clusterflex_slosh::{
-    fixed_beam_layout, slosh_model, station_of_height, DampingModel, ModeOverride, SloshError, SloshInput,
-    SloshModel, SloshOverrides, TankShape,
+    fixed_beam_layout, slosh_model, station_of_height, DampingModel, ModeOverride, SloshError,
+    SloshInput, SloshModel, SloshOverrides, TankShape,
 };
 use clusterflex_structure::{LiquidLoad, LiquidPoint};
 
@@ -49,9 +49,18 @@ pub struct LiquidError {
 /// The slosh input of one tank at the vehicle's flight condition.
 pub fn slosh_input(vehicle: &Vehicle, tank: &Tank) -> (SloshInput, &'static str) {
     let settings = &tank.slosh;
-    let (damping, damping_source) = match (settings.damping_ratio, settings.kinematic_viscosity, settings.ring_baffle) {
+    let (damping, damping_source) = match (
+        settings.damping_ratio,
+        settings.kinematic_viscosity,
+        settings.ring_baffle,
+    ) {
         (Some(z), _, _) => (DampingModel::Given(z), "given (tank)"),
-        (_, Some(nu), _) => (DampingModel::SmoothWall { kinematic_viscosity: nu }, "smooth wall"),
+        (_, Some(nu), _) => (
+            DampingModel::SmoothWall {
+                kinematic_viscosity: nu,
+            },
+            "smooth wall",
+        ),
         (_, _, Some((width, depth, amplitude))) => (
             DampingModel::RingBaffles {
                 width,
@@ -60,11 +69,18 @@ pub fn slosh_input(vehicle: &Vehicle, tank: &Tank) -> (SloshInput, &'static str)
             },
             "ring baffle",
         ),
-        _ => (DampingModel::Given(vehicle.flight.slosh_damping_ratio), "given (flight)"),
+        _ => (
+            DampingModel::Given(vehicle.flight.slosh_damping_ratio),
+            "given (flight)",
+        ),
     };
     let shape = match tank.shape {
-        VehicleTankShape::Cylinder => TankShape::Cylinder { radius: tank.radius },
-        VehicleTankShape::Sphere => TankShape::Sphere { radius: tank.radius },
+        VehicleTankShape::Cylinder => TankShape::Cylinder {
+            radius: tank.radius,
+        },
+        VehicleTankShape::Sphere => TankShape::Sphere {
+            radius: tank.radius,
+        },
     };
     let modes = settings
         .modes
@@ -118,7 +134,10 @@ pub fn vehicle_slosh(vehicle: &Vehicle) -> Result<Vec<TankSlosh>, LiquidError> {
 /// density over the liquid column plus a point mass and inertia at the fixed CG (see
 /// `clusterflex_slosh::fixed_beam_layout`). Mass, CG and pitch inertia of fixed part + slosh masses equal
 /// those of the frozen liquid (tested).
-pub fn fixed_liquid(vehicle: &Vehicle, slosh: &[TankSlosh]) -> Result<Vec<LiquidLoad>, LiquidError> {
+pub fn fixed_liquid(
+    vehicle: &Vehicle,
+    slosh: &[TankSlosh],
+) -> Result<Vec<LiquidLoad>, LiquidError> {
     slosh
         .iter()
         .map(|ts| {
@@ -129,14 +148,19 @@ pub fn fixed_liquid(vehicle: &Vehicle, slosh: &[TankSlosh]) -> Result<Vec<Liquid
             })?;
             let surface = ts.bottom - layout.column_length;
             let profile = if layout.line_density_bottom > 0.0 || layout.line_density_surface > 0.0 {
-                vec![(surface, layout.line_density_surface), (ts.bottom, layout.line_density_bottom)]
+                vec![
+                    (surface, layout.line_density_surface),
+                    (ts.bottom, layout.line_density_bottom),
+                ]
             } else {
                 Vec::new()
             };
-            let point = (layout.point_mass > 0.0 || layout.point_pitch_inertia > 0.0).then(|| LiquidPoint {
-                station: station_of_height(ts.bottom, layout.point_height),
-                mass: layout.point_mass,
-                pitch_inertia: layout.point_pitch_inertia,
+            let point = (layout.point_mass > 0.0 || layout.point_pitch_inertia > 0.0).then(|| {
+                LiquidPoint {
+                    station: station_of_height(ts.bottom, layout.point_height),
+                    mass: layout.point_mass,
+                    pitch_inertia: layout.point_pitch_inertia,
+                }
             });
             Ok(LiquidLoad {
                 body: ts.body,

@@ -35,8 +35,16 @@ fn check_split(v: &Vehicle) {
     let cg = m1 / m0;
     let inertia = m2 - m0 * cg * cg;
     // Exact integrations throughout: agreement to round-off, 1e-9 relative as issue 3 asks.
-    assert!((m0 - frozen.mass).abs() < 1e-9 * frozen.mass, "mass {m0} vs {}", frozen.mass);
-    assert!((cg - frozen.cg_core_x).abs() < 1e-9 * frozen.cg_core_x, "CG {cg} vs {}", frozen.cg_core_x);
+    assert!(
+        (m0 - frozen.mass).abs() < 1e-9 * frozen.mass,
+        "mass {m0} vs {}",
+        frozen.mass
+    );
+    assert!(
+        (cg - frozen.cg_core_x).abs() < 1e-9 * frozen.cg_core_x,
+        "CG {cg} vs {}",
+        frozen.cg_core_x
+    );
     assert!(
         (inertia - frozen.pitch_inertia).abs() < 1e-9 * frozen.pitch_inertia,
         "inertia {inertia} vs {}",

@@ -36,7 +36,9 @@ impl Moments {
         let mid = 0.5 * (a + b);
         let mm = 0.5 * (ma + mb);
         let w = (b - a) / 6.0;
-        let f = |p: u32| w * (ma * a.powi(p as i32) + 4.0 * mm * mid.powi(p as i32) + mb * b.powi(p as i32));
+        let f = |p: u32| {
+            w * (ma * a.powi(p as i32) + 4.0 * mm * mid.powi(p as i32) + mb * b.powi(p as i32))
+        };
         Moments {
             m0: f(0),
             m1: f(1),
@@ -67,7 +69,11 @@ fn body_moments(body: &Body) -> Moments {
         }
     }
     for p in &body.point_masses {
-        mom.add(Moments::point(body.core_station(p.x), p.mass, p.pitch_inertia));
+        mom.add(Moments::point(
+            body.core_station(p.x),
+            p.mass,
+            p.pitch_inertia,
+        ));
     }
     for t in &body.tanks {
         let top = body.core_station(t.liquid_surface_station());
@@ -90,10 +96,15 @@ fn body_moments(body: &Body) -> Moments {
 /// with 3 points (exact to degree 5).
 fn sphere_liquid_moments(radius: f64, density: f64, top: f64, bottom: f64) -> Moments {
     let centre = bottom - radius;
-    let rho_line = |x: f64| density * std::f64::consts::PI * (radius * radius - (x - centre).powi(2));
+    let rho_line =
+        |x: f64| density * std::f64::consts::PI * (radius * radius - (x - centre).powi(2));
     let half = 0.5 * (bottom - top);
     let mid = 0.5 * (bottom + top);
-    let nodes = [(-(0.6f64).sqrt(), 5.0 / 9.0), (0.0, 8.0 / 9.0), ((0.6f64).sqrt(), 5.0 / 9.0)];
+    let nodes = [
+        (-(0.6f64).sqrt(), 5.0 / 9.0),
+        (0.0, 8.0 / 9.0),
+        ((0.6f64).sqrt(), 5.0 / 9.0),
+    ];
     let mut mom = Moments::default();
     for (s, w) in nodes {
         let x = mid + half * s;
@@ -119,7 +130,11 @@ pub fn liquid_section_inertia(tank: &Tank) -> f64 {
             let h = tank.liquid_depth();
             // z is the height above the sphere's bottom; r(z)² = R² − (z − R)².
             let r2 = |z: f64| r * r - (z - r).powi(2);
-            let nodes = [(-(0.6f64).sqrt(), 5.0 / 9.0), (0.0, 8.0 / 9.0), ((0.6f64).sqrt(), 5.0 / 9.0)];
+            let nodes = [
+                (-(0.6f64).sqrt(), 5.0 / 9.0),
+                (0.0, 8.0 / 9.0),
+                ((0.6f64).sqrt(), 5.0 / 9.0),
+            ];
             nodes
                 .iter()
                 .map(|(s, w)| {

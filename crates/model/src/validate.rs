@@ -73,8 +73,20 @@ impl Checker {
     }
 
     /// `lo < value ≤ hi` (or `lo ≤ value` when `lo_inclusive`), finite; `unit` is shown in the message.
-    fn range(&mut self, path: &str, value: f64, lo: f64, lo_inclusive: bool, hi: f64, unit: &str) -> bool {
-        let lo_ok = if lo_inclusive { value >= lo } else { value > lo };
+    fn range(
+        &mut self,
+        path: &str,
+        value: f64,
+        lo: f64,
+        lo_inclusive: bool,
+        hi: f64,
+        unit: &str,
+    ) -> bool {
+        let lo_ok = if lo_inclusive {
+            value >= lo
+        } else {
+            value > lo
+        };
         if value.is_finite() && lo_ok && value <= hi {
             return true;
         }
@@ -105,12 +117,19 @@ impl Checker {
         }
         self.fail(
             path,
-            format!("station {x} m is outside body `{body}`, whose stations run from 0 to {length} m"),
+            format!(
+                "station {x} m is outside body `{body}`, whose stations run from 0 to {length} m"
+            ),
         );
         false
     }
 
-    fn unique<'a>(&mut self, path_of: impl Fn(usize) -> String, names: impl Iterator<Item = &'a str>, what: &str) {
+    fn unique<'a>(
+        &mut self,
+        path_of: impl Fn(usize) -> String,
+        names: impl Iterator<Item = &'a str>,
+        what: &str,
+    ) {
         let mut seen = BTreeSet::new();
         for (idx, name) in names.enumerate() {
             if name.trim().is_empty() {
@@ -164,15 +183,48 @@ pub fn validate(spec: &VehicleSpec, file: &str) -> Result<Vehicle, ModelError> {
 
 fn check_flight(ck: &mut Checker, f: &FlightSpec) -> FlightCondition {
     use limits::*;
-    ck.non_negative("flight.dynamic_pressure", f.dynamic_pressure, DYNAMIC_PRESSURE, "Pa");
+    ck.non_negative(
+        "flight.dynamic_pressure",
+        f.dynamic_pressure,
+        DYNAMIC_PRESSURE,
+        "Pa",
+    );
     ck.positive("flight.velocity", f.velocity, VELOCITY, "m/s");
     ck.non_negative("flight.mach", f.mach, 50.0, "");
     ck.positive("flight.reference_area", f.reference_area, AREA, "m²");
-    ck.positive("flight.axial_acceleration", f.axial_acceleration, ACCELERATION, "m/s²");
-    ck.range("flight.structural_damping_ratio", f.structural_damping_ratio, 0.0, true, 0.999, "");
-    ck.range("flight.slosh_damping_ratio", f.slosh_damping_ratio, 0.0, true, 0.999, "");
-    let flight_path_angle = f.flight_path_angle.unwrap_or(std::f64::consts::FRAC_PI_2 - 0.6);
-    ck.range("flight.flight_path_angle", flight_path_angle, -3.2, true, 3.2, "rad");
+    ck.positive(
+        "flight.axial_acceleration",
+        f.axial_acceleration,
+        ACCELERATION,
+        "m/s²",
+    );
+    ck.range(
+        "flight.structural_damping_ratio",
+        f.structural_damping_ratio,
+        0.0,
+        true,
+        0.999,
+        "",
+    );
+    ck.range(
+        "flight.slosh_damping_ratio",
+        f.slosh_damping_ratio,
+        0.0,
+        true,
+        0.999,
+        "",
+    );
+    let flight_path_angle = f
+        .flight_path_angle
+        .unwrap_or(std::f64::consts::FRAC_PI_2 - 0.6);
+    ck.range(
+        "flight.flight_path_angle",
+        flight_path_angle,
+        -3.2,
+        true,
+        3.2,
+        "rad",
+    );
     let gravity = f.gravity.unwrap_or(STANDARD_GRAVITY);
     ck.non_negative("flight.gravity", gravity, 100.0, "m/s²");
     FlightCondition {
@@ -189,7 +241,11 @@ fn check_flight(ck: &mut Checker, f: &FlightSpec) -> FlightCondition {
 }
 
 /// Resolve `same_as`, check every body; `None` when the body list itself is unusable.
-fn check_bodies(ck: &mut Checker, spec: &VehicleSpec, flight: &FlightCondition) -> Option<Vec<Body>> {
+fn check_bodies(
+    ck: &mut Checker,
+    spec: &VehicleSpec,
+    flight: &FlightCondition,
+) -> Option<Vec<Body>> {
     ck.unique(
         |i| format!("bodies[{i}].name"),
         spec.bodies.iter().map(|b| b.name.as_str()),
@@ -237,7 +293,12 @@ fn spec_index(spec: &VehicleSpec, name: &str) -> usize {
     spec.bodies.iter().position(|b| b.name == name).unwrap_or(0)
 }
 
-fn check_body(ck: &mut Checker, spec: &VehicleSpec, idx: usize, flight: &FlightCondition) -> Option<Body> {
+fn check_body(
+    ck: &mut Checker,
+    spec: &VehicleSpec,
+    idx: usize,
+    flight: &FlightCondition,
+) -> Option<Body> {
     let own = &spec.bodies[idx];
     let path = format!("bodies[{idx}]");
     let placement = check_placement(ck, own, &path)?;
@@ -259,7 +320,10 @@ fn check_body(ck: &mut Checker, spec: &VehicleSpec, idx: usize, flight: &FlightC
                 return None;
             }
             let Some(src_idx) = spec.bodies.iter().position(|b| &b.name == other) else {
-                ck.fail(format!("{path}.same_as"), format!("no body named `{other}`"));
+                ck.fail(
+                    format!("{path}.same_as"),
+                    format!("no body named `{other}`"),
+                );
                 return None;
             };
             let src = &spec.bodies[src_idx];
@@ -282,10 +346,35 @@ fn check_body(ck: &mut Checker, spec: &VehicleSpec, idx: usize, flight: &FlightC
         return None;
     }
     let stations = check_stations(ck, src.stations.as_deref(), &src_path, length, &src.name)?;
-    let point_masses = check_point_masses(ck, src.point_masses.as_deref().unwrap_or(&[]), &src_path, length, &src.name);
-    let tanks = check_tanks(ck, src.tanks.as_deref().unwrap_or(&[]), &src_path, length, &src.name, flight);
-    let engines = check_engines(ck, src.engines.as_deref().unwrap_or(&[]), &src_path, length, &src.name);
-    let aero = check_aero(ck, src.aero_normal_force_slope.as_deref().unwrap_or(&[]), &src_path, length, &src.name);
+    let point_masses = check_point_masses(
+        ck,
+        src.point_masses.as_deref().unwrap_or(&[]),
+        &src_path,
+        length,
+        &src.name,
+    );
+    let tanks = check_tanks(
+        ck,
+        src.tanks.as_deref().unwrap_or(&[]),
+        &src_path,
+        length,
+        &src.name,
+        flight,
+    );
+    let engines = check_engines(
+        ck,
+        src.engines.as_deref().unwrap_or(&[]),
+        &src_path,
+        length,
+        &src.name,
+    );
+    let aero = check_aero(
+        ck,
+        src.aero_normal_force_slope.as_deref().unwrap_or(&[]),
+        &src_path,
+        length,
+        &src.name,
+    );
     let tanks_global_ok = tanks.is_some();
     Some(Body {
         name: own.name.clone(),
@@ -304,18 +393,27 @@ fn check_placement(ck: &mut Checker, b: &BodySpec, path: &str) -> Option<Placeme
     match b.side {
         None => {
             if b.nose_at_core_x.is_some() || b.same_as.is_some() {
-                ck.fail(path, "the core (the body without `side`) takes no nose_at_core_x or same_as");
+                ck.fail(
+                    path,
+                    "the core (the body without `side`) takes no nose_at_core_x or same_as",
+                );
                 return None;
             }
             Some(Placement::Core)
         }
         Some(side) => {
             if side != 1 && side != -1 {
-                ck.fail(format!("{path}.side"), format!("{side} is not allowed: +1 or -1"));
+                ck.fail(
+                    format!("{path}.side"),
+                    format!("{side} is not allowed: +1 or -1"),
+                );
                 return None;
             }
             let Some(nose) = b.nose_at_core_x else {
-                ck.fail(format!("{path}.nose_at_core_x"), "missing: core station of the booster's nose, m");
+                ck.fail(
+                    format!("{path}.nose_at_core_x"),
+                    "missing: core station of the booster's nose, m",
+                );
                 return None;
             };
             ck.non_negative(&format!("{path}.nose_at_core_x"), nose, limits::LENGTH, "m")
@@ -340,7 +438,10 @@ fn check_stations(
     };
     let n_before = ck.problems.len();
     if stations.len() < 2 {
-        ck.fail(format!("{path}.stations"), "at least two stations are needed (x = 0 and x = length)");
+        ck.fail(
+            format!("{path}.stations"),
+            "at least two stations are needed (x = 0 and x = length)",
+        );
         return None;
     }
     for (i, s) in stations.iter().enumerate() {
@@ -351,17 +452,30 @@ fn check_stations(
         if i > 0 && s.x < stations[i - 1].x {
             ck.fail(
                 format!("{p}.x"),
-                format!("stations out of order: {} m comes after {} m", s.x, stations[i - 1].x),
+                format!(
+                    "stations out of order: {} m comes after {} m",
+                    s.x,
+                    stations[i - 1].x
+                ),
             );
         }
         if i > 1 && s.x == stations[i - 1].x && s.x == stations[i - 2].x {
-            ck.fail(format!("{p}.x"), format!("station {} m appears three times; a step repeats it once", s.x));
+            ck.fail(
+                format!("{p}.x"),
+                format!(
+                    "station {} m appears three times; a step repeats it once",
+                    s.x
+                ),
+            );
         }
     }
     let first = stations[0].x;
     let last = stations[stations.len() - 1].x;
     if first != 0.0 {
-        ck.fail(format!("{path}.stations[0].x"), format!("the first station must be 0 (the nose), not {first}"));
+        ck.fail(
+            format!("{path}.stations[0].x"),
+            format!("the first station must be 0 (the nose), not {first}"),
+        );
     }
     if last != length {
         ck.fail(
@@ -381,15 +495,30 @@ fn check_stations(
     })
 }
 
-fn check_point_masses(ck: &mut Checker, pms: &[PointMassSpec], path: &str, length: f64, body: &str) -> Vec<PointMass> {
-    ck.unique(|i| format!("{path}.point_masses[{i}].name"), pms.iter().map(|p| p.name.as_str()), "point mass");
+fn check_point_masses(
+    ck: &mut Checker,
+    pms: &[PointMassSpec],
+    path: &str,
+    length: f64,
+    body: &str,
+) -> Vec<PointMass> {
+    ck.unique(
+        |i| format!("{path}.point_masses[{i}].name"),
+        pms.iter().map(|p| p.name.as_str()),
+        "point mass",
+    );
     pms.iter()
         .enumerate()
         .map(|(i, p)| {
             let pp = format!("{path}.point_masses[{i}]");
             ck.station(&format!("{pp}.x"), p.x, length, body);
             ck.positive(&format!("{pp}.m"), p.m, limits::POINT_MASS, "kg");
-            ck.non_negative(&format!("{pp}.J"), p.j, limits::POINT_MASS * limits::LENGTH, "kg m²");
+            ck.non_negative(
+                &format!("{pp}.J"),
+                p.j,
+                limits::POINT_MASS * limits::LENGTH,
+                "kg m²",
+            );
             PointMass {
                 name: p.name.clone(),
                 x: p.x,
@@ -409,7 +538,11 @@ fn check_tanks(
     body: &str,
     flight: &FlightCondition,
 ) -> Option<Vec<Tank>> {
-    ck.unique(|i| format!("{path}.tanks[{i}].name"), tanks.iter().map(|t| t.name.as_str()), "tank");
+    ck.unique(
+        |i| format!("{path}.tanks[{i}].name"),
+        tanks.iter().map(|t| t.name.as_str()),
+        "tank",
+    );
     let mut out = Vec::new();
     let mut ok = true;
     for (i, t) in tanks.iter().enumerate() {
@@ -421,26 +554,49 @@ fn check_tanks(
     ok.then_some(out)
 }
 
-fn check_tank(ck: &mut Checker, t: &TankSpec, p: &str, length: f64, body: &str, flight: &FlightCondition) -> Option<Tank> {
+fn check_tank(
+    ck: &mut Checker,
+    t: &TankSpec,
+    p: &str,
+    length: f64,
+    body: &str,
+    flight: &FlightCondition,
+) -> Option<Tank> {
     let n_before = ck.problems.len();
     ck.station(&format!("{p}.top"), t.top, length, body);
     ck.station(&format!("{p}.bottom"), t.bottom, length, body);
     if t.top.is_finite() && t.bottom.is_finite() && t.top >= t.bottom {
         ck.fail(
             format!("{p}.bottom"),
-            format!("bottom {} m must be aft of (greater than) top {} m", t.bottom, t.top),
+            format!(
+                "bottom {} m must be aft of (greater than) top {} m",
+                t.bottom, t.top
+            ),
         );
     }
     ck.positive(&format!("{p}.radius"), t.radius, limits::RADIUS, "m");
-    ck.range(&format!("{p}.density"), t.density, limits::DENSITY_MIN, true, limits::DENSITY_MAX, "kg/m³");
+    ck.range(
+        &format!("{p}.density"),
+        t.density,
+        limits::DENSITY_MIN,
+        true,
+        limits::DENSITY_MAX,
+        "kg/m³",
+    );
     let shape = match t.shape {
         TankShapeSpec::Cylinder => TankShape::Cylinder,
         TankShapeSpec::Sphere => TankShape::Sphere,
     };
-    if shape == TankShape::Sphere && ((t.bottom - t.top) - 2.0 * t.radius).abs() > 1e-9 * t.radius.abs().max(1.0) {
+    if shape == TankShape::Sphere
+        && ((t.bottom - t.top) - 2.0 * t.radius).abs() > 1e-9 * t.radius.abs().max(1.0)
+    {
         ck.fail(
             format!("{p}.radius"),
-            format!("a spherical tank's bottom − top ({} m) must equal its diameter 2 × {} m", t.bottom - t.top, t.radius),
+            format!(
+                "a spherical tank's bottom − top ({} m) must equal its diameter 2 × {} m",
+                t.bottom - t.top,
+                t.radius
+            ),
         );
     }
     if ck.problems.len() != n_before {
@@ -478,7 +634,10 @@ fn check_tank(ck: &mut Checker, t: &TankSpec, p: &str, length: f64, body: &str, 
             f * capacity
         }
         _ => {
-            ck.fail(p, "give exactly one of liquid_mass (kg) and fill_fraction (0 < f ≤ 1)");
+            ck.fail(
+                p,
+                "give exactly one of liquid_mass (kg) and fill_fraction (0 < f ≤ 1)",
+            );
             return None;
         }
     };
@@ -486,35 +645,78 @@ fn check_tank(ck: &mut Checker, t: &TankSpec, p: &str, length: f64, body: &str, 
     Some(tank)
 }
 
-fn check_slosh(ck: &mut Checker, s: Option<&SloshSpec>, p: &str, tank: &Tank, flight: &FlightCondition) -> SloshSettings {
+fn check_slosh(
+    ck: &mut Checker,
+    s: Option<&SloshSpec>,
+    p: &str,
+    tank: &Tank,
+    flight: &FlightCondition,
+) -> SloshSettings {
     let default = SloshSpec::default();
     let s = s.unwrap_or(&default);
     let n_modes = s.n_modes.unwrap_or(1.max(s.modes.len()));
     if !(1..=10).contains(&n_modes) {
-        ck.fail(format!("{p}.slosh.n_modes"), format!("{n_modes} is outside the allowed range [1, 10]"));
+        ck.fail(
+            format!("{p}.slosh.n_modes"),
+            format!("{n_modes} is outside the allowed range [1, 10]"),
+        );
     }
     if s.modes.len() > n_modes {
         ck.fail(
             format!("{p}.slosh.modes"),
-            format!("{} mode overrides given for n_modes = {n_modes}", s.modes.len()),
+            format!(
+                "{} mode overrides given for n_modes = {n_modes}",
+                s.modes.len()
+            ),
         );
     }
-    let damping_ratio = s.damping_ratio.filter(|z| ck.range(&format!("{p}.slosh.damping_ratio"), *z, 0.0, true, 0.999, ""));
+    let damping_ratio = s.damping_ratio.filter(|z| {
+        ck.range(
+            &format!("{p}.slosh.damping_ratio"),
+            *z,
+            0.0,
+            true,
+            0.999,
+            "",
+        )
+    });
     let viscosity = s
         .kinematic_viscosity
         .filter(|v| ck.positive(&format!("{p}.slosh.kinematic_viscosity"), *v, 1.0, "m²/s"));
     let baffle = s.ring_baffle.as_ref().and_then(|b| {
-        let w = ck.positive(&format!("{p}.slosh.ring_baffle.width"), b.width, tank.radius, "m");
-        let d = ck.non_negative(&format!("{p}.slosh.ring_baffle.depth_below_surface"), b.depth_below_surface, limits::LENGTH, "m");
-        let a = ck.positive(&format!("{p}.slosh.ring_baffle.wave_amplitude"), b.wave_amplitude, tank.radius, "m");
+        let w = ck.positive(
+            &format!("{p}.slosh.ring_baffle.width"),
+            b.width,
+            tank.radius,
+            "m",
+        );
+        let d = ck.non_negative(
+            &format!("{p}.slosh.ring_baffle.depth_below_surface"),
+            b.depth_below_surface,
+            limits::LENGTH,
+            "m",
+        );
+        let a = ck.positive(
+            &format!("{p}.slosh.ring_baffle.wave_amplitude"),
+            b.wave_amplitude,
+            tank.radius,
+            "m",
+        );
         (w && d && a).then_some((b.width, b.depth_below_surface, b.wave_amplitude))
     });
-    let n_models = [damping_ratio.is_some(), viscosity.is_some(), baffle.is_some()]
-        .iter()
-        .filter(|&&x| x)
-        .count();
+    let n_models = [
+        damping_ratio.is_some(),
+        viscosity.is_some(),
+        baffle.is_some(),
+    ]
+    .iter()
+    .filter(|&&x| x)
+    .count();
     if n_models > 1 {
-        ck.fail(format!("{p}.slosh"), "give at most one of damping_ratio, kinematic_viscosity and ring_baffle");
+        ck.fail(
+            format!("{p}.slosh"),
+            "give at most one of damping_ratio, kinematic_viscosity and ring_baffle",
+        );
     }
     let modes = s
         .modes
@@ -522,21 +724,33 @@ fn check_slosh(ck: &mut Checker, s: Option<&SloshSpec>, p: &str, tank: &Tank, fl
         .enumerate()
         .map(|(k, m)| {
             let mp = format!("{p}.slosh.modes[{k}]");
-            let f = m.frequency_hz.filter(|f| ck.positive(&format!("{mp}.frequency_hz"), *f, 100.0, "Hz"));
-            let mass = m
-                .mass
-                .filter(|v| ck.positive(&format!("{mp}.mass"), *v, tank.liquid_mass, "kg (at most the liquid mass)"));
+            let f = m
+                .frequency_hz
+                .filter(|f| ck.positive(&format!("{mp}.frequency_hz"), *f, 100.0, "Hz"));
+            let mass = m.mass.filter(|v| {
+                ck.positive(
+                    &format!("{mp}.mass"),
+                    *v,
+                    tank.liquid_mass,
+                    "kg (at most the liquid mass)",
+                )
+            });
             let station = m.station.filter(|x| {
                 let inside = x.is_finite() && *x >= tank.top && *x <= tank.bottom;
                 if !inside {
                     ck.fail(
                         format!("{mp}.station"),
-                        format!("station {x} m is outside the tank, which runs from {} to {} m", tank.top, tank.bottom),
+                        format!(
+                            "station {x} m is outside the tank, which runs from {} to {} m",
+                            tank.top, tank.bottom
+                        ),
                     );
                 }
                 inside
             });
-            let z = m.damping_ratio.filter(|z| ck.range(&format!("{mp}.damping_ratio"), *z, 0.0, true, 0.999, ""));
+            let z = m
+                .damping_ratio
+                .filter(|z| ck.range(&format!("{mp}.damping_ratio"), *z, 0.0, true, 0.999, ""));
             SloshModeOverride {
                 angular_frequency: f.map(|f| 2.0 * std::f64::consts::PI * f),
                 mass,
@@ -555,7 +769,13 @@ fn check_slosh(ck: &mut Checker, s: Option<&SloshSpec>, p: &str, tank: &Tank, fl
     }
 }
 
-fn check_engines(ck: &mut Checker, engines: &[EngineSpec], path: &str, length: f64, body: &str) -> Vec<Engine> {
+fn check_engines(
+    ck: &mut Checker,
+    engines: &[EngineSpec],
+    path: &str,
+    length: f64,
+    body: &str,
+) -> Vec<Engine> {
     engines
         .iter()
         .enumerate()
@@ -569,8 +789,20 @@ fn check_engines(ck: &mut Checker, engines: &[EngineSpec], path: &str, length: f
                     ck.positive(&format!("{p}.mass"), m, limits::POINT_MASS, "kg");
                     let inertia = i.unwrap_or(0.0);
                     let offset = l.unwrap_or(0.0);
-                    ck.non_negative(&format!("{p}.inertia"), inertia, limits::POINT_MASS * limits::LENGTH, "kg m²");
-                    ck.range(&format!("{p}.cg_offset"), offset, -limits::LENGTH, true, limits::LENGTH, "m");
+                    ck.non_negative(
+                        &format!("{p}.inertia"),
+                        inertia,
+                        limits::POINT_MASS * limits::LENGTH,
+                        "kg m²",
+                    );
+                    ck.range(
+                        &format!("{p}.cg_offset"),
+                        offset,
+                        -limits::LENGTH,
+                        true,
+                        limits::LENGTH,
+                        "m",
+                    );
                     Some(GimballedMass {
                         mass: m,
                         inertia_about_gimbal: inertia,
@@ -578,7 +810,10 @@ fn check_engines(ck: &mut Checker, engines: &[EngineSpec], path: &str, length: f
                     })
                 }
                 _ => {
-                    ck.fail(format!("{p}.mass"), "inertia and cg_offset need the gimballed mass `mass` (kg)");
+                    ck.fail(
+                        format!("{p}.mass"),
+                        "inertia and cg_offset need the gimballed mass `mass` (kg)",
+                    );
                     None
                 }
             };
@@ -593,7 +828,13 @@ fn check_engines(ck: &mut Checker, engines: &[EngineSpec], path: &str, length: f
         .collect()
 }
 
-fn check_aero(ck: &mut Checker, segs: &[AeroSegmentSpec], path: &str, length: f64, body: &str) -> Vec<AeroSegment> {
+fn check_aero(
+    ck: &mut Checker,
+    segs: &[AeroSegmentSpec],
+    path: &str,
+    length: f64,
+    body: &str,
+) -> Vec<AeroSegment> {
     segs.iter()
         .enumerate()
         .map(|(i, s)| {
@@ -601,9 +842,19 @@ fn check_aero(ck: &mut Checker, segs: &[AeroSegmentSpec], path: &str, length: f6
             ck.station(&format!("{p}.x0"), s.x0, length, body);
             ck.station(&format!("{p}.x1"), s.x1, length, body);
             if s.x0.is_finite() && s.x1.is_finite() && s.x1 <= s.x0 {
-                ck.fail(format!("{p}.x1"), format!("x1 = {} m must be greater than x0 = {} m", s.x1, s.x0));
+                ck.fail(
+                    format!("{p}.x1"),
+                    format!("x1 = {} m must be greater than x0 = {} m", s.x1, s.x0),
+                );
             }
-            ck.range(&format!("{p}.dCNa_dx"), s.dcna_dx, -limits::DCNA_DX, true, limits::DCNA_DX, "1/(rad m)");
+            ck.range(
+                &format!("{p}.dCNa_dx"),
+                s.dcna_dx,
+                -limits::DCNA_DX,
+                true,
+                limits::DCNA_DX,
+                "1/(rad m)",
+            );
             AeroSegment {
                 x0: s.x0,
                 x1: s.x1,
@@ -624,17 +875,26 @@ fn check_connections(ck: &mut Checker, spec: &VehicleSpec, bodies: &[Body]) -> V
     for (i, c) in spec.connections.iter().enumerate() {
         let p = format!("connections[{i}]");
         let Some(booster) = bodies.iter().position(|b| b.name == c.booster) else {
-            ck.fail(format!("{p}.booster"), format!("no body named `{}`", c.booster));
+            ck.fail(
+                format!("{p}.booster"),
+                format!("no body named `{}`", c.booster),
+            );
             continue;
         };
         let b = &bodies[booster];
         if !b.is_booster() {
-            ck.fail(format!("{p}.booster"), format!("`{}` is the core, not a booster", c.booster));
+            ck.fail(
+                format!("{p}.booster"),
+                format!("`{}` is the core, not a booster", c.booster),
+            );
             continue;
         }
         let core_ok = ck.station(&format!("{p}.core_x"), c.core_x, core.length, &core.name);
         let booster_ok = ck.station(&format!("{p}.booster_x"), c.booster_x, b.length, &b.name);
-        if core_ok && booster_ok && (b.core_station(c.booster_x) - c.core_x).abs() > limits::STATION_MATCH {
+        if core_ok
+            && booster_ok
+            && (b.core_station(c.booster_x) - c.core_x).abs() > limits::STATION_MATCH
+        {
             ck.fail(
                 format!("{p}.core_x"),
                 format!(
@@ -645,16 +905,34 @@ fn check_connections(ck: &mut Checker, spec: &VehicleSpec, bodies: &[Body]) -> V
                 ),
             );
         }
-        let stiffness = c
-            .lateral_stiffness
-            .filter(|k| ck.positive(&format!("{p}.lateral_stiffness"), *k, limits::STIFFNESS, "N/m"));
+        let stiffness = c.lateral_stiffness.filter(|k| {
+            ck.positive(
+                &format!("{p}.lateral_stiffness"),
+                *k,
+                limits::STIFFNESS,
+                "N/m",
+            )
+        });
         if c.kind == ConnectionTypeSpec::Elastic && c.lateral_stiffness.is_none() {
-            ck.fail(format!("{p}.lateral_stiffness"), "missing: an elastic connection needs lateral_stiffness (N/m)");
+            ck.fail(
+                format!("{p}.lateral_stiffness"),
+                "missing: an elastic connection needs lateral_stiffness (N/m)",
+            );
         }
         let damping = c.lateral_damping.unwrap_or(0.0);
-        ck.non_negative(&format!("{p}.lateral_damping"), damping, limits::STIFFNESS, "N s/m");
+        ck.non_negative(
+            &format!("{p}.lateral_damping"),
+            damping,
+            limits::STIFFNESS,
+            "N s/m",
+        );
         let rotational = c.rotational_stiffness.unwrap_or(0.0);
-        ck.non_negative(&format!("{p}.rotational_stiffness"), rotational, limits::STIFFNESS, "N m/rad");
+        ck.non_negative(
+            &format!("{p}.rotational_stiffness"),
+            rotational,
+            limits::STIFFNESS,
+            "N m/rad",
+        );
         out.push(Connection {
             name: c.name.clone(),
             core_x: c.core_x,
@@ -675,7 +953,12 @@ fn check_connections(ck: &mut Checker, spec: &VehicleSpec, bodies: &[Body]) -> V
 
 /// A booster must be held against lateral motion and rotation: two connections at different booster
 /// stations, or one with a rotational spring. Otherwise the assembled structure is a mechanism.
-fn check_mechanisms(ck: &mut Checker, spec: &VehicleSpec, bodies: &[Body], connections: &[Connection]) {
+fn check_mechanisms(
+    ck: &mut Checker,
+    spec: &VehicleSpec,
+    bodies: &[Body],
+    connections: &[Connection],
+) {
     for (idx, b) in bodies.iter().enumerate().skip(1) {
         let mine: Vec<&Connection> = connections.iter().filter(|c| c.booster == idx).collect();
         let mut stations: Vec<f64> = mine.iter().map(|c| c.booster_x).collect();
@@ -714,21 +997,51 @@ fn check_sensors(ck: &mut Checker, s: Option<&SensorSpec>, core_length: Option<f
 
 fn check_scenario(ck: &mut Checker, s: &ScenarioSpec, bodies: &[Body]) -> Scenario {
     let duration_ok = ck.positive("scenario.duration", s.duration, limits::DURATION, "s");
-    if ck.positive("scenario.output_step", s.output_step, limits::DURATION, "s") && duration_ok && s.output_step > s.duration {
+    if ck.positive("scenario.output_step", s.output_step, limits::DURATION, "s")
+        && duration_ok
+        && s.output_step > s.duration
+    {
         ck.fail(
             "scenario.output_step",
-            format!("output step {} s is larger than the duration {} s", s.output_step, s.duration),
+            format!(
+                "output step {} s is larger than the duration {} s",
+                s.output_step, s.duration
+            ),
         );
     }
     if duration_ok && s.output_step > 0.0 && s.duration / s.output_step > 1.0e7 {
-        ck.fail("scenario.output_step", "more than 10 million output steps: make the step larger");
+        ck.fail(
+            "scenario.output_step",
+            "more than 10 million output steps: make the step larger",
+        );
     }
     let gust = s.gust.as_ref().and_then(|g| check_gust(ck, g));
-    let initial = s.initial.as_ref().map(|i| check_initial(ck, i, bodies)).unwrap_or_default();
+    let initial = s
+        .initial
+        .as_ref()
+        .map(|i| check_initial(ck, i, bodies))
+        .unwrap_or_default();
     let gimbal_pulse = s.gimbal_pulse.as_ref().map(|p| {
-        ck.non_negative("scenario.gimbal_pulse.start", p.start, limits::DURATION, "s");
-        ck.positive("scenario.gimbal_pulse.duration", p.duration, limits::DURATION, "s");
-        ck.range("scenario.gimbal_pulse.amplitude", p.amplitude, -0.5, true, 0.5, "rad");
+        ck.non_negative(
+            "scenario.gimbal_pulse.start",
+            p.start,
+            limits::DURATION,
+            "s",
+        );
+        ck.positive(
+            "scenario.gimbal_pulse.duration",
+            p.duration,
+            limits::DURATION,
+            "s",
+        );
+        ck.range(
+            "scenario.gimbal_pulse.amplitude",
+            p.amplitude,
+            -0.5,
+            true,
+            0.5,
+            "rad",
+        );
         (p.start, p.duration, p.amplitude)
     });
     Scenario {
@@ -749,18 +1062,38 @@ fn check_gust(ck: &mut Checker, g: &GustSpec) -> Option<Gust> {
     };
     match g.shape {
         GustShapeSpec::OneMinusCosine | GustShapeSpec::Step => {
-            let peak = need(ck, g.peak_velocity, "peak_velocity", "gust peak velocity, m/s")?;
-            ck.range("scenario.gust.peak_velocity", peak, -200.0, true, 200.0, "m/s").then_some(())?;
+            let peak = need(
+                ck,
+                g.peak_velocity,
+                "peak_velocity",
+                "gust peak velocity, m/s",
+            )?;
+            ck.range(
+                "scenario.gust.peak_velocity",
+                peak,
+                -200.0,
+                true,
+                200.0,
+                "m/s",
+            )
+            .then_some(())?;
             let start = g.start.unwrap_or(0.0);
-            ck.non_negative("scenario.gust.start", start, limits::DURATION, "s").then_some(())?;
+            ck.non_negative("scenario.gust.start", start, limits::DURATION, "s")
+                .then_some(())?;
             if g.shape == GustShapeSpec::Step {
                 return Some(Gust::Step {
                     peak_velocity: peak,
                     start,
                 });
             }
-            let duration = need(ck, g.duration, "duration", "gust duration, s (a 1-cosine gust needs one)")?;
-            ck.positive("scenario.gust.duration", duration, limits::DURATION, "s").then_some(())?;
+            let duration = need(
+                ck,
+                g.duration,
+                "duration",
+                "gust duration, s (a 1-cosine gust needs one)",
+            )?;
+            ck.positive("scenario.gust.duration", duration, limits::DURATION, "s")
+                .then_some(())?;
             Some(Gust::OneMinusCosine {
                 peak_velocity: peak,
                 start,
@@ -770,15 +1103,33 @@ fn check_gust(ck: &mut Checker, g: &GustSpec) -> Option<Gust> {
         GustShapeSpec::Table => {
             let rows = g.table.as_ref().filter(|r| r.len() >= 2);
             let Some(rows) = rows else {
-                ck.fail("scenario.gust.table", "a table gust needs at least two rows [time s, velocity m/s]");
+                ck.fail(
+                    "scenario.gust.table",
+                    "a table gust needs at least two rows [time s, velocity m/s]",
+                );
                 return None;
             };
             let mut ok = true;
             for (i, r) in rows.iter().enumerate() {
-                ok &= ck.range(&format!("scenario.gust.table[{i}][1]"), r[1], -200.0, true, 200.0, "m/s");
-                ok &= ck.non_negative(&format!("scenario.gust.table[{i}][0]"), r[0], limits::DURATION, "s");
+                ok &= ck.range(
+                    &format!("scenario.gust.table[{i}][1]"),
+                    r[1],
+                    -200.0,
+                    true,
+                    200.0,
+                    "m/s",
+                );
+                ok &= ck.non_negative(
+                    &format!("scenario.gust.table[{i}][0]"),
+                    r[0],
+                    limits::DURATION,
+                    "s",
+                );
                 if i > 0 && r[0] <= rows[i - 1][0] {
-                    ck.fail(format!("scenario.gust.table[{i}][0]"), "times must increase");
+                    ck.fail(
+                        format!("scenario.gust.table[{i}][0]"),
+                        "times must increase",
+                    );
                     ok = false;
                 }
             }
@@ -791,33 +1142,81 @@ fn check_initial(ck: &mut Checker, i: &InitialSpec, bodies: &[Body]) -> InitialC
     let pitch = i.pitch.unwrap_or(0.0);
     ck.range("scenario.initial.pitch", pitch, -3.2, true, 3.2, "rad");
     let pitch_rate = i.pitch_rate.unwrap_or(0.0);
-    ck.range("scenario.initial.pitch_rate", pitch_rate, -10.0, true, 10.0, "rad/s");
+    ck.range(
+        "scenario.initial.pitch_rate",
+        pitch_rate,
+        -10.0,
+        true,
+        10.0,
+        "rad/s",
+    );
     for (k, m) in i.modal.iter().enumerate() {
         if m.mode == 0 {
-            ck.fail(format!("scenario.initial.modal[{k}].mode"), "elastic modes are numbered from 1");
+            ck.fail(
+                format!("scenario.initial.modal[{k}].mode"),
+                "elastic modes are numbered from 1",
+            );
         }
-        ck.range(&format!("scenario.initial.modal[{k}].displacement"), m.displacement, -1e6, true, 1e6, "√kg m");
-        ck.range(&format!("scenario.initial.modal[{k}].velocity"), m.velocity, -1e6, true, 1e6, "√kg m/s");
+        ck.range(
+            &format!("scenario.initial.modal[{k}].displacement"),
+            m.displacement,
+            -1e6,
+            true,
+            1e6,
+            "√kg m",
+        );
+        ck.range(
+            &format!("scenario.initial.modal[{k}].velocity"),
+            m.velocity,
+            -1e6,
+            true,
+            1e6,
+            "√kg m/s",
+        );
     }
     for (k, s) in i.slosh.iter().enumerate() {
         let p = format!("scenario.initial.slosh[{k}]");
-        let tank = bodies.iter().flat_map(|b| b.tanks.iter()).find(|t| t.name == s.tank);
+        let tank = bodies
+            .iter()
+            .flat_map(|b| b.tanks.iter())
+            .find(|t| t.name == s.tank);
         match tank {
             None => ck.fail(format!("{p}.tank"), format!("no tank named `{}`", s.tank)),
             Some(t) if s.mode == 0 || s.mode > t.slosh.n_modes => ck.fail(
                 format!("{p}.mode"),
-                format!("tank `{}` has slosh modes 1 to {}; got {}", t.name, t.slosh.n_modes, s.mode),
+                format!(
+                    "tank `{}` has slosh modes 1 to {}; got {}",
+                    t.name, t.slosh.n_modes, s.mode
+                ),
             ),
             Some(t) => {
-                ck.range(&format!("{p}.displacement"), s.displacement, -t.radius, true, t.radius, "m (within the tank radius)");
+                ck.range(
+                    &format!("{p}.displacement"),
+                    s.displacement,
+                    -t.radius,
+                    true,
+                    t.radius,
+                    "m (within the tank radius)",
+                );
             }
         }
-        ck.range(&format!("{p}.velocity"), s.velocity, -100.0, true, 100.0, "m/s");
+        ck.range(
+            &format!("{p}.velocity"),
+            s.velocity,
+            -100.0,
+            true,
+            100.0,
+            "m/s",
+        );
     }
     InitialConditions {
         pitch,
         pitch_rate,
-        modal: i.modal.iter().map(|m| (m.mode, m.displacement, m.velocity)).collect(),
+        modal: i
+            .modal
+            .iter()
+            .map(|m| (m.mode, m.displacement, m.velocity))
+            .collect(),
         slosh: i
             .slosh
             .iter()
@@ -830,7 +1229,12 @@ fn check_mesh(ck: &mut Checker, m: Option<&MeshSpec>) -> MeshSettings {
     let mut mesh = MeshSettings::default();
     if let Some(m) = m {
         if let Some(e) = m.elements_per_metre {
-            if ck.positive("mesh.elements_per_metre", e, limits::ELEMENTS_PER_METRE, "1/m") {
+            if ck.positive(
+                "mesh.elements_per_metre",
+                e,
+                limits::ELEMENTS_PER_METRE,
+                "1/m",
+            ) {
                 mesh.elements_per_metre = e;
             }
         }
@@ -838,7 +1242,10 @@ fn check_mesh(ck: &mut Checker, m: Option<&MeshSpec>) -> MeshSettings {
             if (1..=100_000).contains(&n) {
                 mesh.min_elements_per_body = n;
             } else {
-                ck.fail("mesh.min_elements_per_body", format!("{n} is outside the allowed range [1, 100000]"));
+                ck.fail(
+                    "mesh.min_elements_per_body",
+                    format!("{n} is outside the allowed range [1, 100000]"),
+                );
             }
         }
     }
@@ -857,17 +1264,27 @@ fn check_control(ck: &mut Checker, c: Option<&ControlSpec>) -> ControlSettings {
         .and_then(|c| c.rate_gain)
         .filter(|g| ck.range("control.rate_gain", *g, -100.0, true, 100.0, "s"));
     let filter = c.and_then(|c| c.filter.as_ref()).and_then(|f| {
-        let finite = f.numerator.iter().chain(&f.denominator).all(|v| v.is_finite());
+        let finite = f
+            .numerator
+            .iter()
+            .chain(&f.denominator)
+            .all(|v| v.is_finite());
         if !finite {
             ck.fail("control.filter", "coefficients must be finite");
             return None;
         }
         if f.denominator.is_empty() || f.denominator[0] == 0.0 {
-            ck.fail("control.filter.denominator", "needs a non-zero leading coefficient");
+            ck.fail(
+                "control.filter.denominator",
+                "needs a non-zero leading coefficient",
+            );
             return None;
         }
         if f.numerator.is_empty() || f.numerator.len() > f.denominator.len() {
-            ck.fail("control.filter.numerator", "must be non-empty and of degree at most the denominator's (proper filter)");
+            ck.fail(
+                "control.filter.numerator",
+                "must be non-empty and of degree at most the denominator's (proper filter)",
+            );
             return None;
         }
         Some((f.numerator.clone(), f.denominator.clone()))
@@ -888,7 +1305,9 @@ fn check_actuator(ck: &mut Checker, a: Option<&ActuatorSpec>) -> ActuatorSetting
         time_constant: a
             .time_constant
             .filter(|v| ck.positive("actuator.time_constant", *v, 10.0, "s")),
-        rate_limit: a.rate_limit.filter(|v| ck.positive("actuator.rate_limit", *v, 100.0, "rad/s")),
+        rate_limit: a
+            .rate_limit
+            .filter(|v| ck.positive("actuator.rate_limit", *v, 100.0, "rad/s")),
         position_limit: a
             .position_limit
             .filter(|v| ck.positive("actuator.position_limit", *v, 1.0, "rad")),

@@ -210,7 +210,9 @@ impl Tank {
     /// Tank volume, m³.
     pub fn capacity_volume(&self) -> f64 {
         match self.shape {
-            TankShape::Cylinder => std::f64::consts::PI * self.radius.powi(2) * (self.bottom - self.top),
+            TankShape::Cylinder => {
+                std::f64::consts::PI * self.radius.powi(2) * (self.bottom - self.top)
+            }
             TankShape::Sphere => 4.0 / 3.0 * std::f64::consts::PI * self.radius.powi(3),
         }
     }

@@ -10,18 +10,27 @@ const RV1_JSON: &str = include_str!("../../../../shared/reference/rv1.json");
 fn rv1_toml_and_json_describe_the_same_vehicle() {
     let a = parse_vehicle(RV1_TOML, "rv1.toml").expect("TOML valid");
     let b = parse_vehicle(RV1_JSON, "rv1.json").expect("JSON valid");
-    assert_eq!(a, b, "the example is a faithful transcription of the reference file");
+    assert_eq!(
+        a, b,
+        "the example is a faithful transcription of the reference file"
+    );
     let (pa, pb) = (mass_properties(&a), mass_properties(&b));
     // Same numbers in, same arithmetic: equal to the last bit.
     assert_eq!(pa, pb);
     assert_eq!(a.bodies.len(), 3);
-    assert_eq!(a.bodies[2].stations, a.bodies[1].stations, "same_as copies the structure");
+    assert_eq!(
+        a.bodies[2].stations, a.bodies[1].stations,
+        "same_as copies the structure"
+    );
 }
 
 /// Replace the first occurrence of `from` in RV-1 by `to`, parse, and return the error text.
 #[track_caller]
 fn error_of(from: &str, to: &str) -> String {
-    assert!(RV1_TOML.contains(from), "test input `{from}` not in rv1.toml");
+    assert!(
+        RV1_TOML.contains(from),
+        "test input `{from}` not in rv1.toml"
+    );
     let text = RV1_TOML.replacen(from, to, 1);
     match parse_vehicle(&text, "bad.toml") {
         Ok(_) => panic!("`{to}` was accepted"),
@@ -32,11 +41,17 @@ fn error_of(from: &str, to: &str) -> String {
 #[track_caller]
 fn check(from: &str, to: &str, expected: &[&str]) {
     let msg = error_of(from, to);
-    assert!(msg.starts_with("bad.toml: "), "message does not name the file: {msg}");
+    assert!(
+        msg.starts_with("bad.toml: "),
+        "message does not name the file: {msg}"
+    );
     for e in expected {
         assert!(msg.contains(e), "message lacks `{e}`:\n{msg}");
     }
-    assert!(!msg.to_lowercase().contains("nan") || to.contains("nan"), "message has NaN: {msg}");
+    assert!(
+        !msg.to_lowercase().contains("nan") || to.contains("nan"),
+        "message has NaN: {msg}"
+    );
 }
 
 #[test]
@@ -46,92 +61,205 @@ fn syntax_errors_give_line_and_column() {
 
 #[test]
 fn unknown_fields_are_rejected() {
-    check("length = 57.0", "length = 57.0\nlenght = 3", &["unknown field `lenght`", "line 15"]);
-    check("velocity = 480.0", "velocity = 480.0\nspeed = 4", &["unknown field `speed`"]);
+    check(
+        "length = 57.0",
+        "length = 57.0\nlenght = 3",
+        &["unknown field `lenght`", "line 15"],
+    );
+    check(
+        "velocity = 480.0",
+        "velocity = 480.0\nspeed = 4",
+        &["unknown field `speed`"],
+    );
 }
 
 #[test]
 fn non_positive_or_non_finite_section_properties() {
-    check("{ x = 5.0, m = 300.0, EI = 15000000000.0 }", "{ x = 5.0, m = 300.0, EI = -1.0 }", &[
-        "bodies[0].stations[1].EI",
-        "-1",
-        "(0, 1000000000000000] N m²",
-    ]);
-    check("{ x = 5.0, m = 300.0, EI = 15000000000.0 }", "{ x = 5.0, m = nan, EI = 1.0 }", &["bodies[0].stations[1].m", "NaN"]);
-    check("{ x = 5.0, m = 300.0, EI = 15000000000.0 }", "{ x = 5.0, m = inf, EI = 1.0 }", &["bodies[0].stations[1].m", "inf"]);
-    check("length = 57.0", "length = 0.0", &["bodies[0].length", "(0, 500] m"]);
-    check("radius = 2.5", "radius = 0.0", &["bodies[0].tanks[0].radius", "(0, 50] m"]);
-    check("density = 71.0", "density = -71.0", &["bodies[0].tanks[0].density"]);
+    check(
+        "{ x = 5.0, m = 300.0, EI = 15000000000.0 }",
+        "{ x = 5.0, m = 300.0, EI = -1.0 }",
+        &[
+            "bodies[0].stations[1].EI",
+            "-1",
+            "(0, 1000000000000000] N m²",
+        ],
+    );
+    check(
+        "{ x = 5.0, m = 300.0, EI = 15000000000.0 }",
+        "{ x = 5.0, m = nan, EI = 1.0 }",
+        &["bodies[0].stations[1].m", "NaN"],
+    );
+    check(
+        "{ x = 5.0, m = 300.0, EI = 15000000000.0 }",
+        "{ x = 5.0, m = inf, EI = 1.0 }",
+        &["bodies[0].stations[1].m", "inf"],
+    );
+    check(
+        "length = 57.0",
+        "length = 0.0",
+        &["bodies[0].length", "(0, 500] m"],
+    );
+    check(
+        "radius = 2.5",
+        "radius = 0.0",
+        &["bodies[0].tanks[0].radius", "(0, 50] m"],
+    );
+    check(
+        "density = 71.0",
+        "density = -71.0",
+        &["bodies[0].tanks[0].density"],
+    );
     check("m = 14000.0", "m = 0.0", &["bodies[0].point_masses[0].m"]);
 }
 
 #[test]
 fn physically_absurd_units_are_named() {
     // Density in g/cm³ typed as kg/m³, and EI in N mm².
-    check("density = 1141.0", "density = 1.141", &["bodies[0].tanks[1].density", "[10, 25000] kg/m³"]);
-    check("{ x = 5.0, m = 300.0, EI = 15000000000.0 }", "{ x = 5.0, m = 300.0, EI = 1.5e22 }", &[
-        "physically absurd: check the units",
-    ]);
+    check(
+        "density = 1141.0",
+        "density = 1.141",
+        &["bodies[0].tanks[1].density", "[10, 25000] kg/m³"],
+    );
+    check(
+        "{ x = 5.0, m = 300.0, EI = 15000000000.0 }",
+        "{ x = 5.0, m = 300.0, EI = 1.5e22 }",
+        &["physically absurd: check the units"],
+    );
 }
 
 #[test]
 fn stations_out_of_order_or_outside_the_body() {
-    check("{ x = 5.0, m = 300.0", "{ x = 13.0, m = 300.0", &["bodies[0].stations[2].x", "out of order"]);
-    check("{ x = 57.0, m = 700.0, EI = 34000000000.0 }", "{ x = 58.0, m = 700.0, EI = 34000000000.0 }", &[
-        "bodies[0].stations[16].x",
-        "outside body `core`",
-    ]);
-    check("name = \"payload\", x = 9.0", "name = \"payload\", x = 60.0", &["bodies[0].point_masses[0].x", "60"]);
+    check(
+        "{ x = 5.0, m = 300.0",
+        "{ x = 13.0, m = 300.0",
+        &["bodies[0].stations[2].x", "out of order"],
+    );
+    check(
+        "{ x = 57.0, m = 700.0, EI = 34000000000.0 }",
+        "{ x = 58.0, m = 700.0, EI = 34000000000.0 }",
+        &["bodies[0].stations[16].x", "outside body `core`"],
+    );
+    check(
+        "name = \"payload\", x = 9.0",
+        "name = \"payload\", x = 60.0",
+        &["bodies[0].point_masses[0].x", "60"],
+    );
 }
 
 #[test]
 fn tanks_outside_their_body_or_over_full() {
-    check("top = 26.5, bottom = 43.0", "top = 26.5, bottom = 58.0", &["bodies[0].tanks[2].bottom", "outside body `core`"]);
-    check("top = 19.5, bottom = 23.0", "top = 23.5, bottom = 23.0", &["bodies[0].tanks[1].bottom", "must be aft of"]);
-    check("liquid_mass = 22000.0", "liquid_mass = 90000.0", &[
-        "bodies[0].tanks[1].liquid_mass",
-        "more than the tank holds",
-    ]);
-    check("liquid_mass = 22000.0", "liquid_mass = 22000.0, fill_fraction = 0.5", &["exactly one of liquid_mass"]);
-    check("liquid_mass = 22000.0", "fill_fraction = 1.5", &["bodies[0].tanks[1].fill_fraction", "(0, 1]"]);
+    check(
+        "top = 26.5, bottom = 43.0",
+        "top = 26.5, bottom = 58.0",
+        &["bodies[0].tanks[2].bottom", "outside body `core`"],
+    );
+    check(
+        "top = 19.5, bottom = 23.0",
+        "top = 23.5, bottom = 23.0",
+        &["bodies[0].tanks[1].bottom", "must be aft of"],
+    );
+    check(
+        "liquid_mass = 22000.0",
+        "liquid_mass = 90000.0",
+        &["bodies[0].tanks[1].liquid_mass", "more than the tank holds"],
+    );
+    check(
+        "liquid_mass = 22000.0",
+        "liquid_mass = 22000.0, fill_fraction = 0.5",
+        &["exactly one of liquid_mass"],
+    );
+    check(
+        "liquid_mass = 22000.0",
+        "fill_fraction = 1.5",
+        &["bodies[0].tanks[1].fill_fraction", "(0, 1]"],
+    );
 }
 
 #[test]
 fn connections_outside_either_body() {
-    check("core_x = 32.6", "core_x = 70.0", &["connections[0].core_x", "outside body `core`"]);
-    check("booster_x = 3.2", "booster_x = 30.0", &["connections[0].booster_x", "outside body `booster1`"]);
-    check("core_x = 32.6", "core_x = 33.6", &["connections[0].core_x", "normal to the axis"]);
+    check(
+        "core_x = 32.6",
+        "core_x = 70.0",
+        &["connections[0].core_x", "outside body `core`"],
+    );
+    check(
+        "booster_x = 3.2",
+        "booster_x = 30.0",
+        &["connections[0].booster_x", "outside body `booster1`"],
+    );
+    check(
+        "core_x = 32.6",
+        "core_x = 33.6",
+        &["connections[0].core_x", "normal to the axis"],
+    );
 }
 
 #[test]
 fn a_booster_without_enough_connections_is_a_mechanism() {
-    let text = RV1_TOML.replacen("booster = \"booster1\"\nbooster_x = 25.8", "booster = \"booster1\"\nbooster_x = 3.2", 1);
+    let text = RV1_TOML.replacen(
+        "booster = \"booster1\"\nbooster_x = 25.8",
+        "booster = \"booster1\"\nbooster_x = 3.2",
+        1,
+    );
     let text = text.replacen("core_x = 55.2", "core_x = 32.6", 1);
     let msg = parse_vehicle(&text, "bad.toml").unwrap_err().to_string();
-    assert!(msg.contains("booster `booster1` has 2 connection(s) at 1 distinct station(s)"), "{msg}");
+    assert!(
+        msg.contains("booster `booster1` has 2 connection(s) at 1 distinct station(s)"),
+        "{msg}"
+    );
     assert!(msg.contains("mechanism"), "{msg}");
 }
 
 #[test]
 fn duplicate_and_unknown_names() {
-    check("name = \"H1\"", "name = \"B1\"", &["connections[1].name", "duplicate connection name `B1`"]);
-    check("name = \"booster2\"", "name = \"booster1\"", &["bodies[2].name", "duplicate body name"]);
-    check("booster = \"booster2\"", "booster = \"booster9\"", &["connections[2].booster", "no body named `booster9`"]);
-    check("same_as = \"booster1\"", "same_as = \"booster7\"", &["bodies[2].same_as", "no body named `booster7`"]);
+    check(
+        "name = \"H1\"",
+        "name = \"B1\"",
+        &["connections[1].name", "duplicate connection name `B1`"],
+    );
+    check(
+        "name = \"booster2\"",
+        "name = \"booster1\"",
+        &["bodies[2].name", "duplicate body name"],
+    );
+    check(
+        "booster = \"booster2\"",
+        "booster = \"booster9\"",
+        &["connections[2].booster", "no body named `booster9`"],
+    );
+    check(
+        "same_as = \"booster1\"",
+        "same_as = \"booster7\"",
+        &["bodies[2].same_as", "no body named `booster7`"],
+    );
 }
 
 #[test]
 fn flight_condition_and_scenario_ranges() {
-    check("axial_acceleration = 13.1", "axial_acceleration = 0.0", &["flight.axial_acceleration", "(0, 1000] m/s²"]);
+    check(
+        "axial_acceleration = 13.1",
+        "axial_acceleration = 0.0",
+        &["flight.axial_acceleration", "(0, 1000] m/s²"],
+    );
     check("duration = 10.0", "duration = -1.0", &["scenario.duration"]);
-    check("output_step = 0.001", "output_step = 20.0", &["scenario.output_step", "larger than the duration"]);
-    check("duration = 1.0 }", "}", &["scenario.gust.duration", "missing"]);
+    check(
+        "output_step = 0.001",
+        "output_step = 20.0",
+        &["scenario.output_step", "larger than the duration"],
+    );
+    check(
+        "duration = 1.0 }",
+        "}",
+        &["scenario.gust.duration", "missing"],
+    );
     check("side = 1", "side = 2", &["bodies[1].side", "+1 or -1"]);
 }
 
 #[test]
 fn every_problem_is_reported_at_once() {
-    let text = RV1_TOML.replacen("radius = 2.5", "radius = -2.5", 1).replacen("duration = 10.0", "duration = 0.0", 1);
+    let text = RV1_TOML
+        .replacen("radius = 2.5", "radius = -2.5", 1)
+        .replacen("duration = 10.0", "duration = 0.0", 1);
     let msg = parse_vehicle(&text, "bad.toml").unwrap_err().to_string();
     assert_eq!(msg.lines().count(), 2, "{msg}");
 }
