@@ -304,8 +304,9 @@ fn draw_axes(svg: &mut String, frame: &Frame, figure: &Figure) {
     if let Some(factor) = frame.y_axis.factor_label() {
         text(
             svg,
-            (frame.left, frame.top - 6.0),
-            "start",
+            // In the left margin, above the tick labels, clear of a centred title.
+            (frame.left - 7.0, frame.top - 6.0),
+            "end",
             FONT_SIZE,
             false,
             &factor,
