@@ -463,8 +463,8 @@ pub(crate) fn rhs(cm: &CoupledModel, aero: &AeroTable, inputs: &dyn Inputs, t: f
         let air_b = [air[0] * k.e1[0] + air[1] * k.e1[1], air[0] * k.e2[0] + air[1] * k.e2[1]];
         let (eta_s, rate_s) = (eta.as_slice(), eta_rate.as_slice());
         let mut modal = vec![0.0; n];
-        for (p, rows) in aero.rows.chunks_exact(2 * n).enumerate() {
-            let (shape, slope) = rows.split_at(n);
+        for p in 0..aero.arm.len() {
+            let (shape, slope) = aero.rows[2 * n * p..2 * n * (p + 1)].split_at(n);
             let arm = aero.arm[p];
             let (w, wp, w_rate) = (dot(shape, eta_s), dot(slope, eta_s), dot(shape, rate_s));
             let v1 = air_b[0] - th_rate * w;

@@ -198,7 +198,64 @@ impl ScenarioInputs<'_> {
     }
 }
 
-/// Exact response of [`linear_model`] (matrix exponential, inputs linear between output samples).
+/// Outputs at the sample times `t`: exact for a wind linear between samples and for the gimbal pulse,
+/// whose edges split the run into segments of constant command (an edge between samples gets its own
+/// short step), so no edge is smeared over an output step.
+fn linear_outputs(
+    sys: &clusterflex_lti::StateSpace,
+    scenario: &Scenario,
+    inputs: &ScenarioInputs,
+    t: &[f64],
+    x0: Vec<f64>,
+) -> Result<Vec<Vec<f64>>, DynamicsError> {
+    let t_end = *t.last().expect("at least one sample");
+    let mut edges: Vec<f64> = scenario
+        .gimbal_pulse
+        .map(|(start, duration, _)| vec![start, start + duration])
+        .unwrap_or_default()
+        .into_iter()
+        .filter(|&e| e > 0.0 && e < t_end)
+        .collect();
+    edges.push(t_end);
+    let step = scenario.output_step;
+    // Samples within round-off of an edge count as on it.
+    let on_grid = |x: f64| (x / step).round() * step;
+    let near = |a: f64, b: f64| (a - b).abs() <= 1e-9 * step;
+    let mut out: Vec<Vec<f64>> = Vec::with_capacity(t.len());
+    let (mut x, mut t_now) = (x0, 0.0);
+    let mut next = 0;
+    for &edge in &edges {
+        let command = inputs.command(0.5 * (t_now + edge));
+        let at = |tk: f64| vec![inputs.wind(tk), command];
+        // Reach the grid if the segment starts between samples.
+        if next < t.len() && !near(t[next], t_now) && t[next] <= edge + 1e-9 * step {
+            let r = clusterflex_lti::simulate(sys, t[next] - t_now, &[at(t_now), at(t[next])], &x)?;
+            x = (0..x.len()).map(|i| r.states[(i, 1)]).collect();
+            t_now = t[next];
+        }
+        let last = t.iter().rposition(|&tk| tk <= edge + 1e-9 * step).unwrap_or(0);
+        if next <= last && near(t[next], t_now) {
+            let samples: Vec<Vec<f64>> = t[next..=last].iter().map(|&tk| at(tk)).collect();
+            let r = clusterflex_lti::simulate(sys, step, &samples, &x)?;
+            let n_new = samples.len();
+            // The sample on the edge itself belongs to the next segment (the command is right-continuous).
+            let keep = if near(t[last], edge) && edge < t_end { n_new - 1 } else { n_new };
+            out.extend((0..keep).map(|k| (0..r.outputs.nrows()).map(|i| r.outputs[(i, k)]).collect()));
+            x = (0..x.len()).map(|i| r.states[(i, n_new - 1)]).collect();
+            t_now = on_grid(t[last]);
+            next += keep;
+        }
+        if !near(t_now, edge) && edge < t_end {
+            let r = clusterflex_lti::simulate(sys, edge - t_now, &[at(t_now), at(edge)], &x)?;
+            x = (0..x.len()).map(|i| r.states[(i, 1)]).collect();
+            t_now = edge;
+        }
+    }
+    Ok(out)
+}
+
+/// Exact response of [`linear_model`] (matrix exponential; wind linear between output samples, gimbal
+/// pulse edges exact).
 pub fn simulate_linear(cm: &CoupledModel, scenario: &Scenario) -> Result<TimeResponse, DynamicsError> {
     let t = sample_times(scenario)?;
     let ic = initial(cm, scenario)?;
@@ -216,9 +273,8 @@ pub fn simulate_linear(cm: &CoupledModel, scenario: &Scenario) -> Result<TimeRes
         x0[lay.slosh(k)] = x;
         x0[n_q + lay.slosh(k)] = v;
     }
-    let inputs_fn = ScenarioInputs::of(scenario);
-    let inputs: Vec<Vec<f64>> = t.iter().map(|&tk| vec![inputs_fn.wind(tk), inputs_fn.command(tk)]).collect();
-    let response = clusterflex_lti::simulate(&sys, scenario.output_step, &inputs, &x0)?;
+    let inputs = ScenarioInputs::of(scenario);
+    let outputs = linear_outputs(&sys, scenario, &inputs, &t, x0)?;
     let units = output_units(cm);
     let channels = sys
         .output_names
@@ -227,7 +283,7 @@ pub fn simulate_linear(cm: &CoupledModel, scenario: &Scenario) -> Result<TimeRes
         .map(|(row, name)| Channel {
             name: name.clone(),
             unit: units(name),
-            values: (0..t.len()).map(|k| response.outputs[(row, k)]).collect(),
+            values: outputs.iter().map(|y| y[row]).collect(),
         })
         .collect();
     Ok(TimeResponse {
@@ -303,13 +359,84 @@ pub fn simulate_nonlinear(
     let inputs = ScenarioInputs::of(scenario);
     let aero = AeroTable::of(cm);
     let evaluations = Cell::new(0usize);
+    let t_end = *t_out.last().expect("at least one sample");
+    let mut stops: Vec<f64> = inputs.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end).collect();
+    stops.push(t_end);
+    stops.sort_by(f64::total_cmp);
+    stops.dedup();
+    let (mut samples, mut n_steps, mut method) = (Vec::with_capacity(t_out.len()), 0, "");
+    let (mut y_start, mut t_start) = (y0, 0.0);
+    for &stop in &stops {
+        // A fresh solver per segment: no step straddles an input jump, and no stage carries the old
+        // input across it.
+        let segment = SegmentInputs { gust: inputs.gust, command: inputs.command(0.5 * (t_start + stop)) };
+        let first = t_out.partition_point(|&tk| tk <= t_start);
+        let first = if t_start == 0.0 { 0 } else { first };
+        let last = t_out.partition_point(|&tk| tk <= stop + 1e-12 * stop);
+        let run = integrate_segment(cm, &aero, &segment, settings, (t_start, stop), &y_start, &t_out[first..last], &evaluations)?;
+        samples.extend(run.samples);
+        n_steps += run.n_steps;
+        method = run.method;
+        y_start = run.end_state;
+        t_start = stop;
+    }
+    while samples.len() < t_out.len() {
+        samples.push(y_start.clone());
+    }
+    let channels = nonlinear_channels(cm, &t_out, &samples, &inputs, settings.invariant_channels);
+    Ok(TimeResponse {
+        t: t_out,
+        channels,
+        stats: SolverStats {
+            method: method.into(),
+            n_states: n_y,
+            n_rhs_evaluations: evaluations.get(),
+            n_steps,
+        },
+    })
+}
+
+/// Samples of one input segment and its end state.
+struct SegmentRun {
+    samples: Vec<Vec<f64>>,
+    end_state: Vec<f64>,
+    n_steps: usize,
+    method: &'static str,
+}
+
+/// Inputs of one segment: the gust as given, the gimbal command constant.
+struct SegmentInputs<'a> {
+    gust: Option<&'a Gust>,
+    command: f64,
+}
+
+impl Inputs for SegmentInputs<'_> {
+    fn wind(&self, t: f64) -> f64 {
+        self.gust.map_or(0.0, |g| g.velocity(t))
+    }
+    fn command(&self, _t: f64) -> f64 {
+        self.command
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn integrate_segment(
+    cm: &CoupledModel,
+    aero: &AeroTable,
+    inputs: &SegmentInputs,
+    settings: &NonlinearSettings,
+    (t_start, stop): (f64, f64),
+    y_start: &[f64],
+    t_out: &[f64],
+    evaluations: &Cell<usize>,
+) -> Result<SegmentRun, DynamicsError> {
     let solver_error = |t: f64, e: diffsol::DiffsolError| DynamicsError::Solver { t, cause: e.to_string() };
     let call = |y: &[f64], t: f64, dy: &mut [f64]| {
         evaluations.set(evaluations.get() + 1);
-        rhs(cm, &aero, &inputs, t, y, dy);
+        rhs(cm, aero, inputs, t, y, dy);
     };
     let base_point = RefCell::new((f64::NAN, Vec::<f64>::new(), Vec::<f64>::new()));
-    // Jacobian-vector products by a forward difference with a step scaled to each state's size.
+    // Jacobian-vector products by a forward difference with a step scaled to the state's size.
     let jacobian_times = |y: &[f64], t: f64, v: &[f64], jv: &mut [f64]| {
         let norm_v = v.iter().map(|x| x * x).sum::<f64>().sqrt();
         if norm_v == 0.0 {
@@ -333,52 +460,36 @@ pub fn simulate_nonlinear(
     let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
         .rtol(settings.relative_tolerance)
         .atol([settings.absolute_tolerance])
-        .h0(scenario.output_step.min(1e-3))
+        .t0(t_start)
+        .h0(((stop - t_start) * 1e-3).min(1e-3))
         .rhs_implicit(
             |y: &[f64], _p: &[f64], t: f64, dy: &mut [f64]| call(y, t, dy),
             |y: &[f64], _p: &[f64], t: f64, v: &[f64], jv: &mut [f64]| jacobian_times(y, t, v, jv),
         )
-        .init(|_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(&y0), n_y)
+        .init(|_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(y_start), y_start.len())
         .build()
-        .map_err(|e| solver_error(0.0, e))?;
+        .map_err(|e| solver_error(t_start, e))?;
     problem.ode_options.max_number_timesteps = usize::MAX;
-    let t_end = *t_out.last().expect("at least one sample");
-    let mut stops: Vec<f64> = inputs.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end).collect();
-    stops.push(t_end);
-    stops.sort_by(f64::total_cmp);
-    stops.dedup();
-    let (samples, n_steps, method) = match settings.method {
+    let run = |method| match method {
         NonlinearMethod::Explicit => {
-            let solver = problem.tsit45().map_err(|e| solver_error(0.0, e))?;
-            let (samples, n_steps) = integrate(solver, &stops, &t_out)?;
-            (samples, n_steps, "Tsitouras 5(4), adaptive (diffsol)")
+            let solver = problem.tsit45().map_err(|e| solver_error(t_start, e))?;
+            step_through(solver, stop, t_out).map(|r| (r, "Tsitouras 5(4), adaptive (diffsol)"))
         }
         NonlinearMethod::Implicit => {
-            let solver = problem.bdf::<NalgebraLU<f64>>().map_err(|e| solver_error(0.0, e))?;
-            let (samples, n_steps) = integrate(solver, &stops, &t_out)?;
-            (samples, n_steps, "BDF 1-5, adaptive (diffsol)")
+            let solver = problem.bdf::<NalgebraLU<f64>>().map_err(|e| solver_error(t_start, e))?;
+            step_through(solver, stop, t_out).map(|r| (r, "BDF 1-5, adaptive (diffsol)"))
         }
         NonlinearMethod::ImplicitRungeKutta => {
-            let solver = problem.esdirk34::<NalgebraLU<f64>>().map_err(|e| solver_error(0.0, e))?;
-            let (samples, n_steps) = integrate(solver, &stops, &t_out)?;
-            (samples, n_steps, "ESDIRK 3(4), adaptive (diffsol)")
+            let solver = problem.esdirk34::<NalgebraLU<f64>>().map_err(|e| solver_error(t_start, e))?;
+            step_through(solver, stop, t_out).map(|r| (r, "ESDIRK 3(4), adaptive (diffsol)"))
         }
     };
-    let channels = nonlinear_channels(cm, &t_out, &samples, &inputs, settings.invariant_channels);
-    Ok(TimeResponse {
-        t: t_out,
-        channels,
-        stats: SolverStats {
-            method: method.into(),
-            n_states: n_y,
-            n_rhs_evaluations: evaluations.get(),
-            n_steps,
-        },
-    })
+    let ((samples, end_state, n_steps), method) = run(settings.method)?;
+    Ok(SegmentRun { samples, end_state, n_steps, method })
 }
 
-/// Steps `solver` through `stops` (input breakpoints, then the end), sampling the state at `t_out`.
-fn integrate<'a, Eqn, S>(mut solver: S, stops: &[f64], t_out: &[f64]) -> Result<(Vec<Vec<f64>>, usize), DynamicsError>
+/// Steps `solver` to `stop`, sampling the state at `t_out`; returns (samples, state at `stop`, steps).
+fn step_through<'a, Eqn, S>(mut solver: S, stop: f64, t_out: &[f64]) -> Result<(Vec<Vec<f64>>, Vec<f64>, usize), DynamicsError>
 where
     Eqn: diffsol::OdeEquations<T = f64, V = diffsol::NalgebraVec<f64>> + 'a,
     S: OdeSolverMethod<'a, Eqn>,
@@ -386,36 +497,40 @@ where
     let solver_error = |t: f64, e: diffsol::DiffsolError| DynamicsError::Solver { t, cause: e.to_string() };
     let mut samples: Vec<Vec<f64>> = Vec::with_capacity(t_out.len());
     let (mut n_steps, mut next) = (0, 0);
-    for &stop in stops {
-        if stop <= solver.state().t {
-            continue;
-        }
-        solver.set_stop_time(stop).map_err(|e| solver_error(solver.state().t, e))?;
-        loop {
-            let reason = solver.step().map_err(|e| solver_error(solver.state().t, e))?;
-            n_steps += 1;
-            let t_now = solver.state().t;
-            while next < t_out.len() && t_out[next] <= t_now {
-                let y = if t_out[next] == t_now {
-                    solver.state().y.clone_as_vec()
-                } else {
-                    solver.interpolate(t_out[next]).map_err(|e| solver_error(t_now, e))?.clone_as_vec()
-                };
-                if y.iter().any(|v| !v.is_finite()) {
-                    return Err(DynamicsError::Diverged { t: t_out[next] });
-                }
-                samples.push(y);
-                next += 1;
-            }
-            if matches!(reason, OdeSolverStopReason::TstopReached) {
-                break;
-            }
-        }
-    }
-    while samples.len() < t_out.len() {
+    if t_out.first() == Some(&solver.state().t) {
         samples.push(solver.state().y.clone_as_vec());
+        next = 1;
     }
-    Ok((samples, n_steps))
+    solver.set_stop_time(stop).map_err(|e| solver_error(solver.state().t, e))?;
+    loop {
+        let reason = solver.step().map_err(|e| solver_error(solver.state().t, e))?;
+        n_steps += 1;
+        let t_now = solver.state().t;
+        while next < t_out.len() && t_out[next] <= t_now {
+            let y = if t_out[next] == t_now {
+                solver.state().y.clone_as_vec()
+            } else {
+                solver.interpolate(t_out[next]).map_err(|e| solver_error(t_now, e))?.clone_as_vec()
+            };
+            if y.iter().any(|v| !v.is_finite()) {
+                return Err(DynamicsError::Diverged { t: t_out[next] });
+            }
+            samples.push(y);
+            next += 1;
+        }
+        if matches!(reason, OdeSolverStopReason::TstopReached) {
+            break;
+        }
+    }
+    let end_state = solver.state().y.clone_as_vec();
+    if end_state.iter().any(|v| !v.is_finite()) {
+        return Err(DynamicsError::Diverged { t: stop });
+    }
+    // Samples within round-off after the stop time.
+    while samples.len() < t_out.len() {
+        samples.push(end_state.clone());
+    }
+    Ok((samples, end_state, n_steps))
 }
 
 fn nonlinear_channels(
