@@ -1,1 +1,163 @@
-//! The `linearize`, `poles` and `margins` commands (being written).
+//! `linearize`, `poles` and `margins`: the frequency-domain commands (argument parsing, IO and printing;
+//! the work is in `clusterflex::frequency`).
+
+use crate::{load_vehicle, write_out, ControlArg, OnOff, StructureArgs};
+use anyhow::{Context, Result};
+use clap::Args;
+use clusterflex::dynamics::{ControlKind, DynamicsOptions, DEFAULT_N_MODES};
+use clusterflex::frequency::{
+    linear_model_files, linear_model_summary, margins_files, margins_json, margins_table,
+    poles_json, poles_table, run_linearize, run_margins, run_poles, LoopCriteria,
+};
+use clusterflex::model::Vehicle;
+use std::path::{Path, PathBuf};
+
+/// The model-variant flags shared with `simulate`: structure, slosh, elastic modes.
+#[derive(Args)]
+pub(crate) struct VariantArgs {
+    #[command(flatten)]
+    structure: StructureArgs,
+    /// Slosh masses on, or liquid frozen.
+    #[arg(long, value_enum, default_value_t = OnOff::On)]
+    slosh: OnOff,
+    /// Elastic modes kept.
+    #[arg(long = "modes", default_value_t = DEFAULT_N_MODES)]
+    n_modes: usize,
+}
+
+impl VariantArgs {
+    /// Load the vehicle, apply the mesh override and build the dynamics options.
+    pub(crate) fn load(
+        &self,
+        path: &Path,
+        control: ControlArg,
+    ) -> Result<(Vehicle, DynamicsOptions)> {
+        let mut vehicle = load_vehicle(path)?;
+        self.structure.apply(&mut vehicle)?;
+        let options = DynamicsOptions {
+            kind: self.structure.kind(),
+            connection: self.structure.connection(),
+            slosh: matches!(self.slosh, OnOff::On),
+            control: control_kind(control),
+            n_modes: self.n_modes,
+            ..DynamicsOptions::for_vehicle(&vehicle)
+        };
+        Ok((vehicle, options))
+    }
+}
+
+/// The `--control` flag as the dynamics stage's kind.
+pub(crate) fn control_kind(control: ControlArg) -> ControlKind {
+    match control {
+        ControlArg::Pd => ControlKind::Pd,
+        ControlArg::Off => ControlKind::Off,
+    }
+}
+
+#[derive(Args)]
+pub(crate) struct LinearizeArgs {
+    /// Vehicle description (TOML, or JSON with the same fields).
+    vehicle: PathBuf,
+    #[command(flatten)]
+    variant: VariantArgs,
+    /// Attitude control in the model: PD (loop closed), or open loop.
+    #[arg(long, value_enum, default_value_t = ControlArg::Pd)]
+    control: ControlArg,
+    /// Write linear_model.json, A.csv, B.csv, C.csv, D.csv, states.csv, inputs.csv, outputs.csv here.
+    #[arg(long)]
+    out: PathBuf,
+    /// Write into an existing non-empty --out directory.
+    #[arg(long)]
+    force: bool,
+}
+
+#[derive(Args)]
+pub(crate) struct PolesArgs {
+    /// Vehicle description (TOML, or JSON with the same fields).
+    vehicle: PathBuf,
+    #[command(flatten)]
+    variant: VariantArgs,
+    /// PD: open- and closed-loop poles; off: open-loop poles only.
+    #[arg(long, value_enum, default_value_t = ControlArg::Pd)]
+    control: ControlArg,
+    /// Print the poles as JSON on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+pub(crate) struct MarginsArgs {
+    /// Vehicle description (TOML, or JSON with the same fields).
+    vehicle: PathBuf,
+    #[command(flatten)]
+    variant: VariantArgs,
+    /// Required rigid-body gain margin, both ways, dB.
+    #[arg(long, default_value_t = LoopCriteria::default().rigid_gain_margin_db)]
+    gain_margin: f64,
+    /// Required rigid-body phase margin, degrees.
+    #[arg(long, default_value_t = LoopCriteria::default().rigid_phase_margin_deg)]
+    phase_margin: f64,
+    /// Attenuation for a bending or slosh mode to count as gain-stabilized, dB.
+    #[arg(long, default_value_t = LoopCriteria::default().mode_attenuation_db)]
+    mode_attenuation: f64,
+    /// Required distance of a phase-stabilized mode's phase from −180°, degrees.
+    #[arg(long, default_value_t = LoopCriteria::default().mode_phase_margin_deg)]
+    mode_phase_margin: f64,
+    /// Points of the adaptive frequency grid.
+    #[arg(long, default_value_t = LoopCriteria::default().n_points)]
+    points: usize,
+    /// Write margins.json, loop_response.csv, bode.svg, nichols.svg and open_loop.json here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write into an existing non-empty --out directory.
+    #[arg(long)]
+    force: bool,
+    /// Print the result as JSON on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
+pub(crate) fn linearize(args: &LinearizeArgs) -> Result<()> {
+    let (vehicle, options) = args.variant.load(&args.vehicle, args.control)?;
+    let run = run_linearize(&vehicle, &options).context("linear model failed")?;
+    print!("{}", linear_model_summary(&vehicle, &run.system));
+    write_out(&args.out, &linear_model_files(&run.system)?, args.force)
+}
+
+pub(crate) fn poles(args: &PolesArgs) -> Result<()> {
+    let (vehicle, options) = args.variant.load(&args.vehicle, args.control)?;
+    let run = run_poles(&vehicle, &options).context("pole analysis failed")?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&poles_json(&vehicle, &run))?
+        );
+    } else {
+        print!("{}", poles_table(&vehicle, &run));
+    }
+    Ok(())
+}
+
+pub(crate) fn margins(args: &MarginsArgs) -> Result<()> {
+    let (vehicle, options) = args.variant.load(&args.vehicle, ControlArg::Pd)?;
+    let criteria = LoopCriteria {
+        rigid_gain_margin_db: args.gain_margin,
+        rigid_phase_margin_deg: args.phase_margin,
+        mode_attenuation_db: args.mode_attenuation,
+        mode_phase_margin_deg: args.mode_phase_margin,
+        n_points: args.points,
+    };
+    let run = run_margins(&vehicle, &options, &criteria).context("margin analysis failed")?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&margins_json(&vehicle, &run))?
+        );
+    } else {
+        print!("{}", margins_table(&vehicle, &run));
+    }
+    if let Some(dir) = &args.out {
+        write_out(dir, &margins_files(&vehicle, &run)?, args.force)?;
+    }
+    Ok(())
+}

@@ -38,6 +38,12 @@ enum Command {
     Slosh(SloshArgs),
     /// Coupled flight dynamics in time: vertex, slosh and connection displacements, attitude.
     Simulate(SimulateArgs),
+    /// The linear model of the time slice (A, B, C, D with named signals) as JSON and CSV.
+    Linearize(frequency::LinearizeArgs),
+    /// Open- and closed-loop poles with frequency, damping and character.
+    Poles(frequency::PolesArgs),
+    /// Attitude-loop margins with flex and slosh: rigid margins, mode peaks, Bode and Nichols plots.
+    Margins(frequency::MarginsArgs),
     /// Every comparison of Xu et al. (2020) on one vehicle, as a report.
     Study(StudyArgs),
     /// Time the modal solution on RV-1 (a benchmark, not a test).
@@ -373,6 +379,9 @@ fn main() {
         Command::Slosh(args) => slosh(args),
         Command::Simulate(args) => simulate(args),
         Command::Study(args) => study(args),
+        Command::Linearize(args) => frequency::linearize(args),
+        Command::Poles(args) => frequency::poles(args),
+        Command::Margins(args) => frequency::margins(args),
         Command::Bench { vehicle } => load_vehicle(vehicle).and_then(|v| bench::run(&v)),
     };
     if let Err(e) = result {

@@ -49,6 +49,12 @@ pub enum JobError {
         /// What is allowed.
         allowed: &'static str,
     },
+    /// The vehicle or the options leave no attitude loop to analyse (frequency-domain jobs).
+    #[error("no attitude loop to analyse: {reason}")]
+    NoAttitudeLoop {
+        /// Why, and what to change.
+        reason: &'static str,
+    },
     /// The coupled model or a solver failed.
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
