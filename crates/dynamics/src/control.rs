@@ -129,20 +129,29 @@ pub fn default_gains(cm: &CoupledModel) -> Result<RigidBodyGains, DynamicsError>
     let inertia = cm.total_pitch_inertia();
     let cg = cm.total_cg_x();
     let n_alpha: f64 = cm.aero.iter().map(|p| p.normal_force_slope).sum();
-    let n_alpha_arm: f64 = cm.aero.iter().map(|p| p.normal_force_slope * (cg - p.point.core_x)).sum();
+    let n_alpha_arm: f64 = cm
+        .aero
+        .iter()
+        .map(|p| p.normal_force_slope * (cg - p.point.core_x))
+        .sum();
     let mu_alpha = n_alpha_arm / inertia;
     let gimballed = cm.engines.iter().filter(|e| e.gimbaled);
     let t_c: f64 = gimballed.clone().map(|e| e.thrust).sum();
     let t_c_arm: f64 = gimballed.map(|e| e.thrust * (e.point.core_x - cg)).sum();
     if t_c <= 0.0 {
-        return Err(DynamicsError::NoControlAuthority { reason: "no gimballed thrust" });
+        return Err(DynamicsError::NoControlAuthority {
+            reason: "no gimballed thrust",
+        });
     }
     if t_c_arm <= 0.0 {
-        return Err(DynamicsError::NoControlAuthority { reason: "the gimballed thrust does not act aft of the CG" });
+        return Err(DynamicsError::NoControlAuthority {
+            reason: "the gimballed thrust does not act aft of the CG",
+        });
     }
     let _ = n_alpha;
     let mu_c = t_c_arm / inertia;
-    let loop_frequency = (DEFAULT_LOOP_FREQUENCY_FACTOR * mu_alpha.max(0.0).sqrt()).max(MIN_LOOP_FREQUENCY);
+    let loop_frequency =
+        (DEFAULT_LOOP_FREQUENCY_FACTOR * mu_alpha.max(0.0).sqrt()).max(MIN_LOOP_FREQUENCY);
     let zeta = DEFAULT_LOOP_DAMPING_RATIO;
     Ok(RigidBodyGains {
         mu_alpha,
@@ -155,12 +164,18 @@ pub fn default_gains(cm: &CoupledModel) -> Result<RigidBodyGains, DynamicsError>
 }
 
 /// The control law of `cm`: the file's gains or the defaults, the file's filter, the actuator.
-pub(crate) fn control_law(vehicle: &Vehicle, cm: &CoupledModel, kind: ControlKind) -> Result<ControlLaw, DynamicsError> {
+pub(crate) fn control_law(
+    vehicle: &Vehicle,
+    cm: &CoupledModel,
+    kind: ControlKind,
+) -> Result<ControlLaw, DynamicsError> {
     let settings = &vehicle.control;
     let actuator = &vehicle.actuator;
     let mut law = ControlLaw {
         kind,
-        time_constant: actuator.time_constant.unwrap_or(DEFAULT_ACTUATOR_TIME_CONSTANT),
+        time_constant: actuator
+            .time_constant
+            .unwrap_or(DEFAULT_ACTUATOR_TIME_CONSTANT),
         rate_limit: actuator.rate_limit,
         position_limit: actuator.position_limit,
         ..ControlLaw::open_loop()

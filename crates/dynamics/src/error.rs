@@ -1,7 +1,7 @@
 //! Errors of the dynamics stage.
 
-use clusterflex_lti::LtiError;
 use clusterflex_liquid::LiquidError;
+use clusterflex_lti::LtiError;
 use clusterflex_structure::StructureError;
 
 /// Why a coupled model cannot be built or simulated. Messages name the quantity, the value and what is

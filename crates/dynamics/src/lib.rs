@@ -25,7 +25,10 @@ pub use control::{
 pub use error::DynamicsError;
 pub use linear::{linear_model, INPUTS};
 pub use model::{
-    coupled_model, AeroPoint, ConnectionPoint, CoupledModel, DynamicsOptions, EngineMass, EnginePoint,
-    FlightData, ModalPoint, SloshPoint, DEFAULT_N_MODES,
+    coupled_model, AeroPoint, ConnectionPoint, CoupledModel, DynamicsOptions, EngineMass,
+    EnginePoint, FlightData, ModalPoint, SloshPoint, DEFAULT_N_MODES,
 };
-pub use response::{simulate_linear, simulate_nonlinear, Channel, NonlinearMethod, NonlinearSettings, SolverStats, TimeResponse};
+pub use response::{
+    simulate_linear, simulate_nonlinear, Channel, NonlinearMethod, NonlinearSettings, SolverStats,
+    TimeResponse,
+};

@@ -20,7 +20,11 @@ pub(crate) struct Layout {
 
 impl Layout {
     pub fn of(cm: &CoupledModel) -> Layout {
-        Layout { n_modes: cm.n_modes, n_slosh: cm.slosh.len(), n_filter: cm.control.n_filter_states() }
+        Layout {
+            n_modes: cm.n_modes,
+            n_slosh: cm.slosh.len(),
+            n_filter: cm.control.n_filter_states(),
+        }
     }
     pub fn n_q(&self) -> usize {
         2 + self.n_modes + self.n_slosh
@@ -288,8 +292,12 @@ pub fn linear_model(cm: &CoupledModel) -> StateSpace {
     rhs_u.column_mut(0).copy_from(&so.f_wind);
     rhs_u -= &so.e * act.accel_u.transpose();
     let lu = m_tilde.lu();
-    let qdd_x = lu.solve(&rhs_x).expect("the generalized mass matrix is positive definite");
-    let qdd_u = lu.solve(&rhs_u).expect("the generalized mass matrix is positive definite");
+    let qdd_x = lu
+        .solve(&rhs_x)
+        .expect("the generalized mass matrix is positive definite");
+    let qdd_u = lu
+        .solve(&rhs_u)
+        .expect("the generalized mass matrix is positive definite");
     let mut a = DMatrix::zeros(n_x, n_x);
     let mut b = DMatrix::zeros(n_x, 2);
     for i in 0..n_q {
@@ -303,11 +311,17 @@ pub fn linear_model(cm: &CoupledModel) -> StateSpace {
         a.set_row(lay.filter(j), &act.filter_x.row(j));
     }
     let (c, d, outputs) = output_rows(cm, &lay, &a, &b);
-    StateSpace::new(to_faer(&a), to_faer(&b), to_faer(&c), to_faer(&d), SignalNames {
-        states: state_names(cm),
-        inputs: INPUTS.iter().map(|s| s.to_string()).collect(),
-        outputs,
-    })
+    StateSpace::new(
+        to_faer(&a),
+        to_faer(&b),
+        to_faer(&c),
+        to_faer(&d),
+        SignalNames {
+            states: state_names(cm),
+            inputs: INPUTS.iter().map(|s| s.to_string()).collect(),
+            outputs,
+        },
+    )
     .expect("the assembled model has consistent shapes, finite entries and unique names")
 }
 
@@ -320,7 +334,14 @@ fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
 pub(crate) fn slosh_names(cm: &CoupledModel) -> Vec<String> {
     cm.slosh
         .iter()
-        .map(|s| format!("slosh_{}_{}_{}", cell(&cm.body_names[s.point.body]), cell(&s.tank), s.mode))
+        .map(|s| {
+            format!(
+                "slosh_{}_{}_{}",
+                cell(&cm.body_names[s.point.body]),
+                cell(&s.tank),
+                s.mode
+            )
+        })
         .collect()
 }
 
@@ -339,7 +360,12 @@ fn state_names(cm: &CoupledModel) -> Vec<String> {
 }
 
 /// Output rows: see docs/dynamics.md §7. The total-CG drift adds each mass point's lateral offset.
-fn output_rows(cm: &CoupledModel, lay: &Layout, a: &DMatrix<f64>, b: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>, Vec<String>) {
+fn output_rows(
+    cm: &CoupledModel,
+    lay: &Layout,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+) -> (DMatrix<f64>, DMatrix<f64>, Vec<String>) {
     let (n_q, n_x, n) = (lay.n_q(), lay.n_x(), lay.n_modes);
     let mut rows: Vec<(String, DVector<f64>, [f64; 2])> = Vec::new();
     let modal_row = |shape: &[f64]| {
@@ -350,7 +376,11 @@ fn output_rows(cm: &CoupledModel, lay: &Layout, a: &DMatrix<f64>, b: &DMatrix<f6
         r
     };
     for (name, nose) in cm.body_names.iter().zip(&cm.noses) {
-        rows.push((format!("vertex_{}", cell(name)), modal_row(&nose.shape), [0.0; 2]));
+        rows.push((
+            format!("vertex_{}", cell(name)),
+            modal_row(&nose.shape),
+            [0.0; 2],
+        ));
     }
     for (k, name) in slosh_names(cm).into_iter().enumerate() {
         let mut r = DVector::zeros(n_x);
@@ -358,7 +388,11 @@ fn output_rows(cm: &CoupledModel, lay: &Layout, a: &DMatrix<f64>, b: &DMatrix<f6
         rows.push((name, r, [0.0; 2]));
     }
     for c in &cm.connections {
-        rows.push((format!("connection_{}", cell(&c.name)), modal_row(&c.relative_shape), [0.0; 2]));
+        rows.push((
+            format!("connection_{}", cell(&c.name)),
+            modal_row(&c.relative_shape),
+            [0.0; 2],
+        ));
     }
     let unit = |idx: usize| {
         let mut r = DVector::zeros(n_x);
@@ -392,7 +426,11 @@ fn output_rows(cm: &CoupledModel, lay: &Layout, a: &DMatrix<f64>, b: &DMatrix<f6
     let v = cm.flight.velocity;
     let alpha = unit(1) - (a.transpose() * &drift) / v;
     let alpha_d = b.transpose() * &drift / -v;
-    rows.push(("angle_of_attack".into(), alpha, [alpha_d[0] + 1.0 / v, alpha_d[1]]));
+    rows.push((
+        "angle_of_attack".into(),
+        alpha,
+        [alpha_d[0] + 1.0 / v, alpha_d[1]],
+    ));
     rows.push(("gimbal".into(), unit(lay.delta()), [0.0; 2]));
     rows.push(("drift".into(), drift, [0.0; 2]));
     for k in 0..n {

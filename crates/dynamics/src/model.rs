@@ -3,11 +3,11 @@
 
 use crate::control::{control_law, ControlLaw};
 use crate::error::DynamicsError;
-use clusterflex_model::{ConnectionKind, ControlKind, Vehicle};
 use clusterflex_liquid::{fixed_liquid, vehicle_slosh};
+use clusterflex_model::{ConnectionKind, ControlKind, Vehicle};
 use clusterflex_structure::{
-    build_structure, eval_row, free_free_modes, frozen_liquid, BeamModel, BeamModelKind, LiquidLoad, ModalBasis,
-    StructureOptions,
+    build_structure, eval_row, free_free_modes, frozen_liquid, BeamModel, BeamModelKind,
+    LiquidLoad, ModalBasis, StructureOptions,
 };
 
 /// Default number of elastic modes kept.
@@ -252,10 +252,18 @@ impl CoupledModel {
     /// Total pitch inertia about the total CG, kg m² (moving engines' own inertia included).
     pub fn total_pitch_inertia(&self) -> f64 {
         let shift = self.structure_cg_x - self.total_cg_x();
-        let engines: f64 = self.engines.iter().filter_map(|e| e.moving_mass).map(|m| m.inertia_about_cg).sum();
+        let engines: f64 = self
+            .engines
+            .iter()
+            .filter_map(|e| e.moving_mass)
+            .map(|m| m.inertia_about_cg)
+            .sum();
         self.structure_pitch_inertia
             + self.structure_mass * shift * shift
-            + self.points().map(|(m, d)| m * (d - shift).powi(2)).sum::<f64>()
+            + self
+                .points()
+                .map(|(m, d)| m * (d - shift).powi(2))
+                .sum::<f64>()
             + engines
     }
 
@@ -266,7 +274,10 @@ impl CoupledModel {
         let modes = &self.basis.modes[..self.n_modes];
         (
             modes.iter().map(|m| eval_row(&w_row, &m.shape)).collect(),
-            modes.iter().map(|m| eval_row(&slope_row, &m.shape)).collect(),
+            modes
+                .iter()
+                .map(|m| eval_row(&slope_row, &m.shape))
+                .collect(),
         )
     }
 
@@ -284,9 +295,20 @@ impl CoupledModel {
 }
 
 /// Builds the structure (with the slosh split when slosh is on), its modes and the coupled equations' data.
-pub fn coupled_model(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<CoupledModel, DynamicsError> {
-    let tanks = if options.slosh { vehicle_slosh(vehicle)? } else { Vec::new() };
-    let liquid = if options.slosh { fixed_liquid(vehicle, &tanks)? } else { frozen_liquid(vehicle) };
+pub fn coupled_model(
+    vehicle: &Vehicle,
+    options: &DynamicsOptions,
+) -> Result<CoupledModel, DynamicsError> {
+    let tanks = if options.slosh {
+        vehicle_slosh(vehicle)?
+    } else {
+        Vec::new()
+    };
+    let liquid = if options.slosh {
+        fixed_liquid(vehicle, &tanks)?
+    } else {
+        frozen_liquid(vehicle)
+    };
     let structure_options = StructureOptions {
         kind: options.kind,
         connection: options.connection,
@@ -296,7 +318,11 @@ pub fn coupled_model(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<Cou
     let basis = free_free_modes(vehicle, &beam, options.n_modes)?;
     let n_modes = options.n_modes;
     let flight = &vehicle.flight;
-    let zeta = if options.damping { flight.structural_damping_ratio } else { 0.0 };
+    let zeta = if options.damping {
+        flight.structural_damping_ratio
+    } else {
+        0.0
+    };
     let mut cm = CoupledModel {
         vehicle_name: vehicle.name.clone(),
         options: options.clone(),
@@ -316,8 +342,20 @@ pub fn coupled_model(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<Cou
         aero: Vec::new(),
         noses: Vec::new(),
         connections: Vec::new(),
-        attitude_sensor: ModalPoint { body: 0, core_x: 0.0, arm: 0.0, shape: vec![], slope: vec![] },
-        rate_gyro: ModalPoint { body: 0, core_x: 0.0, arm: 0.0, shape: vec![], slope: vec![] },
+        attitude_sensor: ModalPoint {
+            body: 0,
+            core_x: 0.0,
+            arm: 0.0,
+            shape: vec![],
+            slope: vec![],
+        },
+        rate_gyro: ModalPoint {
+            body: 0,
+            core_x: 0.0,
+            arm: 0.0,
+            shape: vec![],
+            slope: vec![],
+        },
         flight: FlightData {
             dynamic_pressure: flight.dynamic_pressure,
             velocity: flight.velocity,
@@ -329,14 +367,17 @@ pub fn coupled_model(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<Cou
         control: ControlLaw::open_loop(),
     };
     cm.deformation_inertia = deformation_inertia(vehicle, &cm, &structure_options.liquid);
-    cm.noses = (0..vehicle.bodies.len()).map(|b| cm.modal_point(vehicle, b, 0.0)).collect();
+    cm.noses = (0..vehicle.bodies.len())
+        .map(|b| cm.modal_point(vehicle, b, 0.0))
+        .collect();
     cm.attitude_sensor = cm.modal_point(vehicle, 0, vehicle.sensors.attitude_core_x);
     cm.rate_gyro = cm.modal_point(vehicle, 0, vehicle.sensors.rate_gyro_core_x);
     cm.connections = connection_points(vehicle, &cm, options.damping);
     for c in &cm.connections {
         for i in 0..n_modes {
             for j in 0..n_modes {
-                cm.connection_damping[i * n_modes + j] += c.damping * c.relative_shape[i] * c.relative_shape[j];
+                cm.connection_damping[i * n_modes + j] +=
+                    c.damping * c.relative_shape[i] * c.relative_shape[j];
             }
         }
     }
@@ -349,7 +390,11 @@ pub fn coupled_model(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<Cou
                 point: cm.modal_point(vehicle, t.body, t.mode_station(k)),
                 mass: m.mass,
                 stiffness: m.stiffness,
-                damping: if options.damping { m.damping_coefficient } else { 0.0 },
+                damping: if options.damping {
+                    m.damping_coefficient
+                } else {
+                    0.0
+                },
             })
         })
         .collect::<Vec<_>>();
@@ -357,9 +402,18 @@ pub fn coupled_model(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<Cou
     if options.aero {
         cm.aero = aero_points(vehicle, &cm);
     }
-    let nominal_thrust: f64 = vehicle.bodies.iter().flat_map(|b| &b.engines).map(|e| e.thrust).sum();
+    let nominal_thrust: f64 = vehicle
+        .bodies
+        .iter()
+        .flat_map(|b| &b.engines)
+        .map(|e| e.thrust)
+        .sum();
     let total_mass = cm.total_mass();
-    let drag = if options.aero { nominal_thrust - total_mass * flight.axial_acceleration } else { 0.0 };
+    let drag = if options.aero {
+        nominal_thrust - total_mass * flight.axial_acceleration
+    } else {
+        0.0
+    };
     let thrust: f64 = cm.engines.iter().map(|e| e.thrust).sum();
     cm.flight.drag = drag;
     cm.flight.axial_acceleration = (thrust - drag) / total_mass;
@@ -377,8 +431,16 @@ fn deformation_inertia(vehicle: &Vehicle, cm: &CoupledModel, liquid: &[LiquidLoa
         .bodies
         .iter()
         .enumerate()
-        .flat_map(|(b, body)| body.point_masses.iter().map(move |p| (b, p.x, p.pitch_inertia)))
-        .chain(liquid.iter().filter_map(|l| l.point.map(|p| (l.body, p.station, p.pitch_inertia))));
+        .flat_map(|(b, body)| {
+            body.point_masses
+                .iter()
+                .map(move |p| (b, p.x, p.pitch_inertia))
+        })
+        .chain(
+            liquid
+                .iter()
+                .filter_map(|l| l.point.map(|p| (l.body, p.station, p.pitch_inertia))),
+        );
     for (b, x, j) in point_inertias {
         // Point inertias sit on nodes, where the Hermite slope row is the nodal rotation DOF.
         let (_, slope) = cm.mode_shape(b, x);
@@ -410,7 +472,11 @@ fn connection_points(vehicle: &Vehicle, cm: &CoupledModel, damping: bool) -> Vec
         .collect()
 }
 
-fn engine_points(vehicle: &Vehicle, cm: &CoupledModel, options: &DynamicsOptions) -> Vec<EnginePoint> {
+fn engine_points(
+    vehicle: &Vehicle,
+    cm: &CoupledModel,
+    options: &DynamicsOptions,
+) -> Vec<EnginePoint> {
     vehicle
         .bodies
         .iter()
@@ -421,11 +487,15 @@ fn engine_points(vehicle: &Vehicle, cm: &CoupledModel, options: &DynamicsOptions
             point: cm.modal_point(vehicle, b, e.x),
             thrust: if options.thrust { e.thrust } else { 0.0 },
             gimbaled: e.gimbaled,
-            moving_mass: e.gimballed_mass.filter(|_| options.tail_wags_dog && e.gimbaled).map(|g| EngineMass {
-                mass: g.mass,
-                inertia_about_cg: (g.inertia_about_gimbal - g.mass * g.cg_offset * g.cg_offset).max(0.0),
-                cg_offset: g.cg_offset,
-            }),
+            moving_mass: e
+                .gimballed_mass
+                .filter(|_| options.tail_wags_dog && e.gimbaled)
+                .map(|g| EngineMass {
+                    mass: g.mass,
+                    inertia_about_cg: (g.inertia_about_gimbal - g.mass * g.cg_offset * g.cg_offset)
+                        .max(0.0),
+                    cg_offset: g.cg_offset,
+                }),
         })
         .collect()
 }

@@ -34,7 +34,11 @@ pub(crate) struct NlLayout {
 
 impl NlLayout {
     pub fn of(cm: &CoupledModel) -> NlLayout {
-        NlLayout { n_modes: cm.n_modes, n_slosh: cm.slosh.len(), n_filter: cm.control.n_filter_states() }
+        NlLayout {
+            n_modes: cm.n_modes,
+            n_slosh: cm.slosh.len(),
+            n_filter: cm.control.n_filter_states(),
+        }
     }
     pub fn n_q(&self) -> usize {
         3 + self.n_modes + self.n_slosh
@@ -75,7 +79,12 @@ pub(crate) struct Kinematics<'a> {
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
     for (x, y) in ca.zip(cb) {
         for lane in 0..4 {
             acc[lane] += x[lane] * y[lane];
@@ -94,7 +103,12 @@ impl<'a> Kinematics<'a> {
             lay,
             e1: [th.cos(), th.sin()],
             e2: [-th.sin(), th.cos()],
-            reference: Reference { x: y[r], y: y[r + 1], speed: y[r + 2], path_angle: y[r + 3] },
+            reference: Reference {
+                x: y[r],
+                y: y[r + 1],
+                speed: y[r + 2],
+                path_angle: y[r + 3],
+            },
         }
     }
     pub fn eta(&self) -> &[f64] {
@@ -114,10 +128,18 @@ impl<'a> Kinematics<'a> {
     /// (w, w′, ẇ, ẇ′) of a structure point.
     pub fn deflection(&self, p: &ModalPoint) -> [f64; 4] {
         let (eta, rate) = (self.eta(), self.eta_rate());
-        [dot(&p.shape, eta), dot(&p.slope, eta), dot(&p.shape, rate), dot(&p.slope, rate)]
+        [
+            dot(&p.shape, eta),
+            dot(&p.slope, eta),
+            dot(&p.shape, rate),
+            dot(&p.slope, rate),
+        ]
     }
     pub fn inertial(&self, b1: f64, b2: f64) -> [f64; 2] {
-        [b1 * self.e1[0] + b2 * self.e2[0], b1 * self.e1[1] + b2 * self.e2[1]]
+        [
+            b1 * self.e1[0] + b2 * self.e2[0],
+            b1 * self.e1[1] + b2 * self.e2[1],
+        ]
     }
     /// Gimbal angle δ used by the forces (clamped to the position limit).
     pub fn gimbal(&self, cm: &CoupledModel) -> f64 {
@@ -155,8 +177,9 @@ pub(crate) fn point_bodies(cm: &CoupledModel, k: &Kinematics, delta_rate: f64) -
         let is = lay.slosh(idx);
         let (s, s_rate) = (y[is], y[n_q + is]);
         let [w, wp, w_rate, wp_rate] = k.deflection(&sp.point);
-        let mut grad: Vec<(usize, f64, f64)> =
-            (0..lay.n_modes).map(|i| (3 + i, s * sp.point.slope[i], sp.point.shape[i])).collect();
+        let mut grad: Vec<(usize, f64, f64)> = (0..lay.n_modes)
+            .map(|i| (3 + i, s * sp.point.slope[i], sp.point.shape[i]))
+            .collect();
         grad.push((is, wp, 1.0));
         out.push(PointBody {
             mass: sp.mass,
@@ -180,7 +203,13 @@ pub(crate) fn point_bodies(cm: &CoupledModel, k: &Kinematics, delta_rate: f64) -
         let (sb, cb) = beta.sin_cos();
         let l = mm.cg_offset;
         let grad = (0..lay.n_modes)
-            .map(|i| (3 + i, -eng.point.slope[i] * l * sb, eng.point.shape[i] + eng.point.slope[i] * l * cb))
+            .map(|i| {
+                (
+                    3 + i,
+                    -eng.point.slope[i] * l * sb,
+                    eng.point.shape[i] + eng.point.slope[i] * l * cb,
+                )
+            })
             .collect();
         out.push(PointBody {
             mass: mm.mass,
@@ -190,7 +219,10 @@ pub(crate) fn point_bodies(cm: &CoupledModel, k: &Kinematics, delta_rate: f64) -
             b_rate: w_rate - l * cb * beta_rate,
             grad,
             grad_delta: [l * sb, -l * cb],
-            accel_velocity: [l * cb * beta_rate * beta_rate, l * sb * beta_rate * beta_rate],
+            accel_velocity: [
+                l * cb * beta_rate * beta_rate,
+                l * sb * beta_rate * beta_rate,
+            ],
             rotary: Some(mm.inertia_about_cg),
             slope: eng.point.slope.clone(),
         });
@@ -263,12 +295,15 @@ pub(crate) fn actuator(cm: &CoupledModel, k: &Kinematics, command_input: f64) ->
     let mut filter_rate = Vec::new();
     if law.closed() {
         let u = law.attitude_gain * sensors.attitude + law.rate_gain * sensors.rate;
-        let u_rate_known = law.attitude_gain * sensors.attitude_rate - law.rate_gain * sensors.path_accel;
+        let u_rate_known =
+            law.attitude_gain * sensors.attitude_rate - law.rate_gain * sensors.path_accel;
         match &law.filter {
             Some(f) => {
                 let x = &k.y[lay.filter()..lay.filter() + lay.n_filter];
                 let n = lay.n_filter;
-                filter_rate = (0..n).map(|i| dot(&f.a[i * n..(i + 1) * n], x) + f.b[i] * u).collect();
+                filter_rate = (0..n)
+                    .map(|i| dot(&f.a[i * n..(i + 1) * n], x) + f.b[i] * u)
+                    .collect();
                 command += dot(&f.c, x) + f.d * u;
                 known = dot(&f.c, &filter_rate) + f.d * u_rate_known;
                 per_gyro = f.d * law.rate_gain;
@@ -318,7 +353,11 @@ impl AeroTable {
     pub fn of(cm: &CoupledModel) -> AeroTable {
         let n = cm.n_modes;
         AeroTable {
-            rows: cm.aero.iter().flat_map(|p| p.point.shape.iter().chain(&p.point.slope).copied()).collect(),
+            rows: cm
+                .aero
+                .iter()
+                .flat_map(|p| p.point.shape.iter().chain(&p.point.slope).copied())
+                .collect(),
             arm: cm.aero.iter().map(|p| p.point.arm).collect(),
             force_slope: cm.aero.iter().map(|p| p.normal_force_slope).collect(),
             deformation_inertia: DMatrix::from_row_slice(n, n, &cm.deformation_inertia),
@@ -340,7 +379,16 @@ pub(crate) fn angle_of(y: f64, x: f64) -> f64 {
         return r.atan();
     }
     let r2 = r * r;
-    let series = [1.0, -1.0 / 3.0, 1.0 / 5.0, -1.0 / 7.0, 1.0 / 9.0, -1.0 / 11.0, 1.0 / 13.0, -1.0 / 15.0];
+    let series = [
+        1.0,
+        -1.0 / 3.0,
+        1.0 / 5.0,
+        -1.0 / 7.0,
+        1.0 / 9.0,
+        -1.0 / 11.0,
+        1.0 / 13.0,
+        -1.0 / 15.0,
+    ];
     r * series.iter().rev().fold(0.0, |acc, c| acc * r2 + c)
 }
 
@@ -357,7 +405,14 @@ fn small_sin_cos(x: f64) -> (f64, f64) {
 
 /// Adds a body-frame force (F₁ along e₁, F₂ along e₂) at a structure point (arm d, deflection w, modal
 /// shape φ) to the generalized forces.
-fn add_force(f: &mut DVector<f64>, k: &Kinematics, force: [f64; 2], arm: f64, w: f64, shape: &[f64]) {
+fn add_force(
+    f: &mut DVector<f64>,
+    k: &Kinematics,
+    force: [f64; 2],
+    arm: f64,
+    w: f64,
+    shape: &[f64],
+) {
     let inertial = k.inertial(force[0], force[1]);
     f[0] += inertial[0];
     f[1] += inertial[1];
@@ -368,7 +423,14 @@ fn add_force(f: &mut DVector<f64>, k: &Kinematics, force: [f64; 2], arm: f64, w:
 }
 
 /// The right-hand side dy/dt.
-pub(crate) fn rhs(cm: &CoupledModel, aero: &AeroTable, inputs: &dyn Inputs, t: f64, y: &[f64], dy: &mut [f64]) {
+pub(crate) fn rhs(
+    cm: &CoupledModel,
+    aero: &AeroTable,
+    inputs: &dyn Inputs,
+    t: f64,
+    y: &[f64],
+    dy: &mut [f64],
+) {
     let k = Kinematics::new(cm, y);
     let lay = k.lay;
     let (n_q, n) = (lay.n_q(), lay.n_modes);
@@ -444,7 +506,14 @@ pub(crate) fn rhs(cm: &CoupledModel, aero: &AeroTable, inputs: &dyn Inputs, t: f
         let [w, wp, _, _] = k.deflection(&eng.point);
         let angle = if eng.gimbaled { delta } else { 0.0 } - wp;
         let (sa, ca) = small_sin_cos(angle);
-        add_force(&mut f, &k, [eng.thrust * ca, eng.thrust * sa], eng.point.arm, w, &eng.point.shape);
+        add_force(
+            &mut f,
+            &k,
+            [eng.thrust * ca, eng.thrust * sa],
+            eng.point.arm,
+            w,
+            &eng.point.shape,
+        );
     }
     // Axial drag through the structure CG.
     f[0] -= fl.drag * k.e1[0];
@@ -460,7 +529,10 @@ pub(crate) fn rhs(cm: &CoupledModel, aero: &AeroTable, inputs: &dyn Inputs, t: f
             vc[0] + (fl.velocity - r.speed) * tr[0] - wind * nr[0],
             vc[1] + (fl.velocity - r.speed) * tr[1] - wind * nr[1],
         ];
-        let air_b = [air[0] * k.e1[0] + air[1] * k.e1[1], air[0] * k.e2[0] + air[1] * k.e2[1]];
+        let air_b = [
+            air[0] * k.e1[0] + air[1] * k.e1[1],
+            air[0] * k.e2[0] + air[1] * k.e2[1],
+        ];
         let (eta_s, rate_s) = (eta.as_slice(), eta_rate.as_slice());
         let mut modal = vec![0.0; n];
         for p in 0..aero.arm.len() {
@@ -477,7 +549,10 @@ pub(crate) fn rhs(cm: &CoupledModel, aero: &AeroTable, inputs: &dyn Inputs, t: f
             f[0] += inertial[0];
             f[1] += inertial[1];
             f[2] += fb2 * arm - fb1 * w;
-            modal.iter_mut().zip(shape).for_each(|(m, phi)| *m += fb2 * phi);
+            modal
+                .iter_mut()
+                .zip(shape)
+                .for_each(|(m, phi)| *m += fb2 * phi);
         }
         for i in 0..n {
             f[3 + i] += modal[i];

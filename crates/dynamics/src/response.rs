@@ -3,7 +3,9 @@
 use crate::error::DynamicsError;
 use crate::linear::{cell, linear_model, slosh_names, Layout};
 use crate::model::CoupledModel;
-use crate::nonlinear::{actuator, angle_of, dot, point_bodies, rhs, AeroTable, Inputs, Kinematics, NlLayout};
+use crate::nonlinear::{
+    actuator, angle_of, dot, point_bodies, rhs, AeroTable, Inputs, Kinematics, NlLayout,
+};
 use clusterflex_model::{Gust, Scenario};
 use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector};
 use std::cell::{Cell, RefCell};
@@ -92,12 +94,19 @@ impl Default for NonlinearSettings {
 impl NonlinearSettings {
     /// Defaults with this relative tolerance.
     pub fn with_tolerance(relative_tolerance: f64) -> NonlinearSettings {
-        NonlinearSettings { relative_tolerance, ..NonlinearSettings::default() }
+        NonlinearSettings {
+            relative_tolerance,
+            ..NonlinearSettings::default()
+        }
     }
 }
 
 fn out_of_range(quantity: &'static str, value: f64, allowed: &str) -> DynamicsError {
-    DynamicsError::ScenarioOutOfRange { quantity, value, allowed: allowed.to_string() }
+    DynamicsError::ScenarioOutOfRange {
+        quantity,
+        value,
+        allowed: allowed.to_string(),
+    }
 }
 
 /// Sample times of a scenario, after checking duration and step.
@@ -107,7 +116,11 @@ fn sample_times(scenario: &Scenario) -> Result<Vec<f64>, DynamicsError> {
         return Err(out_of_range("duration", duration, "(0, ∞) s"));
     }
     if !(step.is_finite() && step > 0.0 && step <= duration) {
-        return Err(out_of_range("output_step", step, &format!("(0, {duration}] s (at most the duration)")));
+        return Err(out_of_range(
+            "output_step",
+            step,
+            &format!("(0, {duration}] s (at most the duration)"),
+        ));
     }
     let n = (duration / step * (1.0 + 1e-12)).floor();
     if n + 1.0 > MAX_SAMPLES {
@@ -131,7 +144,10 @@ fn initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Initial, DynamicsEr
         .iter()
         .map(|&(mode, x, v)| {
             if mode == 0 || mode > cm.n_modes {
-                Err(DynamicsError::ModeNotKept { mode, n_modes: cm.n_modes })
+                Err(DynamicsError::ModeNotKept {
+                    mode,
+                    n_modes: cm.n_modes,
+                })
             } else {
                 Ok((mode - 1, x, v))
             }
@@ -141,7 +157,11 @@ fn initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Initial, DynamicsEr
         .slosh
         .iter()
         .map(|(tank, mode, x, v)| {
-            let fail = |reason| DynamicsError::SloshNotModelled { tank: tank.clone(), mode: *mode, reason };
+            let fail = |reason| DynamicsError::SloshNotModelled {
+                tank: tank.clone(),
+                mode: *mode,
+                reason,
+            };
             if !cm.options.slosh {
                 return Err(fail("slosh is off"));
             }
@@ -152,12 +172,20 @@ fn initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Initial, DynamicsEr
                 .ok_or_else(|| fail("the model has no such slosh mode"))
         })
         .collect::<Result<_, _>>()?;
-    for (name, value) in [("initial.pitch", ic.pitch), ("initial.pitch_rate", ic.pitch_rate)] {
+    for (name, value) in [
+        ("initial.pitch", ic.pitch),
+        ("initial.pitch_rate", ic.pitch_rate),
+    ] {
         if !value.is_finite() {
             return Err(out_of_range(name, value, "finite values"));
         }
     }
-    Ok(Initial { pitch: ic.pitch, pitch_rate: ic.pitch_rate, modal, slosh })
+    Ok(Initial {
+        pitch: ic.pitch,
+        pitch_rate: ic.pitch_rate,
+        modal,
+        slosh,
+    })
 }
 
 /// Scenario inputs as functions of time.
@@ -180,13 +208,18 @@ impl Inputs for ScenarioInputs<'_> {
 
 impl ScenarioInputs<'_> {
     fn of(scenario: &Scenario) -> ScenarioInputs<'_> {
-        ScenarioInputs { gust: scenario.gust.as_ref(), pulse: scenario.gimbal_pulse }
+        ScenarioInputs {
+            gust: scenario.gust.as_ref(),
+            pulse: scenario.gimbal_pulse,
+        }
     }
     /// Times where an input jumps or kinks, for the nonlinear solver to stop at.
     fn breakpoints(&self) -> Vec<f64> {
         let mut t = Vec::new();
         match self.gust {
-            Some(Gust::OneMinusCosine { start, duration, .. }) => t.extend([*start, start + duration]),
+            Some(Gust::OneMinusCosine {
+                start, duration, ..
+            }) => t.extend([*start, start + duration]),
             Some(Gust::Step { start, .. }) => t.push(*start),
             Some(Gust::Table(rows)) => t.extend(rows.iter().map(|r| r.0)),
             None => {}
@@ -233,14 +266,23 @@ fn linear_outputs(
             x = (0..x.len()).map(|i| r.states[(i, 1)]).collect();
             t_now = t[next];
         }
-        let last = t.iter().rposition(|&tk| tk <= edge + 1e-9 * step).unwrap_or(0);
+        let last = t
+            .iter()
+            .rposition(|&tk| tk <= edge + 1e-9 * step)
+            .unwrap_or(0);
         if next <= last && near(t[next], t_now) {
             let samples: Vec<Vec<f64>> = t[next..=last].iter().map(|&tk| at(tk)).collect();
             let r = clusterflex_lti::simulate(sys, step, &samples, &x)?;
             let n_new = samples.len();
             // The sample on the edge itself belongs to the next segment (the command is right-continuous).
-            let keep = if near(t[last], edge) && edge < t_end { n_new - 1 } else { n_new };
-            out.extend((0..keep).map(|k| (0..r.outputs.nrows()).map(|i| r.outputs[(i, k)]).collect()));
+            let keep = if near(t[last], edge) && edge < t_end {
+                n_new - 1
+            } else {
+                n_new
+            };
+            out.extend(
+                (0..keep).map(|k| (0..r.outputs.nrows()).map(|i| r.outputs[(i, k)]).collect()),
+            );
             x = (0..x.len()).map(|i| r.states[(i, n_new - 1)]).collect();
             t_now = on_grid(t[last]);
             next += keep;
@@ -256,7 +298,10 @@ fn linear_outputs(
 
 /// Exact response of [`linear_model`] (matrix exponential; wind linear between output samples, gimbal
 /// pulse edges exact).
-pub fn simulate_linear(cm: &CoupledModel, scenario: &Scenario) -> Result<TimeResponse, DynamicsError> {
+pub fn simulate_linear(
+    cm: &CoupledModel,
+    scenario: &Scenario,
+) -> Result<TimeResponse, DynamicsError> {
     let t = sample_times(scenario)?;
     let ic = initial(cm, scenario)?;
     let sys = linear_model(cm);
@@ -347,11 +392,16 @@ pub fn simulate_nonlinear(
 ) -> Result<TimeResponse, DynamicsError> {
     let t_out = sample_times(scenario)?;
     let ic = initial(cm, scenario)?;
-    for (quantity, value) in
-        [("relative_tolerance", settings.relative_tolerance), ("absolute_tolerance", settings.absolute_tolerance)]
-    {
+    for (quantity, value) in [
+        ("relative_tolerance", settings.relative_tolerance),
+        ("absolute_tolerance", settings.absolute_tolerance),
+    ] {
         if !(value.is_finite() && value > 0.0 && value < 1.0) {
-            return Err(DynamicsError::OptionOutOfRange { quantity, value, allowed: "(0, 1)".into() });
+            return Err(DynamicsError::OptionOutOfRange {
+                quantity,
+                value,
+                allowed: "(0, 1)".into(),
+            });
         }
     }
     let y0 = initial_state(cm, &ic);
@@ -360,7 +410,11 @@ pub fn simulate_nonlinear(
     let aero = AeroTable::of(cm);
     let evaluations = Cell::new(0usize);
     let t_end = *t_out.last().expect("at least one sample");
-    let mut stops: Vec<f64> = inputs.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_end).collect();
+    let mut stops: Vec<f64> = inputs
+        .breakpoints()
+        .into_iter()
+        .filter(|&b| b > 0.0 && b < t_end)
+        .collect();
     stops.push(t_end);
     stops.sort_by(f64::total_cmp);
     stops.dedup();
@@ -369,11 +423,28 @@ pub fn simulate_nonlinear(
     for &stop in &stops {
         // A fresh solver per segment: no step straddles an input jump, and no stage carries the old
         // input across it.
-        let segment = SegmentInputs { gust: inputs.gust, command: inputs.command(0.5 * (t_start + stop)) };
+        let segment = SegmentInputs {
+            gust: inputs.gust,
+            command: inputs.command(0.5 * (t_start + stop)),
+        };
         let first = t_out.partition_point(|&tk| tk <= t_start);
         let first = if t_start == 0.0 { 0 } else { first };
         let last = t_out.partition_point(|&tk| tk <= stop + 1e-12 * stop);
-        let run = integrate_segment(cm, &aero, &segment, settings, (t_start, stop), &y_start, &t_out[first..last], &evaluations)?;
+        let context = SolverContext {
+            cm,
+            aero: &aero,
+            settings,
+            evaluations: &evaluations,
+        };
+        let run = integrate_segment(
+            &context,
+            &Segment {
+                inputs: &segment,
+                span: (t_start, stop),
+                y_start: &y_start,
+                t_out: &t_out[first..last],
+            },
+        )?;
         samples.extend(run.samples);
         n_steps += run.n_steps;
         method = run.method;
@@ -419,18 +490,43 @@ impl Inputs for SegmentInputs<'_> {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// What every segment's solver shares.
+struct SolverContext<'a> {
+    cm: &'a CoupledModel,
+    aero: &'a AeroTable,
+    settings: &'a NonlinearSettings,
+    /// RHS evaluations so far.
+    evaluations: &'a Cell<usize>,
+}
+
+/// One input segment: its inputs, time span (s), start state and the sample times inside it.
+struct Segment<'a> {
+    inputs: &'a SegmentInputs<'a>,
+    span: (f64, f64),
+    y_start: &'a [f64],
+    t_out: &'a [f64],
+}
+
 fn integrate_segment(
-    cm: &CoupledModel,
-    aero: &AeroTable,
-    inputs: &SegmentInputs,
-    settings: &NonlinearSettings,
-    (t_start, stop): (f64, f64),
-    y_start: &[f64],
-    t_out: &[f64],
-    evaluations: &Cell<usize>,
+    context: &SolverContext,
+    segment: &Segment,
 ) -> Result<SegmentRun, DynamicsError> {
-    let solver_error = |t: f64, e: diffsol::DiffsolError| DynamicsError::Solver { t, cause: e.to_string() };
+    let SolverContext {
+        cm,
+        aero,
+        settings,
+        evaluations,
+    } = *context;
+    let Segment {
+        inputs,
+        span: (t_start, stop),
+        y_start,
+        t_out,
+    } = *segment;
+    let solver_error = |t: f64, e: diffsol::DiffsolError| DynamicsError::Solver {
+        t,
+        cause: e.to_string(),
+    };
     let call = |y: &[f64], t: f64, dy: &mut [f64]| {
         evaluations.set(evaluations.get() + 1);
         rhs(cm, aero, inputs, t, y, dy);
@@ -455,7 +551,9 @@ fn integrate_segment(
             call(y, t, &mut base.2);
         }
         call(&shifted, t, jv);
-        jv.iter_mut().zip(&base.2).for_each(|(j, f)| *j = (*j - f) / eps);
+        jv.iter_mut()
+            .zip(&base.2)
+            .for_each(|(j, f)| *j = (*j - f) / eps);
     };
     let mut problem = OdeBuilder::<NalgebraMat<f64>>::new()
         .rtol(settings.relative_tolerance)
@@ -466,7 +564,10 @@ fn integrate_segment(
             |y: &[f64], _p: &[f64], t: f64, dy: &mut [f64]| call(y, t, dy),
             |y: &[f64], _p: &[f64], t: f64, v: &[f64], jv: &mut [f64]| jacobian_times(y, t, v, jv),
         )
-        .init(|_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(y_start), y_start.len())
+        .init(
+            |_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(y_start),
+            y_start.len(),
+        )
         .build()
         .map_err(|e| solver_error(t_start, e))?;
     problem.ode_options.max_number_timesteps = usize::MAX;
@@ -476,41 +577,71 @@ fn integrate_segment(
             step_through(solver, stop, t_out).map(|r| (r, "Tsitouras 5(4), adaptive (diffsol)"))
         }
         NonlinearMethod::Implicit => {
-            let solver = problem.bdf::<NalgebraLU<f64>>().map_err(|e| solver_error(t_start, e))?;
+            let solver = problem
+                .bdf::<NalgebraLU<f64>>()
+                .map_err(|e| solver_error(t_start, e))?;
             step_through(solver, stop, t_out).map(|r| (r, "BDF 1-5, adaptive (diffsol)"))
         }
         NonlinearMethod::ImplicitRungeKutta => {
-            let solver = problem.esdirk34::<NalgebraLU<f64>>().map_err(|e| solver_error(t_start, e))?;
+            let solver = problem
+                .esdirk34::<NalgebraLU<f64>>()
+                .map_err(|e| solver_error(t_start, e))?;
             step_through(solver, stop, t_out).map(|r| (r, "ESDIRK 3(4), adaptive (diffsol)"))
         }
     };
-    let ((samples, end_state, n_steps), method) = run(settings.method)?;
-    Ok(SegmentRun { samples, end_state, n_steps, method })
+    let (
+        Stepped {
+            samples,
+            end_state,
+            n_steps,
+        },
+        method,
+    ) = run(settings.method)?;
+    Ok(SegmentRun {
+        samples,
+        end_state,
+        n_steps,
+        method,
+    })
 }
 
 /// Steps `solver` to `stop`, sampling the state at `t_out`; returns (samples, state at `stop`, steps).
-fn step_through<'a, Eqn, S>(mut solver: S, stop: f64, t_out: &[f64]) -> Result<(Vec<Vec<f64>>, Vec<f64>, usize), DynamicsError>
+fn step_through<'a, Eqn, S>(
+    mut solver: S,
+    stop: f64,
+    t_out: &[f64],
+) -> Result<Stepped, DynamicsError>
 where
     Eqn: diffsol::OdeEquations<T = f64, V = diffsol::NalgebraVec<f64>> + 'a,
     S: OdeSolverMethod<'a, Eqn>,
 {
-    let solver_error = |t: f64, e: diffsol::DiffsolError| DynamicsError::Solver { t, cause: e.to_string() };
+    let solver_error = |t: f64, e: diffsol::DiffsolError| DynamicsError::Solver {
+        t,
+        cause: e.to_string(),
+    };
     let mut samples: Vec<Vec<f64>> = Vec::with_capacity(t_out.len());
     let (mut n_steps, mut next) = (0, 0);
     if t_out.first() == Some(&solver.state().t) {
         samples.push(solver.state().y.clone_as_vec());
         next = 1;
     }
-    solver.set_stop_time(stop).map_err(|e| solver_error(solver.state().t, e))?;
+    solver
+        .set_stop_time(stop)
+        .map_err(|e| solver_error(solver.state().t, e))?;
     loop {
-        let reason = solver.step().map_err(|e| solver_error(solver.state().t, e))?;
+        let reason = solver
+            .step()
+            .map_err(|e| solver_error(solver.state().t, e))?;
         n_steps += 1;
         let t_now = solver.state().t;
         while next < t_out.len() && t_out[next] <= t_now {
             let y = if t_out[next] == t_now {
                 solver.state().y.clone_as_vec()
             } else {
-                solver.interpolate(t_out[next]).map_err(|e| solver_error(t_now, e))?.clone_as_vec()
+                solver
+                    .interpolate(t_out[next])
+                    .map_err(|e| solver_error(t_now, e))?
+                    .clone_as_vec()
             };
             if y.iter().any(|v| !v.is_finite()) {
                 return Err(DynamicsError::Diverged { t: t_out[next] });
@@ -530,7 +661,18 @@ where
     while samples.len() < t_out.len() {
         samples.push(end_state.clone());
     }
-    Ok((samples, end_state, n_steps))
+    Ok(Stepped {
+        samples,
+        end_state,
+        n_steps,
+    })
+}
+
+/// The samples of a run, the state at its stop time and the steps taken.
+struct Stepped {
+    samples: Vec<Vec<f64>>,
+    end_state: Vec<f64>,
+    n_steps: usize,
 }
 
 fn nonlinear_channels(
@@ -541,15 +683,31 @@ fn nonlinear_channels(
     invariants: bool,
 ) -> Vec<Channel> {
     let units = output_units(cm);
-    let mut names: Vec<String> = cm.body_names.iter().map(|b| format!("vertex_{}", cell(b))).collect();
+    let mut names: Vec<String> = cm
+        .body_names
+        .iter()
+        .map(|b| format!("vertex_{}", cell(b)))
+        .collect();
     names.extend(slosh_names(cm));
-    names.extend(cm.connections.iter().map(|c| format!("connection_{}", cell(&c.name))));
+    names.extend(
+        cm.connections
+            .iter()
+            .map(|c| format!("connection_{}", cell(&c.name))),
+    );
     names.extend(["pitch", "pitch_rate", "angle_of_attack", "gimbal", "drift"].map(String::from));
     names.extend((1..=cm.n_modes).map(|k| format!("modal_{k}")));
     if invariants {
         names.extend(
-            ["energy_kinetic", "energy_strain", "energy_connection", "energy_slosh", "momentum_x", "momentum_y", "angular_momentum"]
-                .map(String::from),
+            [
+                "energy_kinetic",
+                "energy_strain",
+                "energy_connection",
+                "energy_slosh",
+                "momentum_x",
+                "momentum_y",
+                "angular_momentum",
+            ]
+            .map(String::from),
         );
     }
     let rows: Vec<Vec<f64>> = t
@@ -560,7 +718,11 @@ fn nonlinear_channels(
     names
         .into_iter()
         .enumerate()
-        .map(|(j, name)| Channel { unit: units(&name), values: rows.iter().map(|r| r[j]).collect(), name })
+        .map(|(j, name)| Channel {
+            unit: units(&name),
+            values: rows.iter().map(|r| r[j]).collect(),
+            name,
+        })
         .collect()
 }
 
@@ -569,7 +731,13 @@ fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// Output values of one nonlinear state, in the order of [`nonlinear_channels`].
-fn sample_outputs(cm: &CoupledModel, y: &[f64], inputs: &ScenarioInputs, t: f64, invariants: bool) -> Vec<f64> {
+fn sample_outputs(
+    cm: &CoupledModel,
+    y: &[f64],
+    inputs: &ScenarioInputs,
+    t: f64,
+    invariants: bool,
+) -> Vec<f64> {
     let k = Kinematics::new(cm, y);
     let lay = k.lay;
     let n_q = lay.n_q();
@@ -606,10 +774,14 @@ fn sample_outputs(cm: &CoupledModel, y: &[f64], inputs: &ScenarioInputs, t: f64,
     if invariants {
         let eta_rate = k.eta_rate();
         let n = lay.n_modes;
-        let g_eta: Vec<f64> = (0..n).map(|i| dot(&cm.deformation_inertia[i * n..(i + 1) * n], eta)).collect();
+        let g_eta: Vec<f64> = (0..n)
+            .map(|i| dot(&cm.deformation_inertia[i * n..(i + 1) * n], eta))
+            .collect();
         let inertia = cm.structure_pitch_inertia + dot(eta, &g_eta);
         let th_rate = k.pitch_rate();
-        let mut kinetic = 0.5 * cm.structure_mass * dot(&vc, &vc) + 0.5 * inertia * th_rate * th_rate + 0.5 * dot(eta_rate, eta_rate);
+        let mut kinetic = 0.5 * cm.structure_mass * dot(&vc, &vc)
+            + 0.5 * inertia * th_rate * th_rate
+            + 0.5 * dot(eta_rate, eta_rate);
         let mut angular = cm.structure_mass * cross([y[0], y[1]], vc) + inertia * th_rate;
         for p in &points {
             let (v, x) = (p.velocity(&k), p.position(&k));
@@ -621,10 +793,29 @@ fn sample_outputs(cm: &CoupledModel, y: &[f64], inputs: &ScenarioInputs, t: f64,
                 angular += j * w;
             }
         }
-        let modal: f64 = (0..n).map(|i| 0.5 * (cm.angular_frequency[i] * eta[i]).powi(2)).sum();
-        let connection: f64 = cm.connections.iter().map(|c| 0.5 * c.stiffness * dot(&c.relative_shape, eta).powi(2)).sum();
-        let slosh: f64 = cm.slosh.iter().enumerate().map(|(i, s)| 0.5 * s.stiffness * y[lay.slosh(i)].powi(2)).sum();
-        out.extend([kinetic, modal - connection, connection, slosh, momentum[0], momentum[1], angular]);
+        let modal: f64 = (0..n)
+            .map(|i| 0.5 * (cm.angular_frequency[i] * eta[i]).powi(2))
+            .sum();
+        let connection: f64 = cm
+            .connections
+            .iter()
+            .map(|c| 0.5 * c.stiffness * dot(&c.relative_shape, eta).powi(2))
+            .sum();
+        let slosh: f64 = cm
+            .slosh
+            .iter()
+            .enumerate()
+            .map(|(i, s)| 0.5 * s.stiffness * y[lay.slosh(i)].powi(2))
+            .sum();
+        out.extend([
+            kinetic,
+            modal - connection,
+            connection,
+            slosh,
+            momentum[0],
+            momentum[1],
+            angular,
+        ]);
     }
     let _ = n_q;
     out

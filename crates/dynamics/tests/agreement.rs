@@ -5,11 +5,23 @@ mod common;
 use clusterflex_dynamics::*;
 use common::*;
 
-const CHANNELS: [&str; 7] = ["vertex_core", "vertex_booster1", "connection_B1", "slosh_core_core_LOX_1", "pitch", "gimbal", "drift"];
+const CHANNELS: [&str; 7] = [
+    "vertex_core",
+    "vertex_booster1",
+    "connection_B1",
+    "slosh_core_core_LOX_1",
+    "pitch",
+    "gimbal",
+    "drift",
+];
 
 fn rv1_model(n_modes: usize) -> CoupledModel {
     let vehicle = rv1();
-    let options = DynamicsOptions { n_modes, connection: Some(ConnectionKind::Elastic), ..DynamicsOptions::for_vehicle(&vehicle) };
+    let options = DynamicsOptions {
+        n_modes,
+        connection: Some(ConnectionKind::Elastic),
+        ..DynamicsOptions::for_vehicle(&vehicle)
+    };
     coupled_model(&vehicle, &options).unwrap()
 }
 
@@ -18,7 +30,10 @@ fn parting(cm: &CoupledModel, peak_gust: f64) -> f64 {
     let sc = scenario(3.0, 0.005, gust(peak_gust, 0.2, 1.0));
     let lin = simulate_linear(cm, &sc).unwrap();
     let nl = simulate_nonlinear(cm, &sc, &NonlinearSettings::with_tolerance(1e-9)).unwrap();
-    CHANNELS.iter().map(|c| relative_difference(values(&nl, c), values(&lin, c))).fold(0.0, f64::max)
+    CHANNELS
+        .iter()
+        .map(|c| relative_difference(values(&nl, c), values(&lin, c)))
+        .fold(0.0, f64::max)
 }
 
 #[test]
@@ -26,33 +41,58 @@ fn small_gust_responses_agree_and_part_as_the_gust_grows() {
     let cm = rv1_model(6);
     let small = parting(&cm, 0.01);
     let large = parting(&cm, 100.0);
-    println!("relative difference linear/nonlinear: 0.01 m/s gust {small:.2e}, 100 m/s gust {large:.2e}");
+    println!(
+        "relative difference linear/nonlinear: 0.01 m/s gust {small:.2e}, 100 m/s gust {large:.2e}"
+    );
     // Issue 4: agree to 1e-3 for a small gust (here α ≈ 2e-5 rad; ODE tolerance 1e-9, input
     // interpolation (ω dt)²/8 ≈ 1e-5).
     assert!(small < 1e-3, "small gust: {small:.2e}");
     // A 100 m/s gust (α ≈ 0.2 rad) brings atan's α³/3 and the large-angle kinematics in: ≳ 1 %.
-    assert!(large > 5e-3 && large > 30.0 * small, "large gust: {large:.2e} vs small {small:.2e}");
+    assert!(
+        large > 5e-3 && large > 30.0 * small,
+        "large gust: {large:.2e} vs small {small:.2e}"
+    );
 }
 
 #[test]
 fn actuator_limits_hold_in_the_nonlinear_model() {
     let (rate_limit, position_limit) = (0.03, 0.01);
     let mut vehicle = rv1();
-    let options = DynamicsOptions { n_modes: 2, ..DynamicsOptions::for_vehicle(&vehicle) };
+    let options = DynamicsOptions {
+        n_modes: 2,
+        ..DynamicsOptions::for_vehicle(&vehicle)
+    };
     let sc = scenario(3.0, 0.001, gust(30.0, 0.2, 1.0));
-    let free = simulate_nonlinear(&coupled_model(&vehicle, &options).unwrap(), &sc, &NonlinearSettings::default()).unwrap();
+    let free = simulate_nonlinear(
+        &coupled_model(&vehicle, &options).unwrap(),
+        &sc,
+        &NonlinearSettings::default(),
+    )
+    .unwrap();
     vehicle.actuator.rate_limit = Some(rate_limit);
     vehicle.actuator.position_limit = Some(position_limit);
     let cm = coupled_model(&vehicle, &options).unwrap();
     let held = simulate_nonlinear(&cm, &sc, &NonlinearSettings::with_tolerance(1e-10)).unwrap();
-    let max_rate = |g: &[f64]| g.windows(2).map(|w| (w[1] - w[0]).abs() / 0.001).fold(0.0, f64::max);
+    let max_rate = |g: &[f64]| {
+        g.windows(2)
+            .map(|w| (w[1] - w[0]).abs() / 0.001)
+            .fold(0.0, f64::max)
+    };
     let (g_free, g_held) = (values(&free, "gimbal"), values(&held, "gimbal"));
     // Without limits the gimbal goes well past both (so the check below is not empty).
     assert!(peak(g_free) > 2.0 * position_limit && max_rate(g_free) > 2.0 * rate_limit);
     // With them: the position is clamped exactly; the rate from differences of 1 ms samples of the
     // solver's dense output, whose interpolation error at rtol 1e-10 near the rate kinks is ≲ 1e-3.
-    assert!(peak(g_held) <= position_limit * (1.0 + 1e-12), "gimbal {}", peak(g_held));
-    assert!(max_rate(g_held) <= rate_limit * (1.0 + 1e-3), "rate {}", max_rate(g_held));
+    assert!(
+        peak(g_held) <= position_limit * (1.0 + 1e-12),
+        "gimbal {}",
+        peak(g_held)
+    );
+    assert!(
+        max_rate(g_held) <= rate_limit * (1.0 + 1e-3),
+        "rate {}",
+        max_rate(g_held)
+    );
     println!("held rate {}", max_rate(g_held));
 }
 
@@ -61,9 +101,15 @@ fn bending_filter_and_tail_wags_dog_are_the_same_in_both_models() {
     // A second-order low-pass bending filter and a moving engine mass on the core engine.
     let mut vehicle = rv1();
     vehicle.control.filter = Some((vec![400.0], vec![1.0, 28.0, 400.0]));
-    vehicle.bodies[0].engines[0].gimballed_mass =
-        Some(clusterflex_model::GimballedMass { mass: 2000.0, inertia_about_gimbal: 3000.0, cg_offset: 1.0 });
-    let options = DynamicsOptions { n_modes: 4, ..DynamicsOptions::for_vehicle(&vehicle) };
+    vehicle.bodies[0].engines[0].gimballed_mass = Some(clusterflex_model::GimballedMass {
+        mass: 2000.0,
+        inertia_about_gimbal: 3000.0,
+        cg_offset: 1.0,
+    });
+    let options = DynamicsOptions {
+        n_modes: 4,
+        ..DynamicsOptions::for_vehicle(&vehicle)
+    };
     let cm = coupled_model(&vehicle, &options).unwrap();
     assert_eq!(cm.control.n_filter_states(), 2);
     assert!(cm.engines[0].moving_mass.is_some());
@@ -79,7 +125,12 @@ fn bending_filter_and_tail_wags_dog_are_the_same_in_both_models() {
         assert!(d < 1e-3, "{c}: {d:.2e}");
     }
     // The moving mass changes the response (the check above is not of a model without it).
-    let plain = DynamicsOptions { tail_wags_dog: false, ..options };
+    let plain = DynamicsOptions {
+        tail_wags_dog: false,
+        ..options
+    };
     let without = simulate_linear(&coupled_model(&vehicle, &plain).unwrap(), &sc).unwrap();
-    assert!(relative_difference(values(&without, "vertex_core"), values(&lin, "vertex_core")) > 1e-3);
+    assert!(
+        relative_difference(values(&without, "vertex_core"), values(&lin, "vertex_core")) > 1e-3
+    );
 }

@@ -16,6 +16,9 @@ const GAUSS_5: [(f64, f64); 5] = [
     (0.906_179_845_938_664, 0.236_926_885_056_189_1),
 ];
 
+/// Turns one difference off.
+type Switch = fn(&mut Differences);
+
 /// Which documented differences to add to §3.
 #[derive(Clone, Copy)]
 struct Differences {
@@ -40,13 +43,25 @@ const ALL: Differences = Differences {
 };
 
 /// A, B of the classical assembly in the model's state order (z, θ, η, ξ, rates, δ).
-fn classical(vehicle: &clusterflex_model::Vehicle, cm: &CoupledModel, diff: Differences) -> (DMatrix<f64>, DMatrix<f64>) {
+fn classical(
+    vehicle: &clusterflex_model::Vehicle,
+    cm: &CoupledModel,
+    diff: Differences,
+) -> (DMatrix<f64>, DMatrix<f64>) {
     let n = cm.n_modes;
     let ns = cm.slosh.len();
     let nq = 2 + n + ns;
     let (eta, xi) = (|i: usize| 2 + i, |k: usize| 2 + n + k);
-    let (m, inertia, cg) = (cm.structure_mass, cm.structure_pitch_inertia, cm.structure_cg_x);
-    let (v, a, drag) = (cm.flight.velocity, cm.flight.axial_acceleration, cm.flight.drag);
+    let (m, inertia, cg) = (
+        cm.structure_mass,
+        cm.structure_pitch_inertia,
+        cm.structure_cg_x,
+    );
+    let (v, a, drag) = (
+        cm.flight.velocity,
+        cm.flight.axial_acceleration,
+        cm.flight.drag,
+    );
     let fl = &vehicle.flight;
     let mut mass = DMatrix::<f64>::zeros(nq, nq);
     let mut damp = DMatrix::<f64>::zeros(nq, nq);
@@ -62,7 +77,12 @@ fn classical(vehicle: &clusterflex_model::Vehicle, cm: &CoupledModel, diff: Diff
         stiff[(eta(i), eta(i))] = w * w;
         damp[(eta(i), eta(i))] = 2.0 * cm.damping_ratio[i] * w;
     }
-    let thrust_total: f64 = vehicle.bodies.iter().flat_map(|b| &b.engines).map(|e| e.thrust).sum();
+    let thrust_total: f64 = vehicle
+        .bodies
+        .iter()
+        .flat_map(|b| &b.engines)
+        .map(|e| e.thrust)
+        .sum();
     // §3: m z̈ = F θ + …, F = T − D.
     stiff[(0, 1)] -= thrust_total - drag;
     // Engines: §3 gimbal terms T_c δ (z), −T_c l_c δ (θ), T_c δ φ(x_c) (η), for every gimballed engine.
@@ -120,8 +140,13 @@ fn classical(vehicle: &clusterflex_model::Vehicle, cm: &CoupledModel, diff: Diff
                     let mut rigid_rate = DVector::<f64>::zeros(nq);
                     rigid_q[1] = 1.0;
                     rigid_rate[0] = -1.0 / v;
-                    let (rq, rr) = if diff.distributed_rigid_aero { (&alpha_q, &alpha_rate) } else { (&rigid_q, &rigid_rate) };
-                    let mut rows: Vec<(usize, f64, &DVector<f64>, &DVector<f64>)> = vec![(0, c, rq, rr), (1, c * d, rq, rr)];
+                    let (rq, rr) = if diff.distributed_rigid_aero {
+                        (&alpha_q, &alpha_rate)
+                    } else {
+                        (&rigid_q, &rigid_rate)
+                    };
+                    let mut rows: Vec<(usize, f64, &DVector<f64>, &DVector<f64>)> =
+                        vec![(0, c, rq, rr), (1, c * d, rq, rr)];
                     rows.extend((0..n).map(|i| (eta(i), c * phi[i], &alpha_q, &alpha_rate)));
                     for (row, coef, aq, ar) in rows {
                         for j in 0..nq {
@@ -191,16 +216,26 @@ fn classical(vehicle: &clusterflex_model::Vehicle, cm: &CoupledModel, diff: Diff
     }
     // First-order form with the actuator δ̇ = (δ_cmd − δ)/τ.
     let nx = 2 * nq + 1;
-    let minv = mass.try_inverse().expect("classical mass matrix is invertible");
+    let minv = mass
+        .try_inverse()
+        .expect("classical mass matrix is invertible");
     let mut a_mat = DMatrix::<f64>::zeros(nx, nx);
     let mut b_mat = DMatrix::<f64>::zeros(nx, 2);
     for i in 0..nq {
         a_mat[(i, nq + i)] = 1.0;
     }
-    a_mat.view_mut((nq, 0), (nq, nq)).copy_from(&(-&minv * &stiff));
-    a_mat.view_mut((nq, nq), (nq, nq)).copy_from(&(-&minv * &damp));
-    a_mat.view_mut((nq, 2 * nq), (nq, 1)).copy_from(&(-&minv * &k_delta));
-    b_mat.view_mut((nq, 0), (nq, 1)).copy_from(&(&minv * &f_wind));
+    a_mat
+        .view_mut((nq, 0), (nq, nq))
+        .copy_from(&(-&minv * &stiff));
+    a_mat
+        .view_mut((nq, nq), (nq, nq))
+        .copy_from(&(-&minv * &damp));
+    a_mat
+        .view_mut((nq, 2 * nq), (nq, 1))
+        .copy_from(&(-&minv * &k_delta));
+    b_mat
+        .view_mut((nq, 0), (nq, 1))
+        .copy_from(&(&minv * &f_wind));
     let tau = cm.control.time_constant;
     a_mat[(2 * nq, 2 * nq)] = -1.0 / tau;
     b_mat[(2 * nq, 1)] = 1.0 / tau;
@@ -211,7 +246,10 @@ fn classical(vehicle: &clusterflex_model::Vehicle, cm: &CoupledModel, diff: Diff
 fn mismatch(sys: &clusterflex_lti::StateSpace, a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     let mut worst = 0.0_f64;
     for i in 0..a.nrows() {
-        let scale = (0..a.ncols()).map(|j| a[(i, j)].abs()).chain((0..2).map(|j| b[(i, j)].abs())).fold(0.0, f64::max);
+        let scale = (0..a.ncols())
+            .map(|j| a[(i, j)].abs())
+            .chain((0..2).map(|j| b[(i, j)].abs()))
+            .fold(0.0, f64::max);
         for j in 0..a.ncols() {
             worst = worst.max((sys.a[(i, j)] - a[(i, j)]).abs() / scale.max(f64::MIN_POSITIVE));
         }
@@ -240,7 +278,7 @@ fn linear_model_equals_the_classical_equations_plus_the_documented_differences()
     // ~1e6 (slosh masses against the structure): round-off of 1e-16 × 1e6, with margin.
     assert!(error < 1e-8, "model vs classical + D1–D5: {error:.2e}");
     // Each difference matters: leaving any one out is caught by the comparison.
-    let drop: [(&str, fn(&mut Differences)); 5] = [
+    let drop: [(&str, Switch); 5] = [
         ("D1", |d| d.distributed_rigid_aero = false),
         ("D2", |d| d.pitch_rate_in_alpha = false),
         ("D3", |d| d.follower_thrust = false),
@@ -253,6 +291,9 @@ fn linear_model_equals_the_classical_equations_plus_the_documented_differences()
         let (a, b) = classical(&vehicle, &cm, diff);
         let e = mismatch(&sys, &a, &b);
         println!("without {label}: {e:.2e}");
-        assert!(e > 1e3 * error.max(1e-12), "{label} makes no difference ({e:.2e})");
+        assert!(
+            e > 1e3 * error.max(1e-12),
+            "{label} makes no difference ({e:.2e})"
+        );
     }
 }

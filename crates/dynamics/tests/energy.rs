@@ -39,14 +39,33 @@ fn free_motion_conserves_energy_and_momenta() {
     };
     let r = simulate_nonlinear(&cm, &sc, &settings).unwrap();
     let sum = |k: usize| -> f64 {
-        ["energy_kinetic", "energy_strain", "energy_connection", "energy_slosh"].iter().map(|n| values(&r, n)[k]).sum()
+        [
+            "energy_kinetic",
+            "energy_strain",
+            "energy_connection",
+            "energy_slosh",
+        ]
+        .iter()
+        .map(|n| values(&r, n)[k])
+        .sum()
     };
     let e0 = sum(0);
-    let drift = (0..r.t.len()).map(|k| (sum(k) - e0).abs()).fold(0.0, f64::max) / e0;
+    let drift = (0..r.t.len())
+        .map(|k| (sum(k) - e0).abs())
+        .fold(0.0, f64::max)
+        / e0;
     println!("energy {e0:.6e} J, largest relative change {drift:.2e}");
     // The energy really moves between its stores (else the check would be empty).
-    let exchanged = peak(&values(&r, "energy_slosh").iter().map(|e| e - values(&r, "energy_slosh")[0]).collect::<Vec<_>>());
-    assert!(exchanged > 1e-3 * e0, "slosh energy changes by {exchanged:.3e} J");
+    let exchanged = peak(
+        &values(&r, "energy_slosh")
+            .iter()
+            .map(|e| e - values(&r, "energy_slosh")[0])
+            .collect::<Vec<_>>(),
+    );
+    assert!(
+        exchanged > 1e-3 * e0,
+        "slosh energy changes by {exchanged:.3e} J"
+    );
     assert!(peak(values(&r, "energy_connection")) > 1e-4 * e0);
     // ODE tolerance 1e-11 accumulated over ~2000 steps stays far below the 1e-6 of the issue.
     assert!(drift < 1e-6, "energy drift {drift:.2e}");
@@ -55,10 +74,21 @@ fn free_motion_conserves_energy_and_momenta() {
         let p = values(&r, name);
         let change = p.iter().map(|x| (x - p[0]).abs()).fold(0.0, f64::max);
         let scale = cm.total_mass() * 0.2 * 30.0; // m × pitch rate × body length: the internal momentum scale
-        assert!(change < 1e-6 * scale, "{name} changes by {change:.3e} (scale {scale:.3e})");
+        assert!(
+            change < 1e-6 * scale,
+            "{name} changes by {change:.3e} (scale {scale:.3e})"
+        );
     }
     let h = values(&r, "angular_momentum");
     let change = h.iter().map(|x| (x - h[0]).abs()).fold(0.0, f64::max);
-    println!("angular momentum {:.6e}, largest relative change {:.2e}", h[0], change / h[0].abs());
-    assert!(change < 1e-6 * h[0].abs(), "angular momentum changes by {change:.3e} of {:.3e}", h[0]);
+    println!(
+        "angular momentum {:.6e}, largest relative change {:.2e}",
+        h[0],
+        change / h[0].abs()
+    );
+    assert!(
+        change < 1e-6 * h[0].abs(),
+        "angular momentum changes by {change:.3e} of {:.3e}",
+        h[0]
+    );
 }

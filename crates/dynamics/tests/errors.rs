@@ -7,14 +7,25 @@ use common::*;
 
 fn model(slosh: bool) -> CoupledModel {
     let vehicle = cluster_vehicle(&flight(30_000.0, 400.0, 12.0, 0.01), "");
-    coupled_model(&vehicle, &DynamicsOptions { n_modes: 3, slosh, ..DynamicsOptions::default() }).unwrap()
+    coupled_model(
+        &vehicle,
+        &DynamicsOptions {
+            n_modes: 3,
+            slosh,
+            ..DynamicsOptions::default()
+        },
+    )
+    .unwrap()
 }
 
 #[track_caller]
 fn check(result: Result<TimeResponse, DynamicsError>, expected: &[&str]) {
     let message = result.expect_err("an error").to_string();
     for piece in expected {
-        assert!(message.contains(piece), "`{message}` should mention `{piece}`");
+        assert!(
+            message.contains(piece),
+            "`{message}` should mention `{piece}`"
+        );
     }
 }
 
@@ -22,23 +33,53 @@ fn check(result: Result<TimeResponse, DynamicsError>, expected: &[&str]) {
 fn scenario_and_option_combinations_are_checked() {
     let cm = model(true);
     let ok = scenario(1.0, 0.01, None);
-    check(simulate_linear(&cm, &scenario(-1.0, 0.01, None)), &["duration", "-1"]);
-    check(simulate_linear(&cm, &scenario(1.0, 2.0, None)), &["output_step", "2", "at most the duration"]);
+    check(
+        simulate_linear(&cm, &scenario(-1.0, 0.01, None)),
+        &["duration", "-1"],
+    );
+    check(
+        simulate_linear(&cm, &scenario(1.0, 2.0, None)),
+        &["output_step", "2", "at most the duration"],
+    );
     let mut bad = ok.clone();
-    bad.initial = InitialConditions { modal: vec![(5, 1.0, 0.0)], ..Default::default() };
+    bad.initial = InitialConditions {
+        modal: vec![(5, 1.0, 0.0)],
+        ..Default::default()
+    };
     check(simulate_linear(&cm, &bad), &["mode 5", "1 to 3", "n_modes"]);
-    check(simulate_nonlinear(&cm, &bad, &NonlinearSettings::default()), &["mode 5"]);
+    check(
+        simulate_nonlinear(&cm, &bad, &NonlinearSettings::default()),
+        &["mode 5"],
+    );
     let mut slosh = ok.clone();
     slosh.initial.slosh = vec![("lox".into(), 1, 0.1, 0.0)];
-    check(simulate_linear(&model(false), &slosh), &["lox", "slosh is off"]);
+    check(
+        simulate_linear(&model(false), &slosh),
+        &["lox", "slosh is off"],
+    );
     slosh.initial.slosh = vec![("lox".into(), 3, 0.1, 0.0)];
-    check(simulate_linear(&cm, &slosh), &["lox", "mode 3", "no such slosh mode"]);
-    check(simulate_nonlinear(&cm, &ok, &NonlinearSettings::with_tolerance(0.0)), &["relative_tolerance", "(0, 1)"]);
+    check(
+        simulate_linear(&cm, &slosh),
+        &["lox", "mode 3", "no such slosh mode"],
+    );
+    check(
+        simulate_nonlinear(&cm, &ok, &NonlinearSettings::with_tolerance(0.0)),
+        &["relative_tolerance", "(0, 1)"],
+    );
     // No gimballed thrust: no default gains, and the message says what to do.
     let vehicle = cluster_vehicle(&flight(30_000.0, 400.0, 12.0, 0.01), "");
-    let no_thrust = DynamicsOptions { n_modes: 3, thrust: false, ..DynamicsOptions::default() };
-    let err = coupled_model(&vehicle, &no_thrust).expect_err("no authority").to_string();
-    assert!(err.contains("no gimballed thrust") && err.contains("--control off"), "{err}");
+    let no_thrust = DynamicsOptions {
+        n_modes: 3,
+        thrust: false,
+        ..DynamicsOptions::default()
+    };
+    let err = coupled_model(&vehicle, &no_thrust)
+        .expect_err("no authority")
+        .to_string();
+    assert!(
+        err.contains("no gimballed thrust") && err.contains("--control off"),
+        "{err}"
+    );
     // Good input runs.
     assert_eq!(simulate_linear(&cm, &ok).unwrap().t.len(), 101);
 }

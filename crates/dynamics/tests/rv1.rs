@@ -15,7 +15,10 @@ fn least_stable(cm: &CoupledModel) -> (f64, f64) {
 #[test]
 fn rv1_default_gains_follow_the_rigid_body_rule_and_stabilize_the_elastic_vehicle() {
     let mut vehicle = rv1();
-    let options = DynamicsOptions { connection: Some(ConnectionKind::Elastic), ..DynamicsOptions::for_vehicle(&vehicle) };
+    let options = DynamicsOptions {
+        connection: Some(ConnectionKind::Elastic),
+        ..DynamicsOptions::for_vehicle(&vehicle)
+    };
     let cm = coupled_model(&vehicle, &options).unwrap();
     let g = default_gains(&cm).unwrap();
     println!(
@@ -24,19 +27,31 @@ fn rv1_default_gains_follow_the_rigid_body_rule_and_stabilize_the_elastic_vehicl
     );
     // The rule: s² + μc Kd s + (μc Kp − μα) has ω = ωc = √μα and ζ = 0.7 (round-off).
     assert!(g.mu_alpha > 0.0, "RV-1 is aerodynamically unstable");
-    assert!((g.mu_c * g.attitude_gain - g.mu_alpha - g.loop_frequency.powi(2)).abs() < 1e-12 * g.mu_alpha);
+    assert!(
+        (g.mu_c * g.attitude_gain - g.mu_alpha - g.loop_frequency.powi(2)).abs()
+            < 1e-12 * g.mu_alpha
+    );
     assert!((g.mu_c * g.rate_gain - 2.0 * 0.7 * g.loop_frequency).abs() < 1e-12);
     assert!((g.loop_frequency - g.mu_alpha.sqrt()).abs() < 1e-12);
-    assert_eq!((cm.control.attitude_gain, cm.control.rate_gain), (g.attitude_gain, g.rate_gain));
+    assert_eq!(
+        (cm.control.attitude_gain, cm.control.rate_gain),
+        (g.attitude_gain, g.rate_gain)
+    );
     // Closed loop with 20 elastic modes, slosh and elastic connections: stable.
     let (re, im) = least_stable(&cm);
-    println!("least stable closed-loop pole {re:.4} ± {:.4}i (a slosh mode)", im.abs());
+    println!(
+        "least stable closed-loop pole {re:.4} ± {:.4}i (a slosh mode)",
+        im.abs()
+    );
     assert!(re < 0.0);
     // Why τ = 0.1 s: a faster 0.05 s servo lets the rate gyro at 24.5 m drive the first bending mode
     // (≈ 3.4 Hz) unstable — the case for a bending filter.
     vehicle.actuator.time_constant = Some(0.05);
     let (re, im) = least_stable(&coupled_model(&vehicle, &options).unwrap());
-    println!("with τ = 0.05 s: least stable pole {re:.4} ± {:.4}i", im.abs());
+    println!(
+        "with τ = 0.05 s: least stable pole {re:.4} ± {:.4}i",
+        im.abs()
+    );
     assert!(re > 0.0 && (im.abs() / std::f64::consts::TAU - 3.3).abs() < 0.5);
 }
 
@@ -45,12 +60,37 @@ fn rv1_gust_response_peaks() {
     let vehicle = rv1();
     let sc = vehicle.scenario.clone().unwrap();
     for (label, kind, connection, slosh) in [
-        ("multi, elastic, slosh", BeamModelKind::Multi, ConnectionKind::Elastic, true),
-        ("multi, rigid, slosh", BeamModelKind::Multi, ConnectionKind::Rigid, true),
-        ("multi, elastic, frozen", BeamModelKind::Multi, ConnectionKind::Elastic, false),
-        ("single, rigid, slosh", BeamModelKind::Single, ConnectionKind::Rigid, true),
+        (
+            "multi, elastic, slosh",
+            BeamModelKind::Multi,
+            ConnectionKind::Elastic,
+            true,
+        ),
+        (
+            "multi, rigid, slosh",
+            BeamModelKind::Multi,
+            ConnectionKind::Rigid,
+            true,
+        ),
+        (
+            "multi, elastic, frozen",
+            BeamModelKind::Multi,
+            ConnectionKind::Elastic,
+            false,
+        ),
+        (
+            "single, rigid, slosh",
+            BeamModelKind::Single,
+            ConnectionKind::Rigid,
+            true,
+        ),
     ] {
-        let options = DynamicsOptions { kind, connection: Some(connection), slosh, ..DynamicsOptions::for_vehicle(&vehicle) };
+        let options = DynamicsOptions {
+            kind,
+            connection: Some(connection),
+            slosh,
+            ..DynamicsOptions::for_vehicle(&vehicle)
+        };
         let r = simulate_linear(&coupled_model(&vehicle, &options).unwrap(), &sc).unwrap();
         let p = |c: &str| r.channel(c).map_or(f64::NAN, |c| peak(&c.values));
         println!(

@@ -31,15 +31,27 @@ pub fn flight(q: f64, v: f64, a: f64, damping: f64) -> String {
 }
 
 pub fn scenario(duration: f64, step: f64, gust: Option<Gust>) -> Scenario {
-    Scenario { duration, output_step: step, gust, initial: InitialConditions::default(), gimbal_pulse: None }
+    Scenario {
+        duration,
+        output_step: step,
+        gust,
+        initial: InitialConditions::default(),
+        gimbal_pulse: None,
+    }
 }
 
 pub fn gust(peak: f64, start: f64, duration: f64) -> Option<Gust> {
-    Some(Gust::OneMinusCosine { peak_velocity: peak, start, duration })
+    Some(Gust::OneMinusCosine {
+        peak_velocity: peak,
+        start,
+        duration,
+    })
 }
 
 pub fn values<'a>(r: &'a TimeResponse, name: &str) -> &'a [f64] {
-    &r.channel(name).unwrap_or_else(|| panic!("channel {name} exists")).values
+    &r.channel(name)
+        .unwrap_or_else(|| panic!("channel {name} exists"))
+        .values
 }
 
 pub fn peak(v: &[f64]) -> f64 {
@@ -48,20 +60,29 @@ pub fn peak(v: &[f64]) -> f64 {
 
 /// max |a − b| / max |b|.
 pub fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
-    let diff = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let diff = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
     diff / peak(b)
 }
 
 /// Complex poles of a linear model, (re, im), sorted by imaginary part then real part.
 pub fn sorted_poles(sys: &clusterflex_lti::StateSpace) -> Vec<(f64, f64)> {
-    let mut p: Vec<(f64, f64)> = clusterflex_lti::poles(sys).expect("poles").iter().map(|p| (p.re, p.im)).collect();
+    let mut p: Vec<(f64, f64)> = clusterflex_lti::poles(sys)
+        .expect("poles")
+        .iter()
+        .map(|p| (p.re, p.im))
+        .collect();
     p.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.total_cmp(&b.0)));
     p
 }
 
 /// Roots of a real polynomial (coefficients highest power first) as the poles of 1/P(s).
 pub fn roots(coefficients: &[f64]) -> Vec<(f64, f64)> {
-    let sys = clusterflex_lti::StateSpace::from_transfer_function(&[1.0], coefficients, "u", "y").expect("proper");
+    let sys = clusterflex_lti::StateSpace::from_transfer_function(&[1.0], coefficients, "u", "y")
+        .expect("proper");
     sorted_poles(&sys)
 }
 
@@ -79,7 +100,11 @@ pub fn poly_mul(a: &[f64], b: &[f64]) -> Vec<f64> {
 /// Polynomial sum, highest power first.
 pub fn poly_add(a: &[f64], b: &[f64]) -> Vec<f64> {
     let n = a.len().max(b.len());
-    let pad = |p: &[f64]| -> Vec<f64> { std::iter::repeat_n(0.0, n - p.len()).chain(p.iter().copied()).collect() };
+    let pad = |p: &[f64]| -> Vec<f64> {
+        std::iter::repeat_n(0.0, n - p.len())
+            .chain(p.iter().copied())
+            .collect()
+    };
     pad(a).iter().zip(pad(b)).map(|(x, y)| x + y).collect()
 }
 
@@ -90,7 +115,10 @@ pub fn poly_scale(a: &[f64], c: f64) -> Vec<f64> {
 /// Determinant of a 3×3 matrix of polynomials.
 pub fn det3(m: &[[Vec<f64>; 3]; 3]) -> Vec<f64> {
     let minor = |r1: usize, r2: usize, c1: usize, c2: usize| {
-        poly_add(&poly_mul(&m[r1][c1], &m[r2][c2]), &poly_scale(&poly_mul(&m[r1][c2], &m[r2][c1]), -1.0))
+        poly_add(
+            &poly_mul(&m[r1][c1], &m[r2][c2]),
+            &poly_scale(&poly_mul(&m[r1][c2], &m[r2][c1]), -1.0),
+        )
     };
     let t0 = poly_mul(&m[0][0], &minor(1, 2, 1, 2));
     let t1 = poly_scale(&poly_mul(&m[0][1], &minor(1, 2, 0, 2)), -1.0);
@@ -101,12 +129,27 @@ pub fn det3(m: &[[Vec<f64>; 3]; 3]) -> Vec<f64> {
 /// Strip leading zeros (|c| below `tiny` × the largest coefficient).
 pub fn trim(p: &[f64]) -> Vec<f64> {
     let big = p.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-    let start = p.iter().position(|x| x.abs() > 1e-14 * big).unwrap_or(p.len() - 1);
+    let start = p
+        .iter()
+        .position(|x| x.abs() > 1e-14 * big)
+        .unwrap_or(p.len() - 1);
     p[start..].to_vec()
 }
 
-pub fn rigid_options(control: ControlKind, slosh: bool, aero: bool, thrust: bool) -> DynamicsOptions {
-    DynamicsOptions { n_modes: 0, control, slosh, aero, thrust, ..DynamicsOptions::default() }
+pub fn rigid_options(
+    control: ControlKind,
+    slosh: bool,
+    aero: bool,
+    thrust: bool,
+) -> DynamicsOptions {
+    DynamicsOptions {
+        n_modes: 0,
+        control,
+        slosh,
+        aero,
+        thrust,
+        ..DynamicsOptions::default()
+    }
 }
 
 /// A small cluster: 30 m core and two 15 m boosters on elastic connections, a tank with slosh in every
