@@ -863,8 +863,22 @@ pub fn margins_of(cm: &CoupledModel, criteria: &LoopCriteria) -> Result<MarginsR
             .map(|(m, _)| *m)
             .min_by(|a, b| a.margin_deg.total_cmp(&b.margin_deg)),
     };
+    // lti takes poles within ORIGIN_TOLERANCE·scale of 0 as origin poles (scale: the largest pole modulus or
+    // the grid top) and indents around them; RV-1's slow open-loop drift divergence (0.027 1/s) must stay
+    // outside that disc, so the Nyquist base grid stops at the largest pole modulus.
+    let largest = plain
+        .iter()
+        .map(|p| p.natural_frequency)
+        .fold(0.0, f64::max);
+    let nyquist_grid: Vec<f64> = grid.iter().copied().filter(|&w| w <= largest).collect();
+    let nyquist_grid = if nyquist_grid.len() >= 2 {
+        nyquist_grid
+    } else {
+        grid.clone()
+    };
     let nyquist =
-        nyquist_closed_loop_unstable_count(|s| channel.transfer(s), &plain, &grid).map_err(lti)?;
+        nyquist_closed_loop_unstable_count(|s| channel.transfer(s), &plain, &nyquist_grid)
+            .map_err(lti)?;
     let closed_poles = poles(&linear_model(cm)).map_err(lti)?;
     let scale = closed_poles
         .iter()
