@@ -128,7 +128,6 @@ pub struct RigidBodyGains {
 pub fn default_gains(cm: &CoupledModel) -> Result<RigidBodyGains, DynamicsError> {
     let inertia = cm.total_pitch_inertia();
     let cg = cm.total_cg_x();
-    let n_alpha: f64 = cm.aero.iter().map(|p| p.normal_force_slope).sum();
     let n_alpha_arm: f64 = cm
         .aero
         .iter()
@@ -148,7 +147,6 @@ pub fn default_gains(cm: &CoupledModel) -> Result<RigidBodyGains, DynamicsError>
             reason: "the gimballed thrust does not act aft of the CG",
         });
     }
-    let _ = n_alpha;
     let mu_c = t_c_arm / inertia;
     let loop_frequency =
         (DEFAULT_LOOP_FREQUENCY_FACTOR * mu_alpha.max(0.0).sqrt()).max(MIN_LOOP_FREQUENCY);

@@ -7,6 +7,25 @@
 //! state space of the time slice) and [`simulate_linear`], or [`simulate_nonlinear`]. Both solvers use
 //! one set of equations: the linear model is their first-order expansion. No IO: results are typed
 //! values ([`TimeResponse`]). Equations, frames, signs and assumptions: `docs/dynamics.md`.
+//!
+//! ```
+//! use clusterflex_dynamics::*;
+//! let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/rv1.toml")).unwrap();
+//! let vehicle = clusterflex_model::parse_vehicle(&text, "rv1.toml").unwrap();
+//! let options = DynamicsOptions { n_modes: 6, ..DynamicsOptions::for_vehicle(&vehicle) };
+//! let cm = coupled_model(&vehicle, &options).unwrap();
+//! let sys = linear_model(&cm);
+//! assert_eq!(sys.input_names, ["wind", "gimbal_command"]);
+//! // The default PD loop stabilizes RV-1 (the drift position itself is neutral: one zero pole).
+//! let poles = clusterflex_lti::poles(&sys).unwrap();
+//! assert!(poles.iter().all(|p| p.re < 0.0 || p.natural_frequency < 1e-8));
+//! let scenario = vehicle.scenario.clone().unwrap(); // 1-cosine gust, 10 m/s, 1 s
+//! let response = simulate_linear(&cm, &scenario).unwrap();
+//! let alpha = response.channel("angle_of_attack").unwrap();
+//! let peak = alpha.values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+//! // Near atan(10 / 480) = 0.0208 rad, within the attitude loop's response.
+//! assert!((peak - 0.0208).abs() < 0.005, "{peak}");
+//! ```
 #![deny(missing_docs)]
 
 mod control;

@@ -372,7 +372,7 @@ pub fn coupled_model(
         .collect();
     cm.attitude_sensor = cm.modal_point(vehicle, 0, vehicle.sensors.attitude_core_x);
     cm.rate_gyro = cm.modal_point(vehicle, 0, vehicle.sensors.rate_gyro_core_x);
-    cm.connections = connection_points(vehicle, &cm, options.damping);
+    cm.connections = connection_points(&cm, options.damping);
     for c in &cm.connections {
         for i in 0..n_modes {
             for j in 0..n_modes {
@@ -453,7 +453,7 @@ fn deformation_inertia(vehicle: &Vehicle, cm: &CoupledModel, liquid: &[LiquidLoa
     g
 }
 
-fn connection_points(vehicle: &Vehicle, cm: &CoupledModel, damping: bool) -> Vec<ConnectionPoint> {
+fn connection_points(cm: &CoupledModel, damping: bool) -> Vec<ConnectionPoint> {
     cm.beam
         .connections
         .iter()
@@ -461,7 +461,6 @@ fn connection_points(vehicle: &Vehicle, cm: &CoupledModel, damping: bool) -> Vec
         .map(|l| {
             let booster = cm.mode_shape(l.booster, l.booster_x).0;
             let core = cm.mode_shape(0, l.core_x).0;
-            let _ = vehicle;
             ConnectionPoint {
                 name: l.name.clone(),
                 relative_shape: booster.iter().zip(&core).map(|(b, c)| b - c).collect(),

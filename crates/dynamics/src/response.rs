@@ -231,7 +231,7 @@ impl ScenarioInputs<'_> {
     }
 }
 
-/// Outputs at the sample times `t`: exact for a wind linear between samples and for the gimbal pulse,
+/// Output histories (one per output of `sys`, at the sample times `t`): exact for a wind linear between samples and for the gimbal pulse,
 /// whose edges split the run into segments of constant command (an edge between samples gets its own
 /// short step), so no edge is smeared over an output step.
 fn linear_outputs(
@@ -254,7 +254,7 @@ fn linear_outputs(
     // Samples within round-off of an edge count as on it.
     let on_grid = |x: f64| (x / step).round() * step;
     let near = |a: f64, b: f64| (a - b).abs() <= 1e-9 * step;
-    let mut out: Vec<Vec<f64>> = Vec::with_capacity(t.len());
+    let mut out: Vec<Vec<f64>> = vec![Vec::with_capacity(t.len()); sys.n_outputs()];
     let (mut x, mut t_now) = (x0, 0.0);
     let mut next = 0;
     for &edge in &edges {
@@ -280,9 +280,9 @@ fn linear_outputs(
             } else {
                 n_new
             };
-            out.extend(
-                (0..keep).map(|k| (0..r.outputs.nrows()).map(|i| r.outputs[(i, k)]).collect()),
-            );
+            for (row, values) in out.iter_mut().enumerate() {
+                values.extend((0..keep).map(|k| r.outputs[(row, k)]));
+            }
             x = (0..x.len()).map(|i| r.states[(i, n_new - 1)]).collect();
             t_now = on_grid(t[last]);
             next += keep;
@@ -319,16 +319,15 @@ pub fn simulate_linear(
         x0[n_q + lay.slosh(k)] = v;
     }
     let inputs = ScenarioInputs::of(scenario);
-    let outputs = linear_outputs(&sys, scenario, &inputs, &t, x0)?;
-    let units = output_units(cm);
+    let mut outputs = linear_outputs(&sys, scenario, &inputs, &t, x0)?;
     let channels = sys
         .output_names
         .iter()
         .enumerate()
         .map(|(row, name)| Channel {
             name: name.clone(),
-            unit: units(name),
-            values: outputs.iter().map(|y| y[row]).collect(),
+            unit: unit_of(name),
+            values: std::mem::take(&mut outputs[row]),
         })
         .collect();
     Ok(TimeResponse {
@@ -343,23 +342,21 @@ pub fn simulate_linear(
     })
 }
 
-fn output_units(cm: &CoupledModel) -> impl Fn(&str) -> String + '_ {
-    |name: &str| {
-        let unit = match name {
-            "pitch" | "angle_of_attack" | "gimbal" => "rad",
-            "pitch_rate" => "rad/s",
-            n if n.starts_with("modal_") => "√kg m",
-            n if n.starts_with("energy_") => "J",
-            "momentum_x" | "momentum_y" => "kg m/s",
-            "angular_momentum" => "kg m²/s",
-            _ => "m",
-        };
-        let _ = cm;
-        unit.to_string()
-    }
+/// SI unit of an output channel.
+fn unit_of(name: &str) -> String {
+    let unit = match name {
+        "pitch" | "angle_of_attack" | "gimbal" => "rad",
+        "pitch_rate" => "rad/s",
+        n if n.starts_with("modal_") => "√kg m",
+        n if n.starts_with("energy_") => "J",
+        "momentum_x" | "momentum_y" => "kg m/s",
+        "angular_momentum" => "kg m²/s",
+        _ => "m",
+    };
+    unit.to_string()
 }
 
-/// Initial nonlinear state: on the reference path, at the time slice's speed along it.
+/// Initial nonlinear state: on the reference path, at the time slice's speed along it, turning with it.
 fn initial_state(cm: &CoupledModel, ic: &Initial) -> Vec<f64> {
     let lay = NlLayout::of(cm);
     let n_q = lay.n_q();
@@ -369,7 +366,8 @@ fn initial_state(cm: &CoupledModel, ic: &Initial) -> Vec<f64> {
     y[2] = gamma + ic.pitch;
     y[n_q] = v * gamma.cos();
     y[n_q + 1] = v * gamma.sin();
-    y[n_q + 2] = ic.pitch_rate;
+    // The attitude starts turning with the reference path (γ̇ = −g cos γ / V; 0 without gravity).
+    y[n_q + 2] = ic.pitch_rate - cm.flight.gravity * gamma.cos() / v;
     for &(i, x, rate) in &ic.modal {
         y[3 + i] = x;
         y[n_q + 3 + i] = rate;
@@ -682,7 +680,6 @@ fn nonlinear_channels(
     inputs: &ScenarioInputs,
     invariants: bool,
 ) -> Vec<Channel> {
-    let units = output_units(cm);
     let mut names: Vec<String> = cm
         .body_names
         .iter()
@@ -719,7 +716,7 @@ fn nonlinear_channels(
         .into_iter()
         .enumerate()
         .map(|(j, name)| Channel {
-            unit: units(&name),
+            unit: unit_of(&name),
             values: rows.iter().map(|r| r[j]).collect(),
             name,
         })
@@ -740,7 +737,6 @@ fn sample_outputs(
 ) -> Vec<f64> {
     let k = Kinematics::new(cm, y);
     let lay = k.lay;
-    let n_q = lay.n_q();
     let eta = k.eta();
     let mut out: Vec<f64> = cm.noses.iter().map(|p| dot(&p.shape, eta)).collect();
     out.extend((0..cm.slosh.len()).map(|i| y[lay.slosh(i)]));
@@ -817,6 +813,5 @@ fn sample_outputs(
             angular,
         ]);
     }
-    let _ = n_q;
     out
 }

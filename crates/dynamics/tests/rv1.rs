@@ -102,3 +102,30 @@ fn rv1_gust_response_peaks() {
         assert!(p("vertex_core") > 0.0 && p("vertex_core") < 0.05);
     }
 }
+
+#[test]
+fn with_gravity_the_controlled_vehicle_follows_the_gravity_turn_reference() {
+    let vehicle = rv1();
+    let options = DynamicsOptions {
+        gravity: true,
+        n_modes: 4,
+        ..DynamicsOptions::for_vehicle(&vehicle)
+    };
+    let cm = coupled_model(&vehicle, &options).unwrap();
+    let sc = scenario(10.0, 0.01, None);
+    let r = simulate_nonlinear(&cm, &sc, &NonlinearSettings::default()).unwrap();
+    let (alpha, pitch, drift) = (
+        peak(values(&r, "angle_of_attack")),
+        peak(values(&r, "pitch")),
+        peak(values(&r, "drift")),
+    );
+    println!("gravity on, no gust, 10 s: |α| ≤ {alpha:.2e} rad, |pitch − γ_r| ≤ {pitch:.2e} rad, |drift| ≤ {drift:.2} m");
+    // A vehicle holding its initial attitude would reach α = g cos γ t / V ≈ 0.11 rad in 10 s; following the
+    // reference turn through the PD loop leaves a tracking error a twentieth of the 10 m/s gust's 0.02 rad.
+    assert!(
+        alpha < 1e-3 && pitch < 1e-3,
+        "α {alpha:.2e}, pitch {pitch:.2e}"
+    );
+    // The path stays within a few metres of the reference (the tracking error times a t²/2 ≈ 3 m).
+    assert!(drift < 3.0, "drift {drift:.2} m");
+}
