@@ -1,58 +1,14 @@
 //! `linearize`, `poles` and `margins`: the frequency-domain commands (argument parsing, IO and printing;
 //! the work is in `clusterflex::frequency`).
 
-use crate::{load_vehicle, write_out, ControlArg, OnOff, StructureArgs};
+use crate::{write_out, ControlArg, VariantArgs};
 use anyhow::{Context, Result};
 use clap::Args;
-use clusterflex::dynamics::{ControlKind, DynamicsOptions, DEFAULT_N_MODES};
 use clusterflex::frequency::{
     linear_model_files, linear_model_summary, margins_files, margins_json, margins_table,
     poles_json, poles_table, run_linearize, run_margins, run_poles, LoopCriteria,
 };
-use clusterflex::model::Vehicle;
-use std::path::{Path, PathBuf};
-
-/// The model-variant flags shared with `simulate`: structure, slosh, elastic modes.
-#[derive(Args)]
-pub(crate) struct VariantArgs {
-    #[command(flatten)]
-    structure: StructureArgs,
-    /// Slosh masses on, or liquid frozen.
-    #[arg(long, value_enum, default_value_t = OnOff::On)]
-    slosh: OnOff,
-    /// Elastic modes kept.
-    #[arg(long = "modes", default_value_t = DEFAULT_N_MODES)]
-    n_modes: usize,
-}
-
-impl VariantArgs {
-    /// Load the vehicle, apply the mesh override and build the dynamics options.
-    pub(crate) fn load(
-        &self,
-        path: &Path,
-        control: ControlArg,
-    ) -> Result<(Vehicle, DynamicsOptions)> {
-        let mut vehicle = load_vehicle(path)?;
-        self.structure.apply(&mut vehicle)?;
-        let options = DynamicsOptions {
-            kind: self.structure.kind(),
-            connection: self.structure.connection(),
-            slosh: matches!(self.slosh, OnOff::On),
-            control: control_kind(control),
-            n_modes: self.n_modes,
-            ..DynamicsOptions::for_vehicle(&vehicle)
-        };
-        Ok((vehicle, options))
-    }
-}
-
-/// The `--control` flag as the dynamics stage's kind.
-pub(crate) fn control_kind(control: ControlArg) -> ControlKind {
-    match control {
-        ControlArg::Pd => ControlKind::Pd,
-        ControlArg::Off => ControlKind::Off,
-    }
-}
+use std::path::PathBuf;
 
 #[derive(Args)]
 pub(crate) struct LinearizeArgs {

@@ -131,10 +131,7 @@ struct SimulateArgs {
     /// Vehicle description (TOML, or JSON with the same fields).
     vehicle: PathBuf,
     #[command(flatten)]
-    structure: StructureArgs,
-    /// Slosh masses on, or liquid frozen.
-    #[arg(long, value_enum, default_value_t = OnOff::On)]
-    slosh: OnOff,
+    variant: VariantArgs,
     /// Attitude control: PD, or open loop.
     #[arg(long, value_enum, default_value_t = ControlArg::Pd)]
     control: ControlArg,
@@ -150,11 +147,50 @@ struct SimulateArgs {
     /// Simulated time, s (default: the file's scenario).
     #[arg(long)]
     duration: Option<f64>,
+    #[command(flatten)]
+    output: OutputArgs,
+}
+
+/// The model-variant flags shared with `simulate`: structure, slosh, elastic modes.
+#[derive(Args)]
+pub(crate) struct VariantArgs {
+    #[command(flatten)]
+    structure: StructureArgs,
+    /// Slosh masses on, or liquid frozen.
+    #[arg(long, value_enum, default_value_t = OnOff::On)]
+    slosh: OnOff,
     /// Elastic modes kept.
     #[arg(long = "modes", default_value_t = clusterflex::dynamics::DEFAULT_N_MODES)]
     n_modes: usize,
-    #[command(flatten)]
-    output: OutputArgs,
+}
+
+impl VariantArgs {
+    /// Load the vehicle, apply the mesh override and build the dynamics options.
+    pub(crate) fn load(
+        &self,
+        path: &Path,
+        control: ControlArg,
+    ) -> Result<(Vehicle, DynamicsOptions)> {
+        let mut vehicle = load_vehicle(path)?;
+        self.structure.apply(&mut vehicle)?;
+        let options = DynamicsOptions {
+            kind: self.structure.kind(),
+            connection: self.structure.connection(),
+            slosh: matches!(self.slosh, OnOff::On),
+            control: control_kind(control),
+            n_modes: self.n_modes,
+            ..DynamicsOptions::for_vehicle(&vehicle)
+        };
+        Ok((vehicle, options))
+    }
+}
+
+/// The `--control` flag as the dynamics stage's kind.
+pub(crate) fn control_kind(control: ControlArg) -> ControlKind {
+    match control {
+        ControlArg::Pd => ControlKind::Pd,
+        ControlArg::Off => ControlKind::Off,
+    }
 }
 
 #[derive(Args)]
@@ -283,19 +319,7 @@ fn slosh(args: &SloshArgs) -> Result<()> {
 }
 
 fn simulate(args: &SimulateArgs) -> Result<()> {
-    let mut vehicle = load_vehicle(&args.vehicle)?;
-    args.structure.apply(&mut vehicle)?;
-    let options = DynamicsOptions {
-        kind: args.structure.kind(),
-        connection: args.structure.connection(),
-        slosh: matches!(args.slosh, OnOff::On),
-        control: match args.control {
-            ControlArg::Pd => ControlKind::Pd,
-            ControlArg::Off => ControlKind::Off,
-        },
-        n_modes: args.n_modes,
-        ..DynamicsOptions::for_vehicle(&vehicle)
-    };
+    let (vehicle, options) = args.variant.load(&args.vehicle, args.control)?;
     let solver = if args.nonlinear {
         Solver::Nonlinear(NonlinearSettings::with_tolerance(args.tolerance))
     } else {

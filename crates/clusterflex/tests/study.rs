@@ -82,7 +82,7 @@ fn rv1_study_produces_every_figure_table_and_valid_metrics_and_renders() {
     .unwrap();
     // One inline SVG per comparison, plus the two mode-shape figures.
     assert_eq!(html.matches("<svg").count(), COMPARISONS.len() + 2);
-    assert!(html.matches("<table").count() >= COMPARISONS.len() + 1);
+    assert!(html.matches("<table").count() > COMPARISONS.len());
 
     let dir = temp_dir("study");
     write_tree(&dir, &files, false).unwrap();
