@@ -6,6 +6,7 @@
 //! liquid frozen; on: slosh masses). The excitation is the file's scenario. The linear model of the time
 //! slice is integrated exactly, so the comparisons carry no integration error.
 
+use crate::frequency::margins_section;
 use crate::modes::{mode_shapes_figure, run_modes, ModesRequest, ModesRun};
 use crate::simulate::{
     run_simulation, simulation_csv, JobError, SimulateRequest, SimulationRun, Solver,
@@ -221,6 +222,8 @@ pub struct StudyRun {
     pub runs: Vec<SimulationRun>,
     /// The metrics of every comparison.
     pub metrics: MetricsDocument,
+    /// The attitude-loop margins of the full model (multi-beam, slosh), rigid and elastic connections.
+    pub margins: Vec<Section>,
 }
 
 fn options_of(vehicle: &Vehicle, v: &Variant) -> DynamicsOptions {
@@ -285,6 +288,20 @@ pub fn run_study(
     );
     let runs = runs?;
     let [modes_rigid, modes_elastic, modes_single] = modes?;
+    let margins = ["multi_rigid_slosh", "multi_elastic_slosh"]
+        .par_iter()
+        .map(|key| {
+            let v = VARIANTS.iter().find(|v| v.key == *key).expect("a known variant");
+            let mut section = margins_section(vehicle, &options_of(vehicle, v))?;
+            section.heading = format!("Stability margins: {}", v.label);
+            for block in &mut section.blocks {
+                if let Block::Figure { name, .. } = block {
+                    *name = format!("{name}_{key}");
+                }
+            }
+            Ok(section)
+        })
+        .collect::<Result<Vec<_>, JobError>>()?;
     let metrics = metrics_document(vehicle, &runs, &modes_rigid);
     Ok(StudyRun {
         modes_rigid,
@@ -292,6 +309,7 @@ pub fn run_study(
         modes_single,
         runs,
         metrics,
+        margins,
     })
 }
 
@@ -587,6 +605,7 @@ pub fn study_report(vehicle: &Vehicle, study: &StudyRun) -> Report {
     for (spec, record) in COMPARISONS.iter().zip(&study.metrics.comparisons) {
         sections.push(comparison_section(vehicle, spec, record, &study.runs));
     }
+    sections.extend(study.margins.iter().cloned());
     Report {
         title: format!("clusterflex study: {}", vehicle.name),
         sections,
