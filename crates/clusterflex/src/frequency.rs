@@ -126,6 +126,7 @@ pub fn run_linearize(
     vehicle: &Vehicle,
     options: &DynamicsOptions,
 ) -> Result<LinearizeRun, JobError> {
+    crate::use_sequential_kernels();
     let model = coupled_model(vehicle, options)?;
     let system = linear_model(&model);
     Ok(LinearizeRun { model, system })
@@ -397,6 +398,7 @@ pub fn poles_of(
 /// Builds the coupled model of `options` and characterizes its poles. With PD control the vehicle needs
 /// a gimballed engine with thrust ([`JobError::NoAttitudeLoop`] otherwise).
 pub fn run_poles(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<PolesRun, JobError> {
+    crate::use_sequential_kernels();
     if options.control == ControlKind::Pd {
         check_gimbal(vehicle, options)?;
     }
@@ -916,6 +918,7 @@ pub fn run_margins(
     options: &DynamicsOptions,
     criteria: &LoopCriteria,
 ) -> Result<MarginsRun, JobError> {
+    crate::use_sequential_kernels();
     check_criteria(criteria)?;
     let options = DynamicsOptions {
         control: ControlKind::Pd,

@@ -20,3 +20,13 @@ pub mod modes;
 pub mod simulate;
 pub mod study;
 pub mod tanks;
+
+/// Make faer's linear-algebra kernels single-threaded (every job entry point calls this).
+///
+/// clusterflex runs independent variants in parallel (rayon), and its matrices are small (tens to a few
+/// thousand unknowns), where faer's own threads only add overhead: DEPENDENCIES.md measured single-threaded
+/// faster below n ≈ 1000 on this 2-core machine. diffsol turns on faer's `rayon` feature, which makes
+/// parallel kernels faer's default, so the default has to be set back here.
+pub fn use_sequential_kernels() {
+    faer::set_global_parallelism(faer::Par::Seq);
+}

@@ -32,6 +32,7 @@ pub struct ModesRun {
 
 /// Build the structure with frozen liquid and solve its free–free modes.
 pub fn run_modes(vehicle: &Vehicle, request: ModesRequest) -> Result<ModesRun, StructureError> {
+    crate::use_sequential_kernels();
     let options = StructureOptions {
         connection: request.connection,
         ..StructureOptions::frozen(vehicle, request.kind)

@@ -95,6 +95,7 @@ pub fn run_simulation(
     vehicle: &Vehicle,
     request: &SimulateRequest,
 ) -> Result<SimulationRun, JobError> {
+    crate::use_sequential_kernels();
     let scenario = scenario_of(vehicle, request.duration)?;
     let model = coupled_model(vehicle, &request.options)?;
     let response = match request.solver {

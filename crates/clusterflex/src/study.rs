@@ -242,6 +242,7 @@ pub fn run_study(
     vehicle: &Vehicle,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<StudyRun, JobError> {
+    crate::use_sequential_kernels();
     let total = VARIANTS.len() + 3;
     let done = std::sync::atomic::AtomicUsize::new(0);
     let tick = || {
@@ -291,7 +292,10 @@ pub fn run_study(
     let margins = ["multi_rigid_slosh", "multi_elastic_slosh"]
         .par_iter()
         .map(|key| {
-            let v = VARIANTS.iter().find(|v| v.key == *key).expect("a known variant");
+            let v = VARIANTS
+                .iter()
+                .find(|v| v.key == *key)
+                .expect("a known variant");
             let mut section = margins_section(vehicle, &options_of(vehicle, v))?;
             section.heading = format!("Stability margins: {}", v.label);
             for block in &mut section.blocks {

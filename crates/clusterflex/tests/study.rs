@@ -83,8 +83,14 @@ fn rv1_study_produces_every_figure_table_and_valid_metrics_and_renders() {
     // One inline SVG per comparison, the two mode-shape figures, and Bode and Nichols charts of two loops.
     assert_eq!(html.matches("<svg").count(), COMPARISONS.len() + 2 + 4);
     assert_eq!(study.margins.len(), 2);
-    for name in ["margins_bode_multi_rigid_slosh", "margins_nichols_multi_elastic_slosh"] {
-        assert!(names.contains(&format!("figures/{name}.svg").as_str()), "missing {name}");
+    for name in [
+        "margins_bode_multi_rigid_slosh",
+        "margins_nichols_multi_elastic_slosh",
+    ] {
+        assert!(
+            names.contains(&format!("figures/{name}.svg").as_str()),
+            "missing {name}"
+        );
     }
     assert!(html.matches("<table").count() > COMPARISONS.len());
 
