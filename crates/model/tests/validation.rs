@@ -4,7 +4,8 @@
 use clusterflex_model::{mass_properties, parse_vehicle};
 
 const RV1_TOML: &str = include_str!("../../../examples/rv1.toml");
-const RV1_JSON: &str = include_str!("../../../../shared/reference/rv1.json");
+/// A byte-for-byte copy of shared/reference/rv1.json, bundled so the tests need nothing outside the repository.
+const RV1_JSON: &str = include_str!("../../../examples/rv1.json");
 
 #[test]
 fn rv1_toml_and_json_describe_the_same_vehicle() {
