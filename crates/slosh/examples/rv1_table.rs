@@ -16,7 +16,7 @@ const N_MODES: usize = 2;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let default = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/reference/rv1.json"
+        "/../../examples/rv1.json"
     );
     let path = std::env::args()
         .nth(1)
