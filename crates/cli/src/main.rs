@@ -46,7 +46,7 @@ enum Command {
     Margins(frequency::MarginsArgs),
     /// Every comparison of Xu et al. (2020) on one vehicle, as a report.
     Study(StudyArgs),
-    /// Time the modal solution on RV-1 (a benchmark, not a test).
+    /// Time every stage on RV-1 against its target (a benchmark, not a test).
     Bench {
         /// Vehicle description to time (default: examples/rv1.toml).
         #[arg(default_value = "examples/rv1.toml")]
