@@ -3,6 +3,7 @@
 //! M(q) q̈ = f(q, q̇, t) is assembled and solved at every right-hand-side evaluation.
 
 use crate::model::{CoupledModel, ModalPoint};
+use clusterflex_structure::{element, eval_row};
 use nalgebra::{DMatrix, DVector};
 
 /// The reference path: a point with the vehicle's axial acceleration a along its path and gravity,
@@ -150,87 +151,87 @@ impl<'a> Kinematics<'a> {
 
 /// A mass point in body-frame coordinates (A along e₁, B along e₂, from the structure CG) with the
 /// partial derivatives the Lagrangian needs.
-pub(crate) struct PointBody {
+pub(crate) struct PointBody<'m> {
     pub mass: f64,
     pub a: f64,
     pub b: f64,
     pub a_rate: f64,
     pub b_rate: f64,
-    /// (index in q, ∂A/∂q_j, ∂B/∂q_j) for the internal coordinates η, s.
-    pub grad: Vec<(usize, f64, f64)>,
+    /// φ and φ′ of its structure point: ∂A/∂η = `grad_a` φ′, ∂B/∂η = φ + `grad_b` φ′.
+    pub shape: &'m [f64],
+    pub slope: &'m [f64],
+    pub grad_a: f64,
+    pub grad_b: f64,
+    /// Its own coordinate (slosh masses): (index in q, ∂A/∂s, ∂B/∂s).
+    pub own: Option<(usize, f64, f64)>,
     /// (∂A/∂δ, ∂B/∂δ).
     pub grad_delta: [f64; 2],
     /// Velocity-product parts of Ä and B̈.
     pub accel_velocity: [f64; 2],
-    /// Own pitch inertia about its CG (engine masses), kg m², and its angle's gradient (ϑ: 1, η: −φ′).
+    /// Own pitch inertia about its CG (engine masses), kg m²; its angle's gradient is ϑ: 1, η: −φ′.
     pub rotary: Option<f64>,
-    pub slope: Vec<f64>,
 }
 
 /// Every mass point (slosh masses, then moving engine masses) at this state.
-pub(crate) fn point_bodies(cm: &CoupledModel, k: &Kinematics, delta_rate: f64) -> Vec<PointBody> {
+pub(crate) fn point_bodies<'m>(
+    cm: &'m CoupledModel,
+    k: &'m Kinematics,
+    delta_rate: f64,
+) -> impl Iterator<Item = PointBody<'m>> + 'm {
     let lay = k.lay;
     let y = k.y;
     let n_q = lay.n_q();
-    let mut out = Vec::with_capacity(cm.slosh.len() + cm.engines.len());
-    for (idx, sp) in cm.slosh.iter().enumerate() {
+    let slosh = cm.slosh.iter().enumerate().map(move |(idx, sp)| {
         let is = lay.slosh(idx);
         let (s, s_rate) = (y[is], y[n_q + is]);
         let [w, wp, w_rate, wp_rate] = k.deflection(&sp.point);
-        let mut grad: Vec<(usize, f64, f64)> = (0..lay.n_modes)
-            .map(|i| (3 + i, s * sp.point.slope[i], sp.point.shape[i]))
-            .collect();
-        grad.push((is, wp, 1.0));
-        out.push(PointBody {
+        PointBody {
             mass: sp.mass,
             a: sp.point.arm + s * wp,
             b: w + s,
             a_rate: s_rate * wp + s * wp_rate,
             b_rate: w_rate + s_rate,
-            grad,
+            shape: &sp.point.shape,
+            slope: &sp.point.slope,
+            grad_a: s,
+            grad_b: 0.0,
+            own: Some((is, wp, 1.0)),
             grad_delta: [0.0, 0.0],
             accel_velocity: [2.0 * s_rate * wp_rate, 0.0],
             rotary: None,
-            slope: Vec::new(),
-        });
-    }
+        }
+    });
     let delta = k.gimbal(cm);
-    for eng in &cm.engines {
-        let Some(mm) = eng.moving_mass else { continue };
+    let engines = cm.engines.iter().filter_map(move |eng| {
+        let mm = eng.moving_mass?;
         let [w, wp, w_rate, wp_rate] = k.deflection(&eng.point);
         let beta = delta - wp;
         let beta_rate = delta_rate - wp_rate;
         let (sb, cb) = beta.sin_cos();
         let l = mm.cg_offset;
-        let grad = (0..lay.n_modes)
-            .map(|i| {
-                (
-                    3 + i,
-                    -eng.point.slope[i] * l * sb,
-                    eng.point.shape[i] + eng.point.slope[i] * l * cb,
-                )
-            })
-            .collect();
-        out.push(PointBody {
+        Some(PointBody {
             mass: mm.mass,
             a: eng.point.arm - l * cb,
             b: w - l * sb,
             a_rate: l * sb * beta_rate,
             b_rate: w_rate - l * cb * beta_rate,
-            grad,
+            shape: &eng.point.shape,
+            slope: &eng.point.slope,
+            grad_a: -l * sb,
+            grad_b: l * cb,
+            own: None,
             grad_delta: [l * sb, -l * cb],
             accel_velocity: [
                 l * cb * beta_rate * beta_rate,
                 l * sb * beta_rate * beta_rate,
             ],
             rotary: Some(mm.inertia_about_cg),
-            slope: eng.point.slope.clone(),
-        });
-    }
-    out
+        })
+    });
+    slosh.chain(engines)
 }
 
-impl PointBody {
+impl PointBody<'_> {
     /// Inertial velocity of the point.
     pub fn velocity(&self, k: &Kinematics) -> [f64; 2] {
         let v = k.cg_velocity();
@@ -247,7 +248,7 @@ impl PointBody {
     }
     /// Angular velocity of its own rotation (engine masses), rad/s.
     pub fn angular_rate(&self, k: &Kinematics, delta_rate: f64) -> f64 {
-        k.pitch_rate() - dot(&self.slope, k.eta_rate()) + delta_rate
+        k.pitch_rate() - dot(self.slope, k.eta_rate()) + delta_rate
     }
 }
 
@@ -339,29 +340,138 @@ pub(crate) fn actuator(cm: &CoupledModel, k: &Kinematics, command_input: f64) ->
     }
 }
 
-/// Data of the model laid out for the right-hand side: per aerodynamic point its arm, force slope and
-/// modal rows (φ then φ′, contiguous), G and the connection damping.
-pub(crate) struct AeroTable {
-    pub rows: Vec<f64>,
-    pub arm: Vec<f64>,
-    pub force_slope: Vec<f64>,
-    pub deformation_inertia: DMatrix<f64>,
-    pub connection_damping: DMatrix<f64>,
+/// The model's data laid out for the right-hand side.
+///
+/// The aerodynamic quadrature is evaluated in nodal form: its points come in fours, one Gauss rule per
+/// piece of a mesh element, and a point's w, w′ and ẇ are the Hermite interpolation of its element's
+/// nodal DOFs (w and θ of both nodes), whose modal values are taken once per evaluation. The normal
+/// forces are gathered back onto those nodal DOFs and projected onto the modes once. It is the same
+/// quadrature as with each point's own modal rows (which are these interpolations), with 16 instead of
+/// 4 n multiply-adds per point.
+pub(crate) struct RhsTables {
+    /// Modal values of the nodal DOFs the quadrature touches, mode-major: `[i * n_slots + k]`, m/√kg
+    /// (w) or rad/√kg (θ).
+    nodal_modes: Vec<f64>,
+    n_slots: usize,
+    /// Per group of four points: the slots of its element (w, θ of the first node, then the second).
+    group_slots: Vec<[usize; 4]>,
+    /// Per group: Hermite coefficients of w (1, m) and of w′ (1/m, 1), `[slot][point]`.
+    shape_coef: Vec<[[f64; 4]; 4]>,
+    slope_coef: Vec<[[f64; 4]; 4]>,
+    /// Per point: arm d, m, and normal force per rad, N/rad.
+    arm: Vec<f64>,
+    force_slope: Vec<f64>,
+    /// G and the connection damping, n × n row-major.
+    deformation_inertia: Vec<f64>,
+    connection_damping: Vec<f64>,
+    /// A moving engine mass makes the system matrix M + e κᵀ unsymmetric.
+    any_rotary: bool,
 }
 
-impl AeroTable {
-    pub fn of(cm: &CoupledModel) -> AeroTable {
+impl RhsTables {
+    pub fn of(cm: &CoupledModel) -> RhsTables {
         let n = cm.n_modes;
-        AeroTable {
-            rows: cm
-                .aero
-                .iter()
-                .flat_map(|p| p.point.shape.iter().chain(&p.point.slope).copied())
-                .collect(),
+        let modes = &cm.basis.modes[..n];
+        let mut slot_of = std::collections::HashMap::new();
+        let mut slot_rows: Vec<Vec<f64>> = Vec::new();
+        let (mut group_slots, mut shape_coef, mut slope_coef) =
+            (Vec::new(), Vec::new(), Vec::new());
+        for (g, group) in cm.aero.chunks(4).enumerate() {
+            assert_eq!(
+                group.len(),
+                4,
+                "aerodynamic points come in Gauss rules of four"
+            );
+            let mut slots = [0; 4];
+            let (mut cs, mut cp) = ([[0.0; 4]; 4], [[0.0; 4]; 4]);
+            for (j, p) in group.iter().enumerate() {
+                let b = p.point.body;
+                let mesh = &cm.beam.bodies[b];
+                // Body station of the point (the nose is at body station 0).
+                let x = p.point.core_x - cm.noses[b].core_x;
+                let nn = mesh.nodes.len();
+                let e = mesh.nodes.partition_point(|&xn| xn <= x).clamp(1, nn - 1) - 1;
+                let h = mesh.nodes[e + 1] - mesh.nodes[e];
+                let xi = (x - mesh.nodes[e]) / h;
+                let (shape, slope) = (element::shape(xi, h), element::shape_slope(xi, h));
+                for (l, (node, dof)) in [(e, 0), (e, 1), (e + 1, 0), (e + 1, 1)]
+                    .into_iter()
+                    .enumerate()
+                {
+                    let slot = *slot_of.entry((b, node, dof)).or_insert_with(|| {
+                        let row = &mesh.dofs[node][dof];
+                        slot_rows.push(modes.iter().map(|m| eval_row(row, &m.shape)).collect());
+                        slot_rows.len() - 1
+                    });
+                    assert!(j == 0 || slots[l] == slot, "group {g} spans one element");
+                    slots[l] = slot;
+                    cs[l][j] = shape[l];
+                    cp[l][j] = slope[l];
+                }
+            }
+            group_slots.push(slots);
+            shape_coef.push(cs);
+            slope_coef.push(cp);
+        }
+        let n_slots = slot_rows.len();
+        let nodal_modes = (0..n)
+            .flat_map(|i| slot_rows.iter().map(move |r| r[i]))
+            .collect();
+        RhsTables {
+            nodal_modes,
+            n_slots,
+            group_slots,
+            shape_coef,
+            slope_coef,
             arm: cm.aero.iter().map(|p| p.point.arm).collect(),
             force_slope: cm.aero.iter().map(|p| p.normal_force_slope).collect(),
-            deformation_inertia: DMatrix::from_row_slice(n, n, &cm.deformation_inertia),
-            connection_damping: DMatrix::from_row_slice(n, n, &cm.connection_damping),
+            deformation_inertia: cm.deformation_inertia.clone(),
+            connection_damping: cm.connection_damping.clone(),
+            any_rotary: cm.engines.iter().any(|e| e.moving_mass.is_some()),
+        }
+    }
+}
+
+/// Buffers of the right-hand side, reused from one evaluation to the next.
+pub(crate) struct Workspace {
+    /// M (upper triangle), n_q × n_q row-major; then its Cholesky factor.
+    m: Vec<f64>,
+    f: Vec<f64>,
+    e: Vec<f64>,
+    j1: Vec<f64>,
+    j2: Vec<f64>,
+    g_eta: Vec<f64>,
+    conn_rate: Vec<f64>,
+    /// Nodal values of w or θ from η and η̇, and the nodal normal forces.
+    nodal: Vec<f64>,
+    nodal_rate: Vec<f64>,
+    nodal_force: Vec<f64>,
+    /// Per aerodynamic point: w, w′, ẇ, then the normal force along e₂.
+    w: Vec<f64>,
+    wp: Vec<f64>,
+    w_rate: Vec<f64>,
+    normal: Vec<f64>,
+}
+
+impl Workspace {
+    pub fn new(cm: &CoupledModel, tables: &RhsTables) -> Workspace {
+        let n_q = NlLayout::of(cm).n_q();
+        let (n, n_p) = (cm.n_modes, tables.arm.len());
+        Workspace {
+            m: vec![0.0; n_q * n_q],
+            f: vec![0.0; n_q],
+            e: vec![0.0; n_q],
+            j1: vec![0.0; n_q],
+            j2: vec![0.0; n_q],
+            g_eta: vec![0.0; n],
+            conn_rate: vec![0.0; n],
+            nodal: vec![0.0; tables.n_slots],
+            nodal_rate: vec![0.0; tables.n_slots],
+            nodal_force: vec![0.0; tables.n_slots],
+            w: vec![0.0; n_p],
+            wp: vec![0.0; n_p],
+            w_rate: vec![0.0; n_p],
+            normal: vec![0.0; n_p],
         }
     }
 }
@@ -375,9 +485,17 @@ pub(crate) fn angle_of(y: f64, x: f64) -> f64 {
         return y.atan2(x);
     }
     let r = y / x;
-    if r.abs() >= 0.05 {
+    if r.abs() >= ATAN_SERIES_LIMIT {
         return r.atan();
     }
+    atan_series(r)
+}
+
+/// |r| below which [`atan_series`] is used.
+const ATAN_SERIES_LIMIT: f64 = 0.05;
+
+/// atan r by its odd Taylor series to the r¹⁵ term (|r| < 0.05).
+fn atan_series(r: f64) -> f64 {
     let r2 = r * r;
     let series = [
         1.0,
@@ -392,40 +510,311 @@ pub(crate) fn angle_of(y: f64, x: f64) -> f64 {
     r * series.iter().rev().fold(0.0, |acc, c| acc * r2 + c)
 }
 
+/// |x| below which [`small_sin_cos`] uses its series.
+const SIN_COS_SERIES_LIMIT: f64 = 1e-3;
+
 /// (sin x, cos x); for |x| < 1e-3 (elastic slopes) by their Taylor series, whose truncation error
 /// x⁵/120 < 1e-17 is below round-off.
 fn small_sin_cos(x: f64) -> (f64, f64) {
-    if x.abs() < 1e-3 {
-        let x2 = x * x;
-        (x * (1.0 - x2 / 6.0), 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0))
+    if x.abs() < SIN_COS_SERIES_LIMIT {
+        sin_cos_series(x)
     } else {
         x.sin_cos()
     }
 }
 
+fn sin_cos_series(x: f64) -> (f64, f64) {
+    let x2 = x * x;
+    (x * (1.0 - x2 / 6.0), 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0))
+}
+
 /// Adds a body-frame force (F₁ along e₁, F₂ along e₂) at a structure point (arm d, deflection w, modal
 /// shape φ) to the generalized forces.
-fn add_force(
-    f: &mut DVector<f64>,
-    k: &Kinematics,
-    force: [f64; 2],
-    arm: f64,
-    w: f64,
-    shape: &[f64],
-) {
+fn add_force(f: &mut [f64], k: &Kinematics, force: [f64; 2], arm: f64, w: f64, shape: &[f64]) {
     let inertial = k.inertial(force[0], force[1]);
     f[0] += inertial[0];
     f[1] += inertial[1];
     f[2] += force[1] * arm - force[0] * w;
-    for (i, phi) in shape.iter().enumerate() {
-        f[3 + i] += force[1] * phi;
+    for (fi, phi) in f[3..].iter_mut().zip(shape) {
+        *fi += force[1] * phi;
     }
 }
 
-/// The right-hand side dy/dt.
+/// Σ x with four partial sums.
+fn sum(x: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let chunks = x.chunks_exact(4);
+    let tail: f64 = chunks.remainder().iter().sum();
+    for c in chunks {
+        for lane in 0..4 {
+            acc[lane] += c[lane];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// y += a x.
+fn axpy(y: &mut [f64], a: f64, x: &[f64]) {
+    y.iter_mut().zip(x).for_each(|(y, x)| *y += a * x);
+}
+
+/// y = A x for A row-major, y.len() × x.len() (nothing to do when x is empty: y is too).
+fn mat_vec(y: &mut [f64], a: &[f64], x: &[f64]) {
+    let n = x.len().max(1);
+    for (yi, row) in y.iter_mut().zip(a.chunks_exact(n)) {
+        *yi = dot(row, x);
+    }
+}
+
+/// Structure: its mass and inertia, the deformation inertia G, modal stiffness and damping, connection
+/// dampers, gravity; slosh springs and dashpots.
+fn structure_terms(cm: &CoupledModel, tables: &RhsTables, k: &Kinematics, ws: &mut Workspace) {
+    let lay = k.lay;
+    let (n_q, n) = (lay.n_q(), lay.n_modes);
+    let (eta, eta_rate, th_rate) = (k.eta(), k.eta_rate(), k.pitch_rate());
+    let Workspace {
+        m,
+        f,
+        g_eta,
+        conn_rate,
+        ..
+    } = ws;
+    m.iter_mut().for_each(|x| *x = 0.0);
+    f.iter_mut().for_each(|x| *x = 0.0);
+    mat_vec(g_eta, &tables.deformation_inertia, eta);
+    mat_vec(conn_rate, &tables.connection_damping, eta_rate);
+    m[0] = cm.structure_mass;
+    m[n_q + 1] = cm.structure_mass;
+    m[2 * n_q + 2] = cm.structure_pitch_inertia + dot(eta, g_eta);
+    f[2] -= 2.0 * th_rate * dot(g_eta, eta_rate);
+    for i in 0..n {
+        let w = cm.angular_frequency[i];
+        m[(3 + i) * (n_q + 1)] = 1.0;
+        f[3 + i] += th_rate * th_rate * g_eta[i]
+            - w * w * eta[i]
+            - 2.0 * cm.damping_ratio[i] * w * eta_rate[i]
+            - conn_rate[i];
+    }
+    f[1] -= cm.structure_mass * cm.flight.gravity;
+    for (idx, sp) in cm.slosh.iter().enumerate() {
+        let is = lay.slosh(idx);
+        f[is] -= sp.stiffness * k.y[is] + sp.damping * k.y[n_q + is];
+    }
+}
+
+/// One mass point's M += m Jᵀ J + I_cg j_ψ j_ψᵀ (upper triangle), f −= m Jᵀ (a₀ + g Ŷ) and e, from its
+/// Jacobian in body-frame components (J = R(ϑ) J_b, so Jᵀ J = J_bᵀ J_b): along e₁ the columns
+/// (e₁ₓ, e₁ᵧ, −B, ∂A/∂η, ∂A/∂s), along e₂ (e₂ₓ, e₂ᵧ, A, ∂B/∂η, ∂B/∂s).
+fn add_mass_point(k: &Kinematics, gravity: f64, p: &PointBody, ws: &mut Workspace) {
+    let n_q = k.lay.n_q();
+    let n_r = 3 + k.lay.n_modes;
+    let th_rate = k.pitch_rate();
+    let Workspace {
+        m, f, e, j1, j2, ..
+    } = ws;
+    j1[..3].copy_from_slice(&[k.e1[0], k.e1[1], -p.b]);
+    j2[..3].copy_from_slice(&[k.e2[0], k.e2[1], p.a]);
+    for i in 0..n_r - 3 {
+        j1[3 + i] = p.grad_a * p.slope[i];
+        j2[3 + i] = p.shape[i] + p.grad_b * p.slope[i];
+    }
+    let a0 = [
+        p.accel_velocity[0] - 2.0 * th_rate * p.b_rate - th_rate * th_rate * p.a,
+        p.accel_velocity[1] + 2.0 * th_rate * p.a_rate - th_rate * th_rate * p.b,
+    ];
+    let g = gravity;
+    let c1 = -p.mass * (a0[0] + g * k.e1[1]);
+    let c2 = -p.mass * (a0[1] + g * k.e2[1]);
+    let (d1, d2) = (p.mass * p.grad_delta[0], p.mass * p.grad_delta[1]);
+    // Rows of the rigid and modal coordinates (and their column of the point's own coordinate), then
+    // the own coordinate's diagonal.
+    let own = p.own.map(|(is, da, db)| (is, p.mass * da, p.mass * db));
+    for r in 0..n_r {
+        let (a1, a2) = (p.mass * j1[r], p.mass * j2[r]);
+        let row = &mut m[r * n_q + r..r * n_q + n_r];
+        row.iter_mut()
+            .zip(&j1[r..n_r])
+            .zip(&j2[r..n_r])
+            .for_each(|((x, u), v)| *x += a1 * u + a2 * v);
+        if let Some((is, ma, mb)) = own {
+            m[r * n_q + is] += ma * j1[r] + mb * j2[r];
+        }
+        f[r] += c1 * j1[r] + c2 * j2[r];
+        e[r] += d1 * j1[r] + d2 * j2[r];
+    }
+    if let Some((is, da, db)) = p.own {
+        m[is * n_q + is] += p.mass * (da * da + db * db);
+        f[is] += c1 * da + c2 * db;
+        e[is] += d1 * da + d2 * db;
+    }
+    if let Some(inertia) = p.rotary {
+        // j_ψ = (0, 0, 1, −φ′, 0).
+        j1[..3].copy_from_slice(&[0.0, 0.0, 1.0]);
+        for i in 0..n_r - 3 {
+            j1[3 + i] = -p.slope[i];
+        }
+        for r in 2..n_r {
+            let a = inertia * j1[r];
+            let row = &mut m[r * n_q + r..r * n_q + n_r];
+            row.iter_mut()
+                .zip(&j1[r..n_r])
+                .for_each(|(x, u)| *x += a * u);
+            e[r] += a;
+        }
+    }
+}
+
+/// The aerodynamic normal force of docs/dynamics.md §4 at every quadrature point, added to f.
+fn aero_terms(
+    cm: &CoupledModel,
+    tables: &RhsTables,
+    k: &Kinematics,
+    wind: f64,
+    ws: &mut Workspace,
+) {
+    let fl = &cm.flight;
+    let r = k.reference;
+    let (tr, nr) = (r.tangent(), r.normal());
+    let vc = k.cg_velocity();
+    let th_rate = k.pitch_rate();
+    // Air-relative velocity of the CG with the along-path speed frozen at V, in body axes.
+    let air = [
+        vc[0] + (fl.velocity - r.speed) * tr[0] - wind * nr[0],
+        vc[1] + (fl.velocity - r.speed) * tr[1] - wind * nr[1],
+    ];
+    let air_b = [dot(&air, &k.e1), dot(&air, &k.e2)];
+    let Workspace {
+        f,
+        nodal,
+        nodal_rate,
+        nodal_force,
+        w,
+        wp,
+        w_rate,
+        normal,
+        ..
+    } = ws;
+    let n_slots = tables.n_slots;
+    nodal.iter_mut().for_each(|x| *x = 0.0);
+    nodal_rate.iter_mut().for_each(|x| *x = 0.0);
+    for ((phi, &x), &v) in tables
+        .nodal_modes
+        .chunks_exact(n_slots)
+        .zip(k.eta())
+        .zip(k.eta_rate())
+    {
+        axpy(nodal, x, phi);
+        axpy(nodal_rate, v, phi);
+    }
+    // w, w′, ẇ of the four points of each group from the nodal values.
+    for (g, slots) in tables.group_slots.iter().enumerate() {
+        let (cs, cp) = (&tables.shape_coef[g], &tables.slope_coef[g]);
+        let (mut a, mut b, mut c) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+        for l in 0..4 {
+            let (u, ur) = (nodal[slots[l]], nodal_rate[slots[l]]);
+            for j in 0..4 {
+                a[j] += cs[l][j] * u;
+                b[j] += cp[l][j] * u;
+                c[j] += cs[l][j] * ur;
+            }
+        }
+        w[4 * g..4 * g + 4].copy_from_slice(&a);
+        wp[4 * g..4 * g + 4].copy_from_slice(&b);
+        w_rate[4 * g..4 * g + 4].copy_from_slice(&c);
+    }
+    // α_local = atan2(−v·e₂, v·e₁) − w′ with v₁ = V₁ − ϑ̇ w, v₂ = V₂ + ẇ + ϑ̇ d; the normal force
+    // q S dC_Nα/dx α_local along (sin w′, cos w′). Branch-free loops (so they vectorize) when every
+    // point takes the series of `angle_of` and `small_sin_cos`, as in any small-angle flight.
+    let mut series = true;
+    for (((r, &w), &w_rate), &d) in normal.iter_mut().zip(&*w).zip(&*w_rate).zip(&tables.arm) {
+        let v1 = air_b[0] - th_rate * w;
+        let v2 = air_b[1] + w_rate + th_rate * d;
+        *r = -v2 / v1;
+        series &= v1 > 0.0 && r.abs() < ATAN_SERIES_LIMIT;
+    }
+    if series {
+        normal.iter_mut().for_each(|x| *x = atan_series(*x));
+    } else {
+        for (((a, &w), &w_rate), &d) in normal.iter_mut().zip(&*w).zip(&*w_rate).zip(&tables.arm) {
+            *a = angle_of(-(air_b[1] + w_rate + th_rate * d), air_b[0] - th_rate * w);
+        }
+    }
+    let small_slopes = wp.iter().all(|x| x.abs() < SIN_COS_SERIES_LIMIT);
+    // F₁ into `w_rate` (no longer needed), F₂ into `normal`.
+    for (((f2, f1), &wp), &c) in normal
+        .iter_mut()
+        .zip(w_rate.iter_mut())
+        .zip(&*wp)
+        .zip(&tables.force_slope)
+    {
+        let (s, co) = if small_slopes {
+            sin_cos_series(wp)
+        } else {
+            wp.sin_cos()
+        };
+        let n = c * (*f2 - wp);
+        (*f1, *f2) = (n * s, n * co);
+    }
+    let (force1, force2) = (sum(w_rate), sum(normal));
+    let moment = dot(normal, &tables.arm) - dot(w_rate, w);
+    let inertial = k.inertial(force1, force2);
+    f[0] += inertial[0];
+    f[1] += inertial[1];
+    f[2] += moment;
+    // Modal forces Σ F₂ φ through the nodal DOFs.
+    nodal_force.iter_mut().for_each(|x| *x = 0.0);
+    for (g, slots) in tables.group_slots.iter().enumerate() {
+        let fb2 = &normal[4 * g..4 * g + 4];
+        for l in 0..4 {
+            nodal_force[slots[l]] += dot(&tables.shape_coef[g][l], fb2);
+        }
+    }
+    for (fi, phi) in f[3..]
+        .iter_mut()
+        .zip(tables.nodal_modes.chunks_exact(n_slots))
+    {
+        *fi += dot(phi, nodal_force);
+    }
+}
+
+/// Solves A x = b in place for A symmetric positive definite (upper triangle of `a`, n × n row-major,
+/// overwritten by U with A = UᵀU, right-looking so every inner loop is a contiguous axpy or dot);
+/// false if A is not positive definite.
+fn cholesky_solve(a: &mut [f64], b: &mut [f64]) -> bool {
+    let n = b.len();
+    for k in 0..n {
+        let (done, rest) = a.split_at_mut((k + 1) * n);
+        let row_k = &mut done[k * n..];
+        let d = row_k[k];
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let pivot = d.sqrt();
+        row_k[k] = pivot;
+        let inv = 1.0 / pivot;
+        row_k[k + 1..].iter_mut().for_each(|x| *x *= inv);
+        for (i, row_i) in (k + 1..n).zip(rest.chunks_exact_mut(n)) {
+            axpy(&mut row_i[i..], -row_k[i], &row_k[i..]);
+        }
+    }
+    // Uᵀ z = b, then U x = z.
+    for j in 0..n {
+        b[j] /= a[j * n + j];
+        let z = b[j];
+        axpy(&mut b[j + 1..], -z, &a[j * n + j + 1..(j + 1) * n]);
+    }
+    for j in (0..n).rev() {
+        let row = &a[j * n + j..(j + 1) * n];
+        b[j] = (b[j] - dot(&row[1..], &b[j + 1..])) / row[0];
+    }
+    true
+}
+
+/// The right-hand side dy/dt (docs/dynamics.md §4).
 pub(crate) fn rhs(
     cm: &CoupledModel,
-    aero: &AeroTable,
+    tables: &RhsTables,
+    ws: &mut Workspace,
     inputs: &dyn Inputs,
     t: f64,
     y: &[f64],
@@ -435,70 +824,11 @@ pub(crate) fn rhs(
     let lay = k.lay;
     let (n_q, n) = (lay.n_q(), lay.n_modes);
     let fl = &cm.flight;
-    let g = fl.gravity;
-    let th_rate = k.pitch_rate();
-    let eta = DVector::from_column_slice(k.eta());
-    let eta_rate = DVector::from_column_slice(k.eta_rate());
-    let mut m = DMatrix::<f64>::zeros(n_q, n_q);
-    let mut f = DVector::<f64>::zeros(n_q);
-    let mut e = DVector::<f64>::zeros(n_q);
-    // Structure.
-    let g_eta = &aero.deformation_inertia * &eta;
-    m[(0, 0)] = cm.structure_mass;
-    m[(1, 1)] = cm.structure_mass;
-    m[(2, 2)] = cm.structure_pitch_inertia + eta.dot(&g_eta);
-    f[2] -= 2.0 * th_rate * g_eta.dot(&eta_rate);
-    let conn_rate = &aero.connection_damping * &eta_rate;
-    for i in 0..n {
-        let w = cm.angular_frequency[i];
-        m[(3 + i, 3 + i)] = 1.0;
-        f[3 + i] += th_rate * th_rate * g_eta[i]
-            - w * w * eta[i]
-            - 2.0 * cm.damping_ratio[i] * w * eta_rate[i]
-            - conn_rate[i];
-    }
-    f[1] -= cm.structure_mass * g;
-    // Slosh springs.
-    for (idx, sp) in cm.slosh.iter().enumerate() {
-        let is = lay.slosh(idx);
-        f[is] -= sp.stiffness * y[is] + sp.damping * y[n_q + is];
-    }
-    // Mass points.
+    structure_terms(cm, tables, &k, ws);
+    ws.e.iter_mut().for_each(|x| *x = 0.0);
     let act = actuator(cm, &k, inputs.command(t));
-    let points = point_bodies(cm, &k, act.rate);
-    for p in &points {
-        let mut jx = DVector::<f64>::zeros(n_q);
-        let mut jy = DVector::<f64>::zeros(n_q);
-        jx[0] = 1.0;
-        jy[1] = 1.0;
-        let d_theta = k.inertial(-p.b, p.a);
-        jx[2] = d_theta[0];
-        jy[2] = d_theta[1];
-        for &(j, da, db) in &p.grad {
-            let v = k.inertial(da, db);
-            jx[j] += v[0];
-            jy[j] += v[1];
-        }
-        let a0 = k.inertial(
-            p.accel_velocity[0] - 2.0 * th_rate * p.b_rate - th_rate * th_rate * p.a,
-            p.accel_velocity[1] + 2.0 * th_rate * p.a_rate - th_rate * th_rate * p.b,
-        );
-        let gd = k.inertial(p.grad_delta[0], p.grad_delta[1]);
-        m.ger(p.mass, &jx, &jx, 1.0);
-        m.ger(p.mass, &jy, &jy, 1.0);
-        f.axpy(-p.mass * a0[0], &jx, 1.0);
-        f.axpy(-p.mass * (a0[1] + g), &jy, 1.0);
-        e.axpy(p.mass * gd[0], &jx, 1.0);
-        e.axpy(p.mass * gd[1], &jy, 1.0);
-        if let Some(inertia) = p.rotary {
-            let mut jr = DVector::<f64>::zeros(n_q);
-            jr[2] = 1.0;
-            for i in 0..n {
-                jr[3 + i] = -p.slope[i];
-            }
-            m.ger(inertia, &jr, &jr, 1.0);
-            e.axpy(inertia, &jr, 1.0);
-        }
+    for p in point_bodies(cm, &k, act.rate) {
+        add_mass_point(&k, fl.gravity, &p, ws);
     }
     // Thrust along the local axis at each gimbal.
     let delta = k.gimbal(cm);
@@ -506,87 +836,58 @@ pub(crate) fn rhs(
         let [w, wp, _, _] = k.deflection(&eng.point);
         let angle = if eng.gimbaled { delta } else { 0.0 } - wp;
         let (sa, ca) = small_sin_cos(angle);
-        add_force(
-            &mut f,
-            &k,
-            [eng.thrust * ca, eng.thrust * sa],
-            eng.point.arm,
-            w,
-            &eng.point.shape,
-        );
+        let force = [eng.thrust * ca, eng.thrust * sa];
+        add_force(&mut ws.f, &k, force, eng.point.arm, w, &eng.point.shape);
     }
     // Axial drag through the structure CG.
-    f[0] -= fl.drag * k.e1[0];
-    f[1] -= fl.drag * k.e1[1];
-    // Aerodynamic normal force.
+    ws.f[0] -= fl.drag * k.e1[0];
+    ws.f[1] -= fl.drag * k.e1[1];
     if !cm.aero.is_empty() {
-        let r = k.reference;
-        let (tr, nr) = (r.tangent(), r.normal());
-        let wind = inputs.wind(t);
-        let vc = k.cg_velocity();
-        // Air-relative velocity of the CG with the along-path speed frozen at V.
-        let air = [
-            vc[0] + (fl.velocity - r.speed) * tr[0] - wind * nr[0],
-            vc[1] + (fl.velocity - r.speed) * tr[1] - wind * nr[1],
-        ];
-        let air_b = [
-            air[0] * k.e1[0] + air[1] * k.e1[1],
-            air[0] * k.e2[0] + air[1] * k.e2[1],
-        ];
-        let (eta_s, rate_s) = (eta.as_slice(), eta_rate.as_slice());
-        let mut modal = vec![0.0; n];
-        for p in 0..aero.arm.len() {
-            let (shape, slope) = aero.rows[2 * n * p..2 * n * (p + 1)].split_at(n);
-            let arm = aero.arm[p];
-            let (w, wp, w_rate) = (dot(shape, eta_s), dot(slope, eta_s), dot(shape, rate_s));
-            let v1 = air_b[0] - th_rate * w;
-            let v2 = air_b[1] + w_rate + th_rate * arm;
-            let alpha = angle_of(-v2, v1) - wp;
-            let (s, c) = small_sin_cos(wp);
-            let normal = aero.force_slope[p] * alpha;
-            let (fb1, fb2) = (normal * s, normal * c);
-            let inertial = k.inertial(fb1, fb2);
-            f[0] += inertial[0];
-            f[1] += inertial[1];
-            f[2] += fb2 * arm - fb1 * w;
-            modal
-                .iter_mut()
-                .zip(shape)
-                .for_each(|(m, phi)| *m += fb2 * phi);
-        }
-        for i in 0..n {
-            f[3 + i] += modal[i];
-        }
+        aero_terms(cm, tables, &k, inputs.wind(t), ws);
     }
-    // Actuator, and δ̈ = α + κ·q̈ for the moving engine masses.
-    let tau = cm.control.time_constant;
-    let mut kappa = DVector::<f64>::zeros(n_q);
-    let mut alpha = 0.0;
-    if !act.limited {
-        alpha = (act.command_rate_known - act.rate) / tau;
-        let c = act.command_rate_per_gyro_accel / tau;
-        kappa[2] = c;
-        for i in 0..n {
-            kappa[3 + i] = -c * cm.rate_gyro.slope[i];
+    let qdd = &mut dy[n_q..2 * n_q];
+    qdd.copy_from_slice(&ws.f);
+    let solved = if tables.any_rotary {
+        // Actuator: δ̈ = α + κ·q̈ for the moving engine masses, (M + e κᵀ) q̈ = f − e α.
+        let tau = cm.control.time_constant;
+        let mut kappa = vec![0.0; n_q];
+        let mut alpha = 0.0;
+        if !act.limited {
+            alpha = (act.command_rate_known - act.rate) / tau;
+            let c = act.command_rate_per_gyro_accel / tau;
+            kappa[2] = c;
+            for i in 0..n {
+                kappa[3 + i] = -c * cm.rate_gyro.slope[i];
+            }
         }
-    }
-    let qdd = if points.iter().any(|p| p.rotary.is_some()) {
-        m.ger(1.0, &e, &kappa, 1.0);
-        f.axpy(-alpha, &e, 1.0);
-        m.lu().solve(&f)
+        let full = DMatrix::from_fn(n_q, n_q, |r, c| {
+            ws.m[r.min(c) * n_q + r.max(c)] + ws.e[r] * kappa[c]
+        });
+        let rhs = DVector::from_fn(n_q, |r, _| ws.f[r] - alpha * ws.e[r]);
+        full.lu()
+            .solve(&rhs)
+            .map(|x| qdd.copy_from_slice(x.as_slice()))
+            .is_some()
     } else {
         // Without moving engine masses M is the symmetric positive definite Lagrangian mass matrix.
-        m.cholesky().map(|c| c.solve(&f))
+        cholesky_solve(&mut ws.m, qdd)
+    };
+    if !solved {
+        qdd.iter_mut().for_each(|x| *x = f64::NAN);
     }
-    .unwrap_or_else(|| DVector::from_element(n_q, f64::NAN));
     dy[..n_q].copy_from_slice(&y[n_q..2 * n_q]);
-    dy[n_q..2 * n_q].copy_from_slice(qdd.as_slice());
     dy[lay.delta()] = act.rate;
     dy[lay.filter()..lay.filter() + lay.n_filter].copy_from_slice(&act.filter_rate);
     let r = k.reference;
     let ri = lay.reference();
+    let g = fl.gravity;
     dy[ri] = r.speed * r.path_angle.cos();
     dy[ri + 1] = r.speed * r.path_angle.sin();
     dy[ri + 2] = fl.axial_acceleration - g * r.path_angle.sin();
     dy[ri + 3] = -g * r.path_angle.cos() / r.speed;
 }
+
+#[cfg(test)]
+mod reference;
+#[cfg(test)]
+mod tests;

@@ -4,11 +4,14 @@ use crate::error::DynamicsError;
 use crate::linear::{cell, linear_model, slosh_names, Layout};
 use crate::model::CoupledModel;
 use crate::nonlinear::{
-    actuator, angle_of, dot, point_bodies, rhs, AeroTable, Inputs, Kinematics, NlLayout,
+    actuator, angle_of, dot, point_bodies, rhs, Inputs, Kinematics, NlLayout, RhsTables, Workspace,
 };
 use clusterflex_model::{Gust, Scenario};
 use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector};
 use std::cell::{Cell, RefCell};
+
+/// Integral gain of the explicit method's step-size controller (diffsol's exponent kI/(order + 1)).
+const EXPLICIT_STEP_INTEGRAL_GAIN: f64 = 0.2;
 
 /// Largest number of output samples (the model crate allows 10 million steps).
 const MAX_SAMPLES: f64 = 1.0e7;
@@ -405,7 +408,8 @@ pub fn simulate_nonlinear(
     let y0 = initial_state(cm, &ic);
     let n_y = y0.len();
     let inputs = ScenarioInputs::of(scenario);
-    let aero = AeroTable::of(cm);
+    let tables = RhsTables::of(cm);
+    let workspace = RefCell::new(Workspace::new(cm, &tables));
     let evaluations = Cell::new(0usize);
     let t_end = *t_out.last().expect("at least one sample");
     let mut stops: Vec<f64> = inputs
@@ -430,7 +434,8 @@ pub fn simulate_nonlinear(
         let last = t_out.partition_point(|&tk| tk <= stop + 1e-12 * stop);
         let context = SolverContext {
             cm,
-            aero: &aero,
+            tables: &tables,
+            workspace: &workspace,
             settings,
             evaluations: &evaluations,
         };
@@ -491,7 +496,8 @@ impl Inputs for SegmentInputs<'_> {
 /// What every segment's solver shares.
 struct SolverContext<'a> {
     cm: &'a CoupledModel,
-    aero: &'a AeroTable,
+    tables: &'a RhsTables,
+    workspace: &'a RefCell<Workspace>,
     settings: &'a NonlinearSettings,
     /// RHS evaluations so far.
     evaluations: &'a Cell<usize>,
@@ -511,7 +517,8 @@ fn integrate_segment(
 ) -> Result<SegmentRun, DynamicsError> {
     let SolverContext {
         cm,
-        aero,
+        tables,
+        workspace,
         settings,
         evaluations,
     } = *context;
@@ -527,7 +534,7 @@ fn integrate_segment(
     };
     let call = |y: &[f64], t: f64, dy: &mut [f64]| {
         evaluations.set(evaluations.get() + 1);
-        rhs(cm, aero, inputs, t, y, dy);
+        rhs(cm, tables, &mut workspace.borrow_mut(), inputs, t, y, dy);
     };
     let base_point = RefCell::new((f64::NAN, Vec::<f64>::new(), Vec::<f64>::new()));
     // Jacobian-vector products by a forward difference with a step scaled to the state's size.
@@ -569,6 +576,12 @@ fn integrate_segment(
         .build()
         .map_err(|e| solver_error(t_start, e))?;
     problem.ode_options.max_number_timesteps = usize::MAX;
+    if settings.method == NonlinearMethod::Explicit {
+        // The explicit step is held by the stability of the highest mode; a softer integral gain
+        // than diffsol's 0.5 stops it from overshooting that limit and being rejected as often
+        // (RV-1: 24 200 instead of 29 200 evaluations, and more accurate).
+        problem.ode_options.pi_control_integral = EXPLICIT_STEP_INTEGRAL_GAIN;
+    }
     let run = |method| match method {
         NonlinearMethod::Explicit => {
             let solver = problem.tsit45().map_err(|e| solver_error(t_start, e))?;
@@ -746,7 +759,7 @@ fn sample_outputs(
     out.push(y[2] - r.path_angle);
     out.push(k.pitch_rate() + g * r.path_angle.cos() / r.speed);
     let act = actuator(cm, &k, inputs.command(t));
-    let points = point_bodies(cm, &k, act.rate);
+    let points: Vec<_> = point_bodies(cm, &k, act.rate).collect();
     let total = cm.total_mass();
     let vc = k.cg_velocity();
     let mut momentum = [cm.structure_mass * vc[0], cm.structure_mass * vc[1]];
