@@ -649,7 +649,8 @@ pub fn attitude_loop(cm: &CoupledModel) -> Result<AttitudeLoop, JobError> {
 // margins
 
 /// Half-width of a mode's band, in half-bandwidths σ = max(|re|, 10⁻⁴ im): the reach of the
-/// adaptive grid's points around the pole. A crossing inside a band belongs to that mode.
+/// adaptive grid's points around the pole (capped by [`MAX_BAND_FRACTION`]). A crossing inside a band
+/// belongs to that mode.
 pub const MODE_BAND: f64 = 20.0;
 
 /// How a bending or slosh mode is kept stable.
@@ -758,14 +759,34 @@ fn loop_grid(
     adaptive_grid(open_poles, 0.01, w_max, n_points).map_err(lti)
 }
 
+/// A mode's band never reaches further than this share of its frequency from it: a well-damped
+/// bending mode (RV-1's elastic connections damp some to ζ ≈ 0.05, so 20 σ ≈ ω) must not claim the
+/// rigid-body crossings an order of magnitude below it.
+pub const MAX_BAND_FRACTION: f64 = 0.3;
+
 fn half_bandwidth(pole: &Pole) -> f64 {
     pole.re.abs().max(1e-4 * pole.im)
 }
 
+/// Half-width of a mode's band, rad/s: [`MODE_BAND`] half-bandwidths, at most [`MAX_BAND_FRACTION`] of ω.
+fn band_half_width(pole: &Pole) -> f64 {
+    (MODE_BAND * half_bandwidth(pole)).min(MAX_BAND_FRACTION * pole.im)
+}
+
+/// The mode whose band holds `omega`, the nearest in band widths when bands overlap.
 fn owner(omega: f64, modes: &[ModePeak]) -> Option<usize> {
     modes
         .iter()
-        .position(|m| (omega - m.pole.pole.im).abs() <= MODE_BAND * half_bandwidth(&m.pole.pole))
+        .enumerate()
+        .map(|(idx, m)| {
+            (
+                idx,
+                (omega - m.pole.pole.im).abs() / band_half_width(&m.pole.pole),
+            )
+        })
+        .filter(|&(_, distance)| distance <= 1.0)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(idx, _)| idx)
 }
 
 /// Angle wrapped into (−180°, 180°].
@@ -796,7 +817,7 @@ fn mode_peak(
             pass: true,
         });
     }
-    let band = MODE_BAND * half_bandwidth(&pole.pole);
+    let band = band_half_width(&pole.pole);
     let threshold = 10f64.powf(threshold_db / 20.0);
     let distance = grid
         .iter()

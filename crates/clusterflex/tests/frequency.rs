@@ -3,7 +3,8 @@
 //! Nyquist against eigenvalues, the exact loop plant with a moving engine mass, RV-1, and bad inputs.
 
 use clusterflex::dynamics::{
-    coupled_model, linear_model, simulate_linear, ControlKind, CoupledModel, DynamicsOptions,
+    coupled_model, linear_model, simulate_linear, ConnectionKind, ControlKind, CoupledModel,
+    DynamicsOptions,
 };
 use clusterflex::frequency::{
     attitude_loop, characterize_poles, check_criteria, margins_of, margins_table, poles_table,
@@ -478,4 +479,28 @@ fn bad_criteria_and_loops_without_a_gimbal_are_clear_errors() {
             .closed_loop
             .is_none()
     );
+}
+
+/// The rigid-body crossings stay rigid when the connections are elastic: their dampers raise some bending
+/// modes' damping to ζ ≈ 0.05, whose bands once grew wide enough (20 half-bandwidths ≈ ω) to claim the
+/// rigid crossings an order of magnitude lower and hide the rigid margins.
+#[test]
+fn rigid_margins_survive_well_damped_bending_modes() {
+    let vehicle = rv1();
+    for connection in [ConnectionKind::Rigid, ConnectionKind::Elastic] {
+        let options = DynamicsOptions {
+            connection: Some(connection),
+            ..DynamicsOptions::for_vehicle(&vehicle)
+        };
+        let run = run_margins(&vehicle, &options, &LoopCriteria::default()).unwrap();
+        let low = run
+            .rigid
+            .low_gain_margin
+            .expect("an unstable vehicle has a low-frequency gain margin");
+        let phase = run.rigid.phase_margin.expect("a rigid phase margin");
+        println!("{connection:?}: low gain margin {:.2} dB at {:.3} rad/s, phase margin {:.1}° at {:.3} rad/s", low.margin_db, low.omega, phase.margin_deg, phase.omega);
+        // Both crossings lie near the rigid-body loop frequency √μ_α ≈ 1.1 rad/s, far below bending mode 1
+        // (21 rad/s): a factor of 3 either way bounds them.
+        assert!(low.omega < 3.0 && phase.omega > 0.3 && phase.omega < 4.0);
+    }
 }
