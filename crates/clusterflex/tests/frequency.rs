@@ -504,3 +504,36 @@ fn rigid_margins_survive_well_damped_bending_modes() {
         assert!(low.omega < 3.0 && phase.omega > 0.3 && phase.omega < 4.0);
     }
 }
+
+/// A design that passes: stiffer PD gains for a 6 dB low-frequency margin, and a notch at the first
+/// bending mode (22.1 rad/s, zeros at ζ 0.1, poles at ζ 0.7: −17 dB at the notch, a few degrees of lag at
+/// the rigid crossover). This is the worked example of docs/frequency-domain.md.
+const RV1_NOTCH_CONTROL: &str = r#"
+[control]
+kind = "pd"
+attitude_gain = 1.7
+rate_gain = 1.1
+filter = { numerator = [1.0, 4.42, 488.4], denominator = [1.0, 30.94, 488.4] }
+"#;
+
+#[test]
+fn a_notch_at_the_first_bending_mode_makes_rv1_pass_every_criterion() {
+    let text = format!("{}{RV1_NOTCH_CONTROL}", include_str!("../../../examples/rv1.toml"));
+    let vehicle = parse_vehicle(&text, "rv1-notch.toml").unwrap();
+    for connection in [ConnectionKind::Rigid, ConnectionKind::Elastic] {
+        let options = DynamicsOptions {
+            connection: Some(connection),
+            ..DynamicsOptions::for_vehicle(&vehicle)
+        };
+        let run = run_margins(&vehicle, &options, &LoopCriteria::default()).unwrap();
+        assert!(run.rigid_pass(), "{connection:?}: rigid margins {:?}", run.rigid);
+        for m in &run.modes {
+            assert!(m.pass, "{connection:?}: {:?} fails: {:?}", m.pole.character, m.stabilization);
+        }
+        assert!(run.pass && run.closed_loop_unstable == 0);
+    }
+    // Without the filter the same vehicle fails (bending mode 1 is phase-stabilized 1° from −180°).
+    let plain = rv1();
+    let run = run_margins(&plain, &DynamicsOptions::for_vehicle(&plain), &LoopCriteria::default()).unwrap();
+    assert!(!run.pass);
+}
