@@ -3,6 +3,7 @@
 
 use anyhow::Result;
 use clusterflex::dynamics::{DynamicsOptions, NonlinearSettings};
+use clusterflex::frequency::{margins_of, poles_of, LoopCriteria};
 use clusterflex::model::{ConnectionKind, Vehicle};
 use clusterflex::modes::{run_modes, ModesRequest};
 use clusterflex::simulate::{run_simulation, SimulateRequest, Solver};
@@ -54,11 +55,32 @@ pub fn run(vehicle: &Vehicle) -> Result<()> {
         );
     }
     simulations(vehicle)?;
+    frequency_domain(vehicle)?;
     let t = best_of(3, || Ok(run_study(vehicle, &|_, _| {})?))?;
     report(
         "study: 3 modal analyses + 6 simulations (all cores)",
         t,
         Duration::from_secs(2),
+    );
+    Ok(())
+}
+
+/// Issue 6's case: poles and margins (1000-point adaptive grid) of RV-1, 20 modes, slosh on.
+fn frequency_domain(vehicle: &Vehicle) -> Result<()> {
+    let options = DynamicsOptions {
+        n_modes: 20,
+        slosh: true,
+        ..DynamicsOptions::for_vehicle(vehicle)
+    };
+    let model = clusterflex::dynamics::coupled_model(vehicle, &options)?;
+    let t = best_of(5, || {
+        poles_of(&model)?;
+        Ok(margins_of(&model, &LoopCriteria::default())?)
+    })?;
+    report(
+        "poles + margins: 20 modes, slosh, 1000-point grid",
+        t,
+        Duration::from_millis(50),
     );
     Ok(())
 }
