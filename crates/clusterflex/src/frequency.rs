@@ -10,9 +10,10 @@ use clusterflex_dynamics::{
     DynamicsOptions,
 };
 use clusterflex_lti::{
-    adaptive_grid, margins, nyquist_closed_loop_unstable_count, poles, resonance_peak, series,
-    siso, to_csv_files, to_json, Complex64, GainMargin, GainMarginKind, LoopMargins, LtiError,
-    NyquistCount, PhaseMargin, Pole, ResonancePeak, SignalNames, Siso, StateSpace, AXIS_TOLERANCE,
+    adaptive_grid, margins, nyquist_closed_loop_unstable_count, poles, resonance_peak_within,
+    series, siso, to_csv_files, to_json, Complex64, GainMargin, GainMarginKind, LoopMargins,
+    LtiError, NyquistCount, PhaseMargin, Pole, ResonancePeak, SignalNames, Siso, StateSpace,
+    AXIS_TOLERANCE,
 };
 use clusterflex_model::Vehicle;
 use clusterflex_report::document::{Block, Section};
@@ -238,6 +239,37 @@ pub struct CharacterizedPole {
     pub coupled_with: Option<(PoleCharacter, f64)>,
 }
 
+impl CharacterizedPole {
+    /// The pole's name in tables: its character, or, for the same tank and mode on two boosters sharing the
+    /// pole about equally (a symmetric or antisymmetric pair of identical boosters), both bodies:
+    /// "slosh booster1+booster2/booster LOX mode 1".
+    pub fn name(&self) -> String {
+        if let (
+            PoleCharacter::Slosh { body, tank, mode },
+            Some((
+                PoleCharacter::Slosh {
+                    body: other,
+                    tank: other_tank,
+                    mode: other_mode,
+                },
+                other_share,
+            )),
+        ) = (&self.character, &self.coupled_with)
+        {
+            // "About equally": the runner-up holds at least half the leader's share.
+            if tank == other_tank && mode == other_mode && *other_share >= 0.5 * self.share {
+                let (first, second) = if body <= other {
+                    (body, other)
+                } else {
+                    (other, body)
+                };
+                return format!("slosh {first}+{second}/{tank} mode {mode}");
+            }
+        }
+        self.character.describe(&self.pole)
+    }
+}
+
 /// Share from which a second state group is reported as coupled into a pole.
 pub const COUPLED_SHARE: f64 = 0.2;
 
@@ -435,9 +467,14 @@ fn upper_half(list: &[CharacterizedPole]) -> impl Iterator<Item = &Characterized
 }
 
 fn pole_row(p: &CharacterizedPole) -> String {
-    let coupled = p.coupled_with.as_ref().map_or(String::new(), |(c, s)| {
-        format!(", with {} {:.0} %", c.describe(&p.pole), 100.0 * s)
-    });
+    let merged = p.name() != p.character.describe(&p.pole);
+    let coupled = p
+        .coupled_with
+        .as_ref()
+        .filter(|_| !merged)
+        .map_or(String::new(), |(c, s)| {
+            format!(", with {} {:.0} %", c.describe(&p.pole), 100.0 * s)
+        });
     format!(
         "{:>12.5} {:>12.5} {:>10.4} {:>9.4} {:>6.0} %  {}{}\n",
         p.pole.re,
@@ -445,7 +482,7 @@ fn pole_row(p: &CharacterizedPole) -> String {
         p.pole.frequency_hz,
         p.pole.damping_ratio,
         100.0 * p.share,
-        p.character.describe(&p.pole),
+        p.name(),
         coupled
     )
 }
@@ -802,11 +839,13 @@ fn wrap_deg(angle: f64) -> f64 {
 fn mode_peak(
     channel: &Siso,
     pole: CharacterizedPole,
+    window: (f64, f64),
     grid: &[f64],
     response: &[Complex64],
     criteria: &LoopCriteria,
 ) -> Result<ModePeak, JobError> {
-    let peak = resonance_peak(|w| channel.response(w), &pole.pole).map_err(lti)?;
+    let peak = resonance_peak_within(|w| channel.response(w), &pole.pole, window.0, window.1)
+        .map_err(lti)?;
     let threshold_db = -criteria.mode_attenuation_db;
     if peak.gain_db <= threshold_db {
         return Ok(ModePeak {
@@ -851,10 +890,36 @@ pub fn margins_of(cm: &CoupledModel, criteria: &LoopCriteria) -> Result<MarginsR
         .collect::<Result<Vec<_>, _>>()
         .map_err(lti)?;
     let crossings = margins(|w| channel.response(w), &grid).map_err(lti)?;
-    let modes = open_loop_poles
+    let mut mode_poles: Vec<&CharacterizedPole> = open_loop_poles
         .iter()
         .filter(|p| p.pole.im > 0.0 && p.character.is_mode())
-        .map(|p| mode_peak(&channel, p.clone(), &grid, &response, criteria))
+        .collect();
+    mode_poles.sort_by(|a, b| a.pole.im.total_cmp(&b.pole.im));
+    let modes = (0..mode_poles.len())
+        .map(|k| {
+            // Each mode's peak is searched only up to halfway to its neighbours.
+            let im = |j: usize| mode_poles[j].pole.im;
+            let window = (
+                if k > 0 {
+                    0.5 * (im(k - 1) + im(k))
+                } else {
+                    0.0
+                },
+                if k + 1 < mode_poles.len() {
+                    0.5 * (im(k) + im(k + 1))
+                } else {
+                    f64::INFINITY
+                },
+            );
+            mode_peak(
+                &channel,
+                mode_poles[k].clone(),
+                window,
+                &grid,
+                &response,
+                criteria,
+            )
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let gain_margin_owner: Vec<Option<usize>> = crossings
         .gain_margins
@@ -951,7 +1016,7 @@ pub fn run_margins(
 }
 
 fn mode_name(m: &ModePeak) -> String {
-    m.pole.character.describe(&m.pole.pole)
+    m.pole.name()
 }
 
 fn owner_name(run: &MarginsRun, owner: Option<usize>) -> String {

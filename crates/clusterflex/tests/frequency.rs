@@ -3,8 +3,8 @@
 //! Nyquist against eigenvalues, the exact loop plant with a moving engine mass, RV-1, and bad inputs.
 
 use clusterflex::dynamics::{
-    coupled_model, linear_model, simulate_linear, ConnectionKind, ControlKind, CoupledModel,
-    DynamicsOptions,
+    coupled_model, linear_model, simulate_linear, BeamModelKind, ConnectionKind, ControlKind,
+    CoupledModel, DynamicsOptions,
 };
 use clusterflex::frequency::{
     attitude_loop, characterize_poles, check_criteria, margins_of, margins_table, poles_table,
@@ -518,7 +518,10 @@ filter = { numerator = [1.0, 4.42, 488.4], denominator = [1.0, 30.94, 488.4] }
 
 #[test]
 fn a_notch_at_the_first_bending_mode_makes_rv1_pass_every_criterion() {
-    let text = format!("{}{RV1_NOTCH_CONTROL}", include_str!("../../../examples/rv1.toml"));
+    let text = format!(
+        "{}{RV1_NOTCH_CONTROL}",
+        include_str!("../../../examples/rv1.toml")
+    );
     let vehicle = parse_vehicle(&text, "rv1-notch.toml").unwrap();
     for connection in [ConnectionKind::Rigid, ConnectionKind::Elastic] {
         let options = DynamicsOptions {
@@ -526,14 +529,52 @@ fn a_notch_at_the_first_bending_mode_makes_rv1_pass_every_criterion() {
             ..DynamicsOptions::for_vehicle(&vehicle)
         };
         let run = run_margins(&vehicle, &options, &LoopCriteria::default()).unwrap();
-        assert!(run.rigid_pass(), "{connection:?}: rigid margins {:?}", run.rigid);
+        assert!(
+            run.rigid_pass(),
+            "{connection:?}: rigid margins {:?}",
+            run.rigid
+        );
         for m in &run.modes {
-            assert!(m.pass, "{connection:?}: {:?} fails: {:?}", m.pole.character, m.stabilization);
+            assert!(
+                m.pass,
+                "{connection:?}: {:?} fails: {:?}",
+                m.pole.character, m.stabilization
+            );
         }
         assert!(run.pass && run.closed_loop_unstable == 0);
     }
     // Without the filter the same vehicle fails (bending mode 1 is phase-stabilized 1° from −180°).
     let plain = rv1();
-    let run = run_margins(&plain, &DynamicsOptions::for_vehicle(&plain), &LoopCriteria::default()).unwrap();
+    let run = run_margins(
+        &plain,
+        &DynamicsOptions::for_vehicle(&plain),
+        &LoopCriteria::default(),
+    )
+    .unwrap();
     assert!(!run.pass);
+}
+
+/// Each mode reports its own peak: neighbours a few per cent apart (RV-1's single-beam modes 10 and 11,
+/// the booster slosh pairs) once reported the stronger neighbour's peak for both.
+#[test]
+fn neighbouring_modes_report_their_own_peaks() {
+    let vehicle = rv1();
+    for kind in [BeamModelKind::Multi, BeamModelKind::Single] {
+        let options = DynamicsOptions {
+            kind,
+            ..DynamicsOptions::for_vehicle(&vehicle)
+        };
+        let run = run_margins(&vehicle, &options, &LoopCriteria::default()).unwrap();
+        for (a, b) in run.modes.iter().zip(run.modes.iter().skip(1)) {
+            assert!(
+                a.peak.omega < b.peak.omega,
+                "{kind:?}: {} and {} both peak at {} rad/s",
+                a.pole.name(),
+                b.pole.name(),
+                a.peak.omega
+            );
+            // A peak lies between the midpoints to its neighbours.
+            assert!(a.peak.omega <= 0.5 * (a.pole.pole.im + b.pole.pole.im) * (1.0 + 1e-9));
+        }
+    }
 }

@@ -310,6 +310,19 @@ pub fn resonance_peak(
     response: impl Fn(f64) -> Result<Complex64, LtiError>,
     pole: &Pole,
 ) -> Result<ResonancePeak, LtiError> {
+    resonance_peak_within(response, pole, 0.0, f64::INFINITY)
+}
+
+/// As [`resonance_peak`], with the search window also kept inside `[low_limit, high_limit]` (rad/s):
+/// the caller passes the midpoints to the neighbouring modes' frequencies, so that a mode a few per cent
+/// from a stronger one does not report that neighbour's peak. When the mode itself is not seen by the
+/// loop the result is the largest gain in its window, an upper bound of its contribution.
+pub fn resonance_peak_within(
+    response: impl Fn(f64) -> Result<Complex64, LtiError>,
+    pole: &Pole,
+    low_limit: f64,
+    high_limit: f64,
+) -> Result<ResonancePeak, LtiError> {
     if !(pole.im > 0.0 && pole.im.is_finite()) {
         return Err(LtiError::PoleNotOscillatory {
             re: pole.re,
@@ -317,8 +330,10 @@ pub fn resonance_peak(
         });
     }
     let sigma = pole.re.abs().max(1e-4 * pole.im);
-    let low = (pole.im - 5.0 * sigma).max(0.5 * pole.im);
-    let high = pole.im + 5.0 * sigma;
+    let low = (pole.im - 5.0 * sigma)
+        .max(0.5 * pole.im)
+        .max(low_limit.min(pole.im));
+    let high = (pole.im + 5.0 * sigma).min(high_limit.max(pole.im));
     const N_SAMPLES: usize = 41;
     let sample = |idx: usize| low + (high - low) * idx as f64 / (N_SAMPLES - 1) as f64;
     let gain = |omega: f64| response(omega).map(|value| value.norm());

@@ -37,8 +37,8 @@ pub use discrete::{discretize, simulate, simulate_discrete, Discrete, TimeRespon
 pub use error::LtiError;
 pub use export::{from_json, to_csv_files, to_json, JSON_FORMAT, JSON_VERSION};
 pub use frequency::{
-    adaptive_grid, frequency_response, resonance_peak, siso, ResonancePeak, Siso,
-    LIGHT_DAMPING_RATIO, POINTS_PER_POLE,
+    adaptive_grid, frequency_response, resonance_peak, resonance_peak_within, siso, ResonancePeak,
+    Siso, LIGHT_DAMPING_RATIO, POINTS_PER_POLE,
 };
 pub use interconnect::{feedback, series};
 pub use margins::{
