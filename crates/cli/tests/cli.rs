@@ -137,3 +137,11 @@ fn slosh_json_has_the_documented_shape() {
         }
     }
 }
+
+#[test]
+fn a_nested_error_is_reported_once() {
+    let out = run(&["simulate", example().to_str().unwrap(), "--modes", "500"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.matches("500 elastic modes asked for").count(), 1, "{err}");
+}

@@ -10,13 +10,13 @@ use clusterflex_structure::StructureError;
 #[non_exhaustive]
 pub enum DynamicsError {
     /// The structure or its modes could not be built.
-    #[error("structure: {0}")]
+    #[error("structure")]
     Structure(#[from] StructureError),
     /// A tank's slosh model could not be built.
-    #[error("slosh: {0}")]
+    #[error("slosh")]
     Slosh(#[from] LiquidError),
     /// The state-space toolkit refused the model or the simulation.
-    #[error("linear model: {0}")]
+    #[error("linear model")]
     Lti(#[from] LtiError),
     /// A scenario value is out of range.
     #[error("scenario: {quantity} = {value} is outside the allowed range {allowed}")]

@@ -36,7 +36,7 @@ impl TankSlosh {
 
 /// A tank's slosh model could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("body `{body}`, tank `{tank}`: {source}")]
+#[error("body `{body}`, tank `{tank}`")]
 pub struct LiquidError {
     /// Body name.
     pub body: String,
