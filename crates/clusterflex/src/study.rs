@@ -243,7 +243,8 @@ pub fn run_study(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<StudyRun, JobError> {
     crate::use_sequential_kernels();
-    let total = VARIANTS.len() + 3;
+    // Six simulations, three modal analyses, two margin analyses.
+    let total = VARIANTS.len() + 3 + 2;
     let done = std::sync::atomic::AtomicUsize::new(0);
     let tick = || {
         progress(
@@ -297,6 +298,7 @@ pub fn run_study(
                 .find(|v| v.key == *key)
                 .expect("a known variant");
             let mut section = margins_section(vehicle, &options_of(vehicle, v))?;
+            tick();
             section.heading = format!("Stability margins: {}", v.label);
             for block in &mut section.blocks {
                 if let Block::Figure { name, .. } = block {
@@ -378,7 +380,14 @@ fn comparison_record(spec: &ComparisonSpec, runs: &[SimulationRun]) -> Compariso
             let (_, yv) = channel_values(var, name);
             let mb = signal_metrics(&base.response.t, &yb).ok()?;
             let mv = signal_metrics(&var.response.t, &yv).ok()?;
-            Some(output_record(name, &unit, &compare(&mb, &mv)))
+            let mut record = output_record(name, &unit, &compare(&mb, &mv));
+            if base.response.channel(name).is_none() {
+                record.finding = format!(
+                    "{:.3e} {unit} peak-to-peak; the baseline's connection is rigid and does not deflect",
+                    mv.peak_to_peak
+                );
+            }
+            Some(record)
         })
         .collect();
     ComparisonRecord {
