@@ -24,7 +24,7 @@ fn rv1_study_produces_every_figure_table_and_valid_metrics_and_renders() {
     .expect("the study runs");
     assert_eq!(
         calls.into_inner(),
-        VARIANTS.len() + 3,
+        VARIANTS.len() + 3 + 2,
         "progress is reported once per run"
     );
 
