@@ -141,9 +141,10 @@ struct SimulateArgs {
     /// Integrate the nonlinear planar equations (adaptive).
     #[arg(long)]
     nonlinear: bool,
-    /// Relative tolerance of the nonlinear solver.
-    #[arg(long, default_value_t = 1e-6)]
-    tolerance: f64,
+    /// Relative tolerance of the nonlinear solver, in [1e-12, 1e-2] (default 1e-6; the absolute
+    /// tolerance stays 1e-9 in each state's SI unit). Applies to --nonlinear only.
+    #[arg(long)]
+    tolerance: Option<f64>,
     /// Simulated time, s (default: the file's scenario).
     #[arg(long)]
     duration: Option<f64>,
@@ -320,10 +321,18 @@ fn slosh(args: &SloshArgs) -> Result<()> {
 
 fn simulate(args: &SimulateArgs) -> Result<()> {
     let (vehicle, options) = args.variant.load(&args.vehicle, args.control)?;
-    let solver = if args.nonlinear {
-        Solver::Nonlinear(NonlinearSettings::with_tolerance(args.tolerance))
-    } else {
-        Solver::Linear
+    let solver = match (args.nonlinear, args.tolerance) {
+        (false, Some(_)) => {
+            bail!("--tolerance applies to --nonlinear only: the linear model is integrated exactly")
+        }
+        (true, Some(t)) if !(1e-12..=1e-2).contains(&t) => {
+            bail!("--tolerance {t:e} is outside the allowed range [1e-12, 1e-2]")
+        }
+        (true, t) => Solver::Nonlinear(t.map_or_else(
+            NonlinearSettings::default,
+            NonlinearSettings::with_tolerance,
+        )),
+        (false, None) => Solver::Linear,
     };
     let request = SimulateRequest {
         options,

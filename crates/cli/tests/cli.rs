@@ -98,6 +98,10 @@ fn bad_input_names_file_field_and_range_and_exits_non_zero() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr)
         .contains("--duration = -3 is outside the allowed range"));
+    let out = run(&["simulate", example().to_str().unwrap(), "--nonlinear", "--tolerance", "1e-30"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--tolerance 1e-30 is outside the allowed range [1e-12, 1e-2]"));
+    let out = run(&["simulate", example().to_str().unwrap(), "--tolerance", "1e-3"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("applies to --nonlinear only"));
     let out = run(&["modes", dir.join("missing.toml").to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read vehicle file"));
     let _ = std::fs::remove_dir_all(&dir);
@@ -143,5 +147,9 @@ fn a_nested_error_is_reported_once() {
     let out = run(&["simulate", example().to_str().unwrap(), "--modes", "500"]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.matches("500 elastic modes asked for").count(), 1, "{err}");
+    assert_eq!(
+        err.matches("500 elastic modes asked for").count(),
+        1,
+        "{err}"
+    );
 }
