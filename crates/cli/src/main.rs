@@ -401,6 +401,10 @@ fn check(path: &Path) -> Result<()> {
         mp.cg_core_x,
         mp.pitch_inertia
     );
+    println!(
+        "attitude sensor at core station {} m, rate gyro at {} m",
+        vehicle.sensors.attitude_core_x, vehicle.sensors.rate_gyro_core_x
+    );
     Ok(())
 }
 
