@@ -239,6 +239,25 @@ fn characterize(vehicle: &Vehicle, model: &BeamModel, phi: &[f64], share: &[f64]
         .collect();
     let booster_total: f64 = share[1..].iter().sum();
     let phase = |boosters: &[usize]| -> String {
+        if let [lone] = boosters {
+            // One booster: its phase against the core, at the core stations it spans.
+            let mesh = &model.bodies[*lone];
+            let corr: f64 = mesh
+                .nodes
+                .iter()
+                .zip(&mesh.dofs)
+                .map(|(&x, d)| {
+                    let core_x = vehicle.bodies[*lone].core_station(x);
+                    eval_row(&d[0], phi) * eval_row(&model.point_rows(0, core_x).0, phi)
+                })
+                .sum();
+            let words = if corr >= 0.0 {
+                "with the core"
+            } else {
+                "against the core"
+            };
+            return format!("{} {words}", vehicle.bodies[*lone].name);
+        }
         if boosters.len() != 2 {
             return boosters
                 .iter()

@@ -232,8 +232,16 @@ fn two_identical_beams_pinned_at_their_ends_move_as_one_beam() {
         .modes
         .iter()
         .all(|md| (md.energy_share[0] - 0.5).abs() < 1e-6));
+    // βL = π (pinned–pinned, the beams against each other) comes before 4.730 (free–free, together).
     assert!(
-        basis.modes[0].character.contains("booster") || basis.modes[0].character.contains("core")
+        basis.modes[0].character.ends_with("b against the core"),
+        "{}",
+        basis.modes[0].character
+    );
+    assert!(
+        basis.modes[1].character.ends_with("b with the core"),
+        "{}",
+        basis.modes[1].character
     );
 }
 
