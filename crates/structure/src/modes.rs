@@ -141,11 +141,12 @@ pub fn free_free_modes(
         shift,
         n_modes,
     )?;
-    // With the rigid modes deflated, a further λ ≈ 0 is a mechanism. Round-off puts a true zero at
-    // ~ε λ_max, below 1 % of the shift (a tenth of the first elastic λ's estimate) for any usable mesh.
+    // With the rigid modes deflated, a further λ ≈ 0 is a mechanism. The factorization's backward error
+    // puts a true zero at ~ε λ_max; a thousand times that separates it from any real soft mode.
+    let zero_tolerance = 1e3 * f64::EPSILON * lambda_max_estimate(model);
     let n_extra_zero = pairs
         .iter()
-        .take_while(|(lambda, _)| *lambda < 1e-2 * shift)
+        .take_while(|(lambda, _)| *lambda < zero_tolerance)
         .count();
     if n_extra_zero > 0 {
         return Err(StructureError::Mechanism {
@@ -161,6 +162,28 @@ pub fn free_free_modes(
         .map(|(lambda, phi)| finish_mode(vehicle, model, &rigid_images, phi, lambda))
         .collect();
     Ok(ModalBasis { rigid, modes })
+}
+
+/// max K_ii / M_ii: the order of the largest eigenvalue of the mesh (Rayleigh quotients of unit vectors).
+fn lambda_max_estimate(model: &BeamModel) -> f64 {
+    let mut k_diag = vec![0.0; model.n_dof];
+    let mut m_diag = vec![0.0; model.n_dof];
+    for &(i, j, v) in &model.stiffness {
+        if i == j {
+            k_diag[i] += v;
+        }
+    }
+    for &(i, j, v) in &model.mass {
+        if i == j {
+            m_diag[i] += v;
+        }
+    }
+    k_diag
+        .iter()
+        .zip(&m_diag)
+        .filter(|(_, &m)| m > 0.0)
+        .map(|(k, m)| k / m)
+        .fold(0.0, f64::max)
 }
 
 /// A shift below the first elastic eigenvalue: a tenth of the first free–free λ of a uniform beam with the

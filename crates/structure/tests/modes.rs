@@ -388,3 +388,46 @@ fn rv1_single_and_multi_beam_differ_and_boosters_have_local_modes() {
         / single.modes[1].frequency_hz;
     assert!(rel > 0.1);
 }
+
+/// A booster held by springs of almost no stiffness is a mechanism (a third zero-frequency mode); one held
+/// by soft but real springs has a low elastic mode, which must not be mistaken for one.
+#[test]
+fn a_mechanism_is_told_from_a_soft_connection() {
+    let (l, m, ei) = (20.0, 300.0, 4.0e9);
+    let twin = |k: f64| {
+        let table =
+            format!("[{{ x = 0.0, m = {m}, EI = {ei} }}, {{ x = {l}, m = {m}, EI = {ei} }}]");
+        let connection = |name: &str, x: f64| {
+            format!(
+                "[[connections]]\nname = \"{name}\"\ncore_x = {x}\nbooster = \"b\"\nbooster_x = {x}\n\
+                 type = \"elastic\"\nlateral_stiffness = {k:e}\n"
+            )
+        };
+        let text = format!(
+            "name = \"twin\"\n[[bodies]]\nname = \"core\"\nlength = {l}\nstations = {table}\n\
+             [[bodies]]\nname = \"b\"\nside = 1\nnose_at_core_x = 0.0\nlength = {l}\nstations = {table}\n{}{}{FLIGHT}",
+            connection("B", 0.0),
+            connection("H", l)
+        );
+        let v = parse_vehicle(&text, "twin.toml").unwrap();
+        let model =
+            build_structure(&v, &StructureOptions::frozen(&v, BeamModelKind::Multi)).unwrap();
+        free_free_modes(&v, &model, 3)
+    };
+    assert!(
+        matches!(twin(1e-9), Err(StructureError::Mechanism { found: 4 })),
+        "{:?}",
+        twin(1e-9).err()
+    );
+    // The beams translating against each other on two springs of 1e3 N/m, reduced mass m l / 2:
+    // ω² = 2k / (m l / 2) = 0.67 s⁻² (0.13 Hz), far below the threshold of the old test (1 % of a tenth of
+    // the first bending λ ≈ 21 s⁻²).
+    let soft = twin(1e3).expect("a soft connection is not a mechanism");
+    let expected = (4.0 * 1e3 / (m * l)).sqrt();
+    let got = soft.modes[0].angular_frequency;
+    // The bending modes (≈ 200 rad/s) stiffen it by O((ω/ω_bending)²) ≈ 2e-5.
+    assert!(
+        (got - expected).abs() < 1e-4 * expected,
+        "{got} vs {expected} rad/s"
+    );
+}
