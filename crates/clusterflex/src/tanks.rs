@@ -27,7 +27,46 @@ fn source_word(sources: &[ParameterSource]) -> &'static str {
     }
 }
 
-/// A plain-text table, one row per tank and mode.
+/// One slosh mode of one tank, in the units every product shows.
+struct ModeRow<'a> {
+    tank: &'a str,
+    body: &'a str,
+    mode: usize,
+    frequency_hz: f64,
+    mass: f64,
+    mass_fraction: f64,
+    stiffness: f64,
+    station: f64,
+    pendulum_length: f64,
+    damping_ratio: f64,
+    source: &'static str,
+    damping_source: &'static str,
+}
+
+fn mode_rows<'a>(
+    vehicle: &'a Vehicle,
+    ts: &'a TankSlosh,
+) -> impl Iterator<Item = ModeRow<'a>> + 'a {
+    ts.model.modes.iter().enumerate().map(move |(k, mode)| {
+        let s = &mode.source;
+        ModeRow {
+            tank: &ts.tank,
+            body: &vehicle.bodies[ts.body].name,
+            mode: k + 1,
+            frequency_hz: mode.angular_frequency / std::f64::consts::TAU,
+            mass: mode.mass,
+            mass_fraction: mode.mass / ts.model.liquid_mass,
+            stiffness: mode.stiffness,
+            station: ts.mode_station(k),
+            pendulum_length: mode.pendulum_length,
+            damping_ratio: mode.damping_ratio,
+            source: source_word(&[s.angular_frequency, s.mass, s.height]),
+            damping_source: ts.damping_source,
+        }
+    })
+}
+
+/// A plain-text table, one row per tank and mode, then the tank's fixed part.
 pub fn slosh_table(vehicle: &Vehicle, tanks: &[TankSlosh]) -> String {
     let mut out = format!(
         "{}: slosh at axial acceleration {} m/s²\n\n{:<14} {:<9} {:>4} {:>9} {:>11} {:>7} {:>12} {:>9} {:>7}  {}\n",
@@ -45,24 +84,23 @@ pub fn slosh_table(vehicle: &Vehicle, tanks: &[TankSlosh]) -> String {
         "source"
     );
     for ts in tanks {
-        let m = &ts.model;
-        for (k, mode) in m.modes.iter().enumerate() {
-            let s = &mode.source;
+        for r in mode_rows(vehicle, ts) {
             out += &format!(
                 "{:<14} {:<9} {:>4} {:>9.4} {:>11.1} {:>6.1}% {:>12.4e} {:>9.3} {:>7.4}  {}, damping {}\n",
-                ts.tank,
-                vehicle.bodies[ts.body].name,
-                k + 1,
-                mode.angular_frequency / std::f64::consts::TAU,
-                mode.mass,
-                100.0 * mode.mass / m.liquid_mass,
-                mode.stiffness,
-                ts.mode_station(k),
-                mode.damping_ratio,
-                source_word(&[s.angular_frequency, s.mass, s.height]),
-                ts.damping_source
+                r.tank,
+                r.body,
+                r.mode,
+                r.frequency_hz,
+                r.mass,
+                100.0 * r.mass_fraction,
+                r.stiffness,
+                r.station,
+                r.damping_ratio,
+                r.source,
+                r.damping_source
             );
         }
+        let m = &ts.model;
         out += &format!(
             "{:<14} {:<9} {:>4} {:>9} {:>11.1} {:>6.1}% {:>12} {:>9.3} {:>7}  fixed part, inertia {:.4e} kg m²\n",
             "",
@@ -86,20 +124,18 @@ pub fn slosh_json(vehicle: &Vehicle, tanks: &[TankSlosh]) -> Value {
         .iter()
         .map(|ts| {
             let m = &ts.model;
-            let modes: Vec<Value> = m
-                .modes
-                .iter()
-                .enumerate()
-                .map(|(k, mode)| {
+            let modes: Vec<Value> = mode_rows(vehicle, ts)
+                .zip(&m.modes)
+                .map(|(r, mode)| {
                     json!({
-                        "mode": k + 1,
-                        "frequency_hz": mode.angular_frequency / std::f64::consts::TAU,
-                        "mass": mode.mass,
-                        "mass_fraction": mode.mass / m.liquid_mass,
-                        "stiffness": mode.stiffness,
-                        "station": ts.mode_station(k),
-                        "pendulum_length": mode.pendulum_length,
-                        "damping_ratio": mode.damping_ratio,
+                        "mode": r.mode,
+                        "frequency_hz": r.frequency_hz,
+                        "mass": r.mass,
+                        "mass_fraction": r.mass_fraction,
+                        "stiffness": r.stiffness,
+                        "station": r.station,
+                        "pendulum_length": r.pendulum_length,
+                        "damping_ratio": r.damping_ratio,
                         "source": mode.source,
                     })
                 })
@@ -129,22 +165,20 @@ pub fn slosh_csv(vehicle: &Vehicle, tanks: &[TankSlosh]) -> String {
     let mut out = String::from(
         "tank,body,mode,frequency_hz,mass_kg,mass_fraction,stiffness_n_per_m,station_m,pendulum_length_m,damping_ratio\n",
     );
-    for ts in tanks {
-        for (k, mode) in ts.model.modes.iter().enumerate() {
-            out += &format!(
-                "\"{}\",\"{}\",{},{},{},{},{},{},{},{}\n",
-                ts.tank,
-                vehicle.bodies[ts.body].name,
-                k + 1,
-                mode.angular_frequency / std::f64::consts::TAU,
-                mode.mass,
-                mode.mass / ts.model.liquid_mass,
-                mode.stiffness,
-                ts.mode_station(k),
-                mode.pendulum_length,
-                mode.damping_ratio
-            );
-        }
+    for r in tanks.iter().flat_map(|ts| mode_rows(vehicle, ts)) {
+        out += &format!(
+            "\"{}\",\"{}\",{},{},{},{},{},{},{},{}\n",
+            r.tank,
+            r.body,
+            r.mode,
+            r.frequency_hz,
+            r.mass,
+            r.mass_fraction,
+            r.stiffness,
+            r.station,
+            r.pendulum_length,
+            r.damping_ratio
+        );
     }
     out
 }
