@@ -66,7 +66,7 @@ impl Csr {
 
 /// Dot product with eight independent partial sums, so that the compiler can keep it in SIMD registers
 /// (a plain `sum()` is one serial chain of additions, which it may not reorder).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0; 8];
     let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
     let tail: f64 = ca

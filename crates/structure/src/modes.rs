@@ -142,8 +142,9 @@ pub fn free_free_modes(
         n_modes,
     )?;
     // With the rigid modes deflated, a further λ ≈ 0 is a mechanism. The factorization's backward error
-    // puts a true zero at ~ε λ_max; a thousand times that separates it from any real soft mode.
-    let zero_tolerance = 1e3 * f64::EPSILON * lambda_max_estimate(model);
+    // puts a true zero at ~ε λ_max; ten times that is still far below RV-1's first mode at 20 elements per
+    // metre (11 against 430 s⁻²) and far above a true zero.
+    let zero_tolerance = 10.0 * f64::EPSILON * lambda_max_estimate(model);
     let n_extra_zero = pairs
         .iter()
         .take_while(|(lambda, _)| *lambda < zero_tolerance)

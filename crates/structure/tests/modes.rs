@@ -361,6 +361,23 @@ fn rv1_frequencies_change_less_than_a_tenth_of_a_percent_when_the_mesh_is_double
     }
 }
 
+/// The benchmark's fine mesh (20 elements per metre, 4518 DOFs) solves, and agrees with the default mesh.
+#[test]
+fn rv1_solves_on_a_fine_mesh() {
+    let v = rv1();
+    let mut fine = v.clone();
+    fine.mesh.elements_per_metre = 20.0;
+    for connection in [ConnectionKind::Rigid, ConnectionKind::Elastic] {
+        let (model, basis) = modes_of(&fine, BeamModelKind::Multi, Some(connection), 30);
+        assert!(model.n_dof > 4000);
+        let (_, coarse) = modes_of(&v, BeamModelKind::Multi, Some(connection), 10);
+        for (f, c) in basis.modes.iter().zip(&coarse.modes) {
+            // The default mesh is within 0.1 % of a twice finer one (tested above), so within 0.2 % of this.
+            assert!((c.frequency_hz - f.frequency_hz).abs() < 2e-3 * f.frequency_hz);
+        }
+    }
+}
+
 #[test]
 fn rv1_single_and_multi_beam_differ_and_boosters_have_local_modes() {
     let v = rv1();
@@ -420,8 +437,8 @@ fn a_mechanism_is_told_from_a_soft_connection() {
         twin(1e-9).err()
     );
     // The beams translating against each other on two springs of 1e3 N/m, reduced mass m l / 2:
-    // ω² = 2k / (m l / 2) = 0.67 s⁻² (0.13 Hz), far below the threshold of the old test (1 % of a tenth of
-    // the first bending λ ≈ 21 s⁻²).
+    // ω² = 2k / (m l / 2) = 0.67 s⁻² (0.13 Hz), far below the threshold of an earlier version (1 % of a
+    // tenth of the first bending λ ≈ 21 s⁻²).
     let soft = twin(1e3).expect("a soft connection is not a mechanism");
     let expected = (4.0 * 1e3 / (m * l)).sqrt();
     let got = soft.modes[0].angular_frequency;
