@@ -39,6 +39,13 @@ fn modes_json_lists_rigid_and_elastic_modes_with_energy_shares() {
     assert_eq!(modes.len(), 6);
     assert_eq!(modes[0]["kind"], "rigid");
     assert_eq!(modes[0]["frequency_hz"], 0.0);
+    // In translation each body's share of the kinetic energy is its share of the mass. RV-1's core by hand:
+    // dry 27 875 kg (its station table), point masses 20 600 kg, liquid 170 100 kg: 218 575 of 425 935 kg.
+    let core_share = modes[0]["energy_share"]["core"].as_f64().unwrap();
+    assert!(
+        (core_share - 218_575.0 / 425_935.0).abs() < 1e-12,
+        "{core_share}"
+    );
     assert_eq!(modes[2]["kind"], "elastic");
     let share = modes[2]["energy_share"].as_object().unwrap();
     let total: f64 = share.values().map(|s| s.as_f64().unwrap()).sum();
@@ -98,9 +105,21 @@ fn bad_input_names_file_field_and_range_and_exits_non_zero() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr)
         .contains("--duration = -3 is outside the allowed range"));
-    let out = run(&["simulate", example().to_str().unwrap(), "--nonlinear", "--tolerance", "1e-30"]);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--tolerance 1e-30 is outside the allowed range [1e-12, 1e-2]"));
-    let out = run(&["simulate", example().to_str().unwrap(), "--tolerance", "1e-3"]);
+    let out = run(&[
+        "simulate",
+        example().to_str().unwrap(),
+        "--nonlinear",
+        "--tolerance",
+        "1e-30",
+    ]);
+    assert!(String::from_utf8_lossy(&out.stderr)
+        .contains("--tolerance 1e-30 is outside the allowed range [1e-12, 1e-2]"));
+    let out = run(&[
+        "simulate",
+        example().to_str().unwrap(),
+        "--tolerance",
+        "1e-3",
+    ]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("applies to --nonlinear only"));
     let out = run(&["modes", dir.join("missing.toml").to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read vehicle file"));

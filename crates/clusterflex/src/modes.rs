@@ -3,8 +3,8 @@
 use clusterflex_model::{ConnectionKind, Vehicle};
 use clusterflex_report::figure::{panel_figure_svg, Figure, PanelFigure, Series, Style};
 use clusterflex_structure::{
-    build_structure, free_free_modes, BeamModel, BeamModelKind, ModalBasis, StructureError,
-    StructureOptions,
+    build_structure, free_free_modes, quadratic_form, BeamModel, BeamModelKind, ModalBasis,
+    StructureError, StructureOptions,
 };
 use serde_json::{json, Value};
 
@@ -105,17 +105,34 @@ pub fn modes_table(vehicle: &Vehicle, run: &ModesRun) -> String {
 /// The machine-readable result (`--json`).
 pub fn modes_json(vehicle: &Vehicle, run: &ModesRun) -> Value {
     let r = &run.basis.rigid;
-    let mut modes = vec![
-        json!({"index": 1, "frequency_hz": 0.0, "kind": "rigid", "character": "lateral translation"}),
-        json!({"index": 2, "frequency_hz": 0.0, "kind": "rigid", "character": "pitch about the CG"}),
-    ];
-    for (k, m) in run.basis.modes.iter().enumerate() {
-        let share: serde_json::Map<String, Value> = vehicle
+    let shares = |energy: &[f64]| -> serde_json::Map<String, Value> {
+        let total: f64 = energy.iter().sum();
+        vehicle
             .bodies
             .iter()
-            .zip(&m.energy_share)
-            .map(|(b, s)| (b.name.clone(), json!(s)))
+            .zip(energy)
+            .map(|(b, e)| (b.name.clone(), json!(e / total)))
+            .collect()
+    };
+    // A rigid mode's kinetic energy splits by each body's share of the mass (translation) or of the pitch
+    // inertia about the CG (rotation).
+    let rigid_share = |v: &[f64]| {
+        let energy: Vec<f64> = run
+            .model
+            .body_mass
+            .iter()
+            .map(|mb| quadratic_form(mb, v))
             .collect();
+        shares(&energy)
+    };
+    let mut modes = vec![
+        json!({"index": 1, "frequency_hz": 0.0, "kind": "rigid", "character": "lateral translation",
+               "energy_share": rigid_share(&r.translation)}),
+        json!({"index": 2, "frequency_hz": 0.0, "kind": "rigid", "character": "pitch about the CG",
+               "energy_share": rigid_share(&r.rotation)}),
+    ];
+    for (k, m) in run.basis.modes.iter().enumerate() {
+        let share = shares(&m.energy_share);
         modes.push(json!({
             "index": k + 3,
             "elastic_index": k + 1,
