@@ -76,10 +76,13 @@ pub(crate) struct Kinematics<'a> {
     pub reference: Reference,
 }
 
-/// Dot product with four independent partial sums (so the compiler vectorizes it).
+/// Dot product with eight independent partial sums (written so that the compiler packs them into
+/// two 4-wide vectors rather than interleaving iterations).
+#[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    const L: usize = 8;
+    let mut acc = [0.0; L];
+    let (ca, cb) = (a.chunks_exact(L), b.chunks_exact(L));
     let tail: f64 = ca
         .remainder()
         .iter()
@@ -87,11 +90,17 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
         .map(|(x, y)| x * y)
         .sum();
     for (x, y) in ca.zip(cb) {
-        for lane in 0..4 {
+        for lane in 0..L {
             acc[lane] += x[lane] * y[lane];
         }
     }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    let half = [
+        acc[0] + acc[4],
+        acc[1] + acc[5],
+        acc[2] + acc[6],
+        acc[3] + acc[7],
+    ];
+    lanes(half) + tail
 }
 
 impl<'a> Kinematics<'a> {
@@ -350,22 +359,33 @@ pub(crate) fn actuator(cm: &CoupledModel, k: &Kinematics, command_input: f64) ->
 /// 4 n multiply-adds per point.
 pub(crate) struct RhsTables {
     /// Modal values of the nodal DOFs the quadrature touches, mode-major: `[i * n_slots + k]`, m/√kg
-    /// (w) or rad/√kg (θ).
+    /// (w) or rad/√kg (θ); zero in the padding slots.
     nodal_modes: Vec<f64>,
+    /// Number of slots, padded to a multiple of [`SLOT_BLOCK`].
     n_slots: usize,
-    /// Per group of four points: the slots of its element (w, θ of the first node, then the second).
-    group_slots: Vec<[usize; 4]>,
-    /// Per group: Hermite coefficients of w (1, m) and of w′ (1/m, 1), `[slot][point]`.
-    shape_coef: Vec<[[f64; 4]; 4]>,
-    slope_coef: Vec<[[f64; 4]; 4]>,
-    /// Per point: arm d, m, and normal force per rad, N/rad.
-    arm: Vec<f64>,
-    force_slope: Vec<f64>,
+    /// The Gauss rules of four points.
+    groups: Vec<AeroGroup>,
     /// G and the connection damping, n × n row-major.
     deformation_inertia: Vec<f64>,
     connection_damping: Vec<f64>,
     /// A moving engine mass makes the system matrix M + e κᵀ unsymmetric.
     any_rotary: bool,
+}
+
+/// Slots per block of the product of the nodal modal values with η and η̇ (the block's partial sums
+/// stay in registers over the modes).
+const SLOT_BLOCK: usize = 16;
+
+/// One Gauss rule of four aerodynamic points on one mesh element.
+struct AeroGroup {
+    /// The slots of its element (w, θ of the first node, then the second).
+    slots: [usize; 4],
+    /// Hermite coefficients of w (1, m) and of w′ (1/m, 1), `[slot][point]`.
+    shape: [[f64; 4]; 4],
+    slope: [[f64; 4]; 4],
+    /// Per point: arm d, m, and normal force per rad, N/rad.
+    arm: [f64; 4],
+    force_slope: [f64; 4],
 }
 
 impl RhsTables {
@@ -374,16 +394,20 @@ impl RhsTables {
         let modes = &cm.basis.modes[..n];
         let mut slot_of = std::collections::HashMap::new();
         let mut slot_rows: Vec<Vec<f64>> = Vec::new();
-        let (mut group_slots, mut shape_coef, mut slope_coef) =
-            (Vec::new(), Vec::new(), Vec::new());
+        let mut groups = Vec::new();
         for (g, group) in cm.aero.chunks(4).enumerate() {
             assert_eq!(
                 group.len(),
                 4,
                 "aerodynamic points come in Gauss rules of four"
             );
-            let mut slots = [0; 4];
-            let (mut cs, mut cp) = ([[0.0; 4]; 4], [[0.0; 4]; 4]);
+            let mut ag = AeroGroup {
+                slots: [0; 4],
+                shape: [[0.0; 4]; 4],
+                slope: [[0.0; 4]; 4],
+                arm: [0.0; 4],
+                force_slope: [0.0; 4],
+            };
             for (j, p) in group.iter().enumerate() {
                 let b = p.point.body;
                 let mesh = &cm.beam.bodies[b];
@@ -403,28 +427,25 @@ impl RhsTables {
                         slot_rows.push(modes.iter().map(|m| eval_row(row, &m.shape)).collect());
                         slot_rows.len() - 1
                     });
-                    assert!(j == 0 || slots[l] == slot, "group {g} spans one element");
-                    slots[l] = slot;
-                    cs[l][j] = shape[l];
-                    cp[l][j] = slope[l];
+                    assert!(j == 0 || ag.slots[l] == slot, "group {g} spans one element");
+                    ag.slots[l] = slot;
+                    ag.shape[l][j] = shape[l];
+                    ag.slope[l][j] = slope[l];
                 }
+                ag.arm[j] = p.point.arm;
+                ag.force_slope[j] = p.normal_force_slope;
             }
-            group_slots.push(slots);
-            shape_coef.push(cs);
-            slope_coef.push(cp);
+            groups.push(ag);
         }
-        let n_slots = slot_rows.len();
+        let n_slots = slot_rows.len().div_ceil(SLOT_BLOCK) * SLOT_BLOCK;
+        let slot_rows = &slot_rows;
         let nodal_modes = (0..n)
-            .flat_map(|i| slot_rows.iter().map(move |r| r[i]))
+            .flat_map(|i| (0..n_slots).map(move |s| slot_rows.get(s).map_or(0.0, |r| r[i])))
             .collect();
         RhsTables {
             nodal_modes,
             n_slots,
-            group_slots,
-            shape_coef,
-            slope_coef,
-            arm: cm.aero.iter().map(|p| p.point.arm).collect(),
-            force_slope: cm.aero.iter().map(|p| p.normal_force_slope).collect(),
+            groups,
             deformation_inertia: cm.deformation_inertia.clone(),
             connection_damping: cm.connection_damping.clone(),
             any_rotary: cm.engines.iter().any(|e| e.moving_mass.is_some()),
@@ -434,8 +455,10 @@ impl RhsTables {
 
 /// Buffers of the right-hand side, reused from one evaluation to the next.
 pub(crate) struct Workspace {
-    /// M (upper triangle), n_q × n_q row-major; then its Cholesky factor.
+    /// M (upper triangle), n_q rows of `ld` row-major; then its Cholesky factor.
     m: Vec<f64>,
+    /// Row stride of `m`: n_q rounded up to a multiple of 4.
+    ld: usize,
     f: Vec<f64>,
     e: Vec<f64>,
     j1: Vec<f64>,
@@ -446,19 +469,15 @@ pub(crate) struct Workspace {
     nodal: Vec<f64>,
     nodal_rate: Vec<f64>,
     nodal_force: Vec<f64>,
-    /// Per aerodynamic point: w, w′, ẇ, then the normal force along e₂.
-    w: Vec<f64>,
-    wp: Vec<f64>,
-    w_rate: Vec<f64>,
-    normal: Vec<f64>,
 }
 
 impl Workspace {
     pub fn new(cm: &CoupledModel, tables: &RhsTables) -> Workspace {
         let n_q = NlLayout::of(cm).n_q();
-        let (n, n_p) = (cm.n_modes, tables.arm.len());
+        let n = cm.n_modes;
         Workspace {
-            m: vec![0.0; n_q * n_q],
+            m: vec![0.0; n_q * n_q.next_multiple_of(4)],
+            ld: n_q.next_multiple_of(4),
             f: vec![0.0; n_q],
             e: vec![0.0; n_q],
             j1: vec![0.0; n_q],
@@ -468,10 +487,6 @@ impl Workspace {
             nodal: vec![0.0; tables.n_slots],
             nodal_rate: vec![0.0; tables.n_slots],
             nodal_force: vec![0.0; tables.n_slots],
-            w: vec![0.0; n_p],
-            wp: vec![0.0; n_p],
-            w_rate: vec![0.0; n_p],
-            normal: vec![0.0; n_p],
         }
     }
 }
@@ -540,19 +555,6 @@ fn add_force(f: &mut [f64], k: &Kinematics, force: [f64; 2], arm: f64, w: f64, s
     }
 }
 
-/// Σ x with four partial sums.
-fn sum(x: &[f64]) -> f64 {
-    let mut acc = [0.0; 4];
-    let chunks = x.chunks_exact(4);
-    let tail: f64 = chunks.remainder().iter().sum();
-    for c in chunks {
-        for lane in 0..4 {
-            acc[lane] += c[lane];
-        }
-    }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
-}
-
 /// y += a x.
 fn axpy(y: &mut [f64], a: f64, x: &[f64]) {
     y.iter_mut().zip(x).for_each(|(y, x)| *y += a * x);
@@ -574,22 +576,24 @@ fn structure_terms(cm: &CoupledModel, tables: &RhsTables, k: &Kinematics, ws: &m
     let (eta, eta_rate, th_rate) = (k.eta(), k.eta_rate(), k.pitch_rate());
     let Workspace {
         m,
+        ld,
         f,
         g_eta,
         conn_rate,
         ..
     } = ws;
+    let ld = *ld;
     m.iter_mut().for_each(|x| *x = 0.0);
     f.iter_mut().for_each(|x| *x = 0.0);
     mat_vec(g_eta, &tables.deformation_inertia, eta);
     mat_vec(conn_rate, &tables.connection_damping, eta_rate);
     m[0] = cm.structure_mass;
-    m[n_q + 1] = cm.structure_mass;
-    m[2 * n_q + 2] = cm.structure_pitch_inertia + dot(eta, g_eta);
+    m[ld + 1] = cm.structure_mass;
+    m[2 * ld + 2] = cm.structure_pitch_inertia + dot(eta, g_eta);
     f[2] -= 2.0 * th_rate * dot(g_eta, eta_rate);
     for i in 0..n {
         let w = cm.angular_frequency[i];
-        m[(3 + i) * (n_q + 1)] = 1.0;
+        m[(3 + i) * (ld + 1)] = 1.0;
         f[3 + i] += th_rate * th_rate * g_eta[i]
             - w * w * eta[i]
             - 2.0 * cm.damping_ratio[i] * w * eta_rate[i]
@@ -606,12 +610,18 @@ fn structure_terms(cm: &CoupledModel, tables: &RhsTables, k: &Kinematics, ws: &m
 /// Jacobian in body-frame components (J = R(ϑ) J_b, so Jᵀ J = J_bᵀ J_b): along e₁ the columns
 /// (e₁ₓ, e₁ᵧ, −B, ∂A/∂η, ∂A/∂s), along e₂ (e₂ₓ, e₂ᵧ, A, ∂B/∂η, ∂B/∂s).
 fn add_mass_point(k: &Kinematics, gravity: f64, p: &PointBody, ws: &mut Workspace) {
-    let n_q = k.lay.n_q();
     let n_r = 3 + k.lay.n_modes;
     let th_rate = k.pitch_rate();
     let Workspace {
-        m, f, e, j1, j2, ..
+        m,
+        ld,
+        f,
+        e,
+        j1,
+        j2,
+        ..
     } = ws;
+    let ld = *ld;
     j1[..3].copy_from_slice(&[k.e1[0], k.e1[1], -p.b]);
     j2[..3].copy_from_slice(&[k.e2[0], k.e2[1], p.a]);
     for i in 0..n_r - 3 {
@@ -631,19 +641,19 @@ fn add_mass_point(k: &Kinematics, gravity: f64, p: &PointBody, ws: &mut Workspac
     let own = p.own.map(|(is, da, db)| (is, p.mass * da, p.mass * db));
     for r in 0..n_r {
         let (a1, a2) = (p.mass * j1[r], p.mass * j2[r]);
-        let row = &mut m[r * n_q + r..r * n_q + n_r];
+        let row = &mut m[r * ld + r..r * ld + n_r];
         row.iter_mut()
             .zip(&j1[r..n_r])
             .zip(&j2[r..n_r])
             .for_each(|((x, u), v)| *x += a1 * u + a2 * v);
         if let Some((is, ma, mb)) = own {
-            m[r * n_q + is] += ma * j1[r] + mb * j2[r];
+            m[r * ld + is] += ma * j1[r] + mb * j2[r];
         }
         f[r] += c1 * j1[r] + c2 * j2[r];
         e[r] += d1 * j1[r] + d2 * j2[r];
     }
     if let Some((is, da, db)) = p.own {
-        m[is * n_q + is] += p.mass * (da * da + db * db);
+        m[is * ld + is] += p.mass * (da * da + db * db);
         f[is] += c1 * da + c2 * db;
         e[is] += d1 * da + d2 * db;
     }
@@ -655,7 +665,7 @@ fn add_mass_point(k: &Kinematics, gravity: f64, p: &PointBody, ws: &mut Workspac
         }
         for r in 2..n_r {
             let a = inertia * j1[r];
-            let row = &mut m[r * n_q + r..r * n_q + n_r];
+            let row = &mut m[r * ld + r..r * ld + n_r];
             row.iter_mut()
                 .zip(&j1[r..n_r])
                 .for_each(|(x, u)| *x += a * u);
@@ -688,103 +698,164 @@ fn aero_terms(
         nodal,
         nodal_rate,
         nodal_force,
-        w,
-        wp,
-        w_rate,
-        normal,
         ..
     } = ws;
-    let n_slots = tables.n_slots;
-    nodal.iter_mut().for_each(|x| *x = 0.0);
-    nodal_rate.iter_mut().for_each(|x| *x = 0.0);
-    for ((phi, &x), &v) in tables
-        .nodal_modes
-        .chunks_exact(n_slots)
-        .zip(k.eta())
-        .zip(k.eta_rate())
-    {
-        axpy(nodal, x, phi);
-        axpy(nodal_rate, v, phi);
-    }
-    // w, w′, ẇ of the four points of each group from the nodal values.
-    for (g, slots) in tables.group_slots.iter().enumerate() {
-        let (cs, cp) = (&tables.shape_coef[g], &tables.slope_coef[g]);
-        let (mut a, mut b, mut c) = ([0.0; 4], [0.0; 4], [0.0; 4]);
-        for l in 0..4 {
-            let (u, ur) = (nodal[slots[l]], nodal_rate[slots[l]]);
-            for j in 0..4 {
-                a[j] += cs[l][j] * u;
-                b[j] += cp[l][j] * u;
-                c[j] += cs[l][j] * ur;
-            }
-        }
-        w[4 * g..4 * g + 4].copy_from_slice(&a);
-        wp[4 * g..4 * g + 4].copy_from_slice(&b);
-        w_rate[4 * g..4 * g + 4].copy_from_slice(&c);
-    }
-    // α_local = atan2(−v·e₂, v·e₁) − w′ with v₁ = V₁ − ϑ̇ w, v₂ = V₂ + ẇ + ϑ̇ d; the normal force
-    // q S dC_Nα/dx α_local along (sin w′, cos w′). Branch-free loops (so they vectorize) when every
-    // point takes the series of `angle_of` and `small_sin_cos`, as in any small-angle flight.
-    let mut series = true;
-    for (((r, &w), &w_rate), &d) in normal.iter_mut().zip(&*w).zip(&*w_rate).zip(&tables.arm) {
-        let v1 = air_b[0] - th_rate * w;
-        let v2 = air_b[1] + w_rate + th_rate * d;
-        *r = -v2 / v1;
-        series &= v1 > 0.0 && r.abs() < ATAN_SERIES_LIMIT;
-    }
-    if series {
-        normal.iter_mut().for_each(|x| *x = atan_series(*x));
-    } else {
-        for (((a, &w), &w_rate), &d) in normal.iter_mut().zip(&*w).zip(&*w_rate).zip(&tables.arm) {
-            *a = angle_of(-(air_b[1] + w_rate + th_rate * d), air_b[0] - th_rate * w);
-        }
-    }
-    let small_slopes = wp.iter().all(|x| x.abs() < SIN_COS_SERIES_LIMIT);
-    // F₁ into `w_rate` (no longer needed), F₂ into `normal`.
-    for (((f2, f1), &wp), &c) in normal
-        .iter_mut()
-        .zip(w_rate.iter_mut())
-        .zip(&*wp)
-        .zip(&tables.force_slope)
-    {
-        let (s, co) = if small_slopes {
-            sin_cos_series(wp)
-        } else {
-            wp.sin_cos()
-        };
-        let n = c * (*f2 - wp);
-        (*f1, *f2) = (n * s, n * co);
-    }
-    let (force1, force2) = (sum(w_rate), sum(normal));
-    let moment = dot(normal, &tables.arm) - dot(w_rate, w);
+    nodal_values(tables, k.eta(), k.eta_rate(), nodal, nodal_rate);
+    let flow = Flow { air_b, th_rate };
+    let [force1, force2, moment] =
+        aero_points::<true>(tables, &flow, nodal, nodal_rate, nodal_force)
+            .or_else(|| aero_points::<false>(tables, &flow, nodal, nodal_rate, nodal_force))
+            .expect("the general path always succeeds");
     let inertial = k.inertial(force1, force2);
     f[0] += inertial[0];
     f[1] += inertial[1];
     f[2] += moment;
-    // Modal forces Σ F₂ φ through the nodal DOFs.
-    nodal_force.iter_mut().for_each(|x| *x = 0.0);
-    for (g, slots) in tables.group_slots.iter().enumerate() {
-        let fb2 = &normal[4 * g..4 * g + 4];
-        for l in 0..4 {
-            nodal_force[slots[l]] += dot(&tables.shape_coef[g][l], fb2);
-        }
-    }
-    for (fi, phi) in f[3..]
+    modal_forces(tables, nodal_force, &mut f[3..]);
+}
+
+/// f += Σ F φ, the modal forces of the nodal forces F, with [`SLOT_BLOCK`] partial sums per mode.
+fn modal_forces(tables: &RhsTables, nodal_force: &[f64], f: &mut [f64]) {
+    for (fi, phi) in f
         .iter_mut()
-        .zip(tables.nodal_modes.chunks_exact(n_slots))
+        .zip(tables.nodal_modes.chunks_exact(tables.n_slots))
     {
-        *fi += dot(phi, nodal_force);
+        let mut acc = [0.0; SLOT_BLOCK];
+        for (pb, fb) in phi
+            .chunks_exact(SLOT_BLOCK)
+            .zip(nodal_force.chunks_exact(SLOT_BLOCK))
+        {
+            for l in 0..SLOT_BLOCK {
+                acc[l] += pb[l] * fb[l];
+            }
+        }
+        let quarter = |k: usize| lanes([acc[k], acc[k + 4], acc[k + 8], acc[k + 12]]);
+        *fi += lanes([quarter(0), quarter(1), quarter(2), quarter(3)]);
     }
 }
 
-/// Solves A x = b in place for A symmetric positive definite (upper triangle of `a`, n × n row-major,
-/// overwritten by U with A = UᵀU, right-looking so every inner loop is a contiguous axpy or dot);
-/// false if A is not positive definite.
-fn cholesky_solve(a: &mut [f64], b: &mut [f64]) -> bool {
+/// Nodal values of w or θ from η and from η̇, a block of [`SLOT_BLOCK`] slots at a time.
+fn nodal_values(
+    tables: &RhsTables,
+    eta: &[f64],
+    eta_rate: &[f64],
+    nodal: &mut [f64],
+    nodal_rate: &mut [f64],
+) {
+    let n_slots = tables.n_slots;
+    for (b, (nw, nr)) in nodal
+        .chunks_exact_mut(SLOT_BLOCK)
+        .zip(nodal_rate.chunks_exact_mut(SLOT_BLOCK))
+        .enumerate()
+    {
+        let (mut a, mut c) = ([0.0; SLOT_BLOCK], [0.0; SLOT_BLOCK]);
+        for ((phi, &x), &v) in tables
+            .nodal_modes
+            .chunks_exact(n_slots)
+            .zip(eta)
+            .zip(eta_rate)
+        {
+            let phi = &phi[b * SLOT_BLOCK..(b + 1) * SLOT_BLOCK];
+            for l in 0..SLOT_BLOCK {
+                a[l] += x * phi[l];
+                c[l] += v * phi[l];
+            }
+        }
+        nw.copy_from_slice(&a);
+        nr.copy_from_slice(&c);
+    }
+}
+
+/// Air-relative velocity of the CG in body axes (m/s) and the pitch rate (rad/s).
+struct Flow {
+    air_b: [f64; 2],
+    th_rate: f64,
+}
+
+/// (a₀ + a₁) + (a₂ + a₃).
+fn lanes(a: [f64; 4]) -> f64 {
+    (a[0] + a[1]) + (a[2] + a[3])
+}
+
+/// Σ F₁, Σ F₂ (N) and the moment Σ (F₂ d − F₁ w) (N m) of the normal forces at every aerodynamic point,
+/// with F₂ gathered onto the nodal DOFs in `nodal_force`. α_local = atan2(−v·e₂, v·e₁) − w′ with
+/// v₁ = V₁ − ϑ̇ w, v₂ = V₂ + ẇ + ϑ̇ d; the normal force q S dC_Nα/dx α_local along (sin w′, cos w′).
+/// `SERIES`: branch-free (so it vectorizes) by the series of `angle_of` and `small_sin_cos`, None
+/// unless every point is in their ranges, as in any small-angle flight.
+fn aero_points<const SERIES: bool>(
+    tables: &RhsTables,
+    flow: &Flow,
+    nodal: &[f64],
+    nodal_rate: &[f64],
+    nodal_force: &mut [f64],
+) -> Option<[f64; 3]> {
+    let [air1, air2] = flow.air_b;
+    let th_rate = flow.th_rate;
+    // Partial sums per point of the group (the lanes of a 4-wide vector).
+    let (mut f1, mut f2, mut m2, mut m1) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
+    // Largest |v₂/v₁| and |w′|, smallest v₁ (a NaN point makes the result NaN on either path).
+    let (mut r_max, mut wp_max, mut v1_min) = ([0.0_f64; 4], [0.0_f64; 4], [f64::INFINITY; 4]);
+    nodal_force.iter_mut().for_each(|x| *x = 0.0);
+    for g in &tables.groups {
+        let (mut w, mut wp, mut w_rate) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+        for l in 0..4 {
+            let (u, ur) = (nodal[g.slots[l]], nodal_rate[g.slots[l]]);
+            for j in 0..4 {
+                w[j] += g.shape[l][j] * u;
+                wp[j] += g.slope[l][j] * u;
+                w_rate[j] += g.shape[l][j] * ur;
+            }
+        }
+        let mut fb2 = [0.0; 4];
+        for j in 0..4 {
+            let v1 = air1 - th_rate * w[j];
+            let v2 = air2 + w_rate[j] + th_rate * g.arm[j];
+            let (alpha, (s, c)) = if SERIES {
+                let r = -v2 / v1;
+                r_max[j] = if r.abs() <= r_max[j] {
+                    r_max[j]
+                } else {
+                    r.abs()
+                };
+                wp_max[j] = if wp[j].abs() <= wp_max[j] {
+                    wp_max[j]
+                } else {
+                    wp[j].abs()
+                };
+                v1_min[j] = if v1 >= v1_min[j] { v1_min[j] } else { v1 };
+                (atan_series(r), sin_cos_series(wp[j]))
+            } else {
+                (angle_of(-v2, v1), small_sin_cos(wp[j]))
+            };
+            let n = g.force_slope[j] * (alpha - wp[j]);
+            let (e1, e2) = (n * s, n * c);
+            f1[j] += e1;
+            f2[j] += e2;
+            m2[j] += e2 * g.arm[j];
+            m1[j] += e1 * w[j];
+            fb2[j] = e2;
+        }
+        for l in 0..4 {
+            let c = g.shape[l];
+            nodal_force[g.slots[l]] +=
+                (c[0] * fb2[0] + c[1] * fb2[1]) + (c[2] * fb2[2] + c[3] * fb2[3]);
+        }
+    }
+    let in_range = (0..4).all(|j| {
+        v1_min[j] > 0.0 && r_max[j] < ATAN_SERIES_LIMIT && wp_max[j] < SIN_COS_SERIES_LIMIT
+    });
+    (!SERIES || in_range).then(|| [lanes(f1), lanes(f2), lanes(m2) - lanes(m1)])
+}
+
+/// Solves A x = b in place for A symmetric positive definite (upper triangle of `a`, n rows of stride
+/// `ld` ≥ n, a multiple of 4, row-major; the padding columns zero), overwritten by U with A = UᵀU;
+/// false if A is not positive definite. Right-looking, so every inner loop is a contiguous axpy or
+/// dot; the updates of row i start at the multiple of 4 at or below column i, on whole 4-wide
+/// vectors (the entries left of the diagonal they touch are never read).
+fn cholesky_solve(a: &mut [f64], ld: usize, b: &mut [f64]) -> bool {
     let n = b.len();
     for k in 0..n {
-        let (done, rest) = a.split_at_mut((k + 1) * n);
-        let row_k = &mut done[k * n..];
+        let (done, rest) = a.split_at_mut((k + 1) * ld);
+        let row_k = &mut done[k * ld..];
         let d = row_k[k];
         if d.is_nan() || d <= 0.0 {
             return false;
@@ -793,21 +864,37 @@ fn cholesky_solve(a: &mut [f64], b: &mut [f64]) -> bool {
         row_k[k] = pivot;
         let inv = 1.0 / pivot;
         row_k[k + 1..].iter_mut().for_each(|x| *x *= inv);
-        for (i, row_i) in (k + 1..n).zip(rest.chunks_exact_mut(n)) {
-            axpy(&mut row_i[i..], -row_k[i], &row_k[i..]);
+        for (i, row_i) in (k + 1..n).zip(rest.chunks_exact_mut(ld)) {
+            let start = i & !3;
+            axpy4(&mut row_i[start..], -row_k[i], &row_k[start..]);
         }
     }
     // Uᵀ z = b, then U x = z.
     for j in 0..n {
-        b[j] /= a[j * n + j];
+        b[j] /= a[j * ld + j];
         let z = b[j];
-        axpy(&mut b[j + 1..], -z, &a[j * n + j + 1..(j + 1) * n]);
+        axpy(&mut b[j + 1..], -z, &a[j * ld + j + 1..j * ld + n]);
     }
     for j in (0..n).rev() {
-        let row = &a[j * n + j..(j + 1) * n];
+        let row = &a[j * ld + j..j * ld + n];
         b[j] = (b[j] - dot(&row[1..], &b[j + 1..])) / row[0];
     }
     true
+}
+
+/// y += a x on whole 4-wide vectors (lengths a multiple of 4).
+fn axpy4(y: &mut [f64], a: f64, x: &[f64]) {
+    let n = y.len().min(x.len());
+    for (y, x) in y[..n].chunks_exact_mut(4).zip(x[..n].chunks_exact(4)) {
+        let y: &mut [f64; 4] = y.try_into().expect("4 lanes");
+        let x: &[f64; 4] = x.try_into().expect("4 lanes");
+        *y = [
+            y[0] + a * x[0],
+            y[1] + a * x[1],
+            y[2] + a * x[2],
+            y[3] + a * x[3],
+        ];
+    }
 }
 
 /// The right-hand side dy/dt (docs/dynamics.md §4).
@@ -861,7 +948,7 @@ pub(crate) fn rhs(
             }
         }
         let full = DMatrix::from_fn(n_q, n_q, |r, c| {
-            ws.m[r.min(c) * n_q + r.max(c)] + ws.e[r] * kappa[c]
+            ws.m[r.min(c) * ws.ld + r.max(c)] + ws.e[r] * kappa[c]
         });
         let rhs = DVector::from_fn(n_q, |r, _| ws.f[r] - alpha * ws.e[r]);
         full.lu()
@@ -870,7 +957,7 @@ pub(crate) fn rhs(
             .is_some()
     } else {
         // Without moving engine masses M is the symmetric positive definite Lagrangian mass matrix.
-        cholesky_solve(&mut ws.m, qdd)
+        cholesky_solve(&mut ws.m, ws.ld, qdd)
     };
     if !solved {
         qdd.iter_mut().for_each(|x| *x = f64::NAN);
