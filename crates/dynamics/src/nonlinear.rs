@@ -361,6 +361,8 @@ pub(crate) struct RhsTables {
     /// Modal values of the nodal DOFs the quadrature touches, mode-major: `[i * n_slots + k]`, m/√kg
     /// (w) or rad/√kg (θ); zero in the padding slots.
     nodal_modes: Vec<f64>,
+    /// The same, slot-major with the modes padded to a multiple of 4: `[k * n4 + i]`.
+    slot_modes: Vec<f64>,
     /// Number of slots, padded to a multiple of [`SLOT_BLOCK`].
     n_slots: usize,
     /// The Gauss rules of four points.
@@ -442,8 +444,21 @@ impl RhsTables {
         let nodal_modes = (0..n)
             .flat_map(|i| (0..n_slots).map(move |s| slot_rows.get(s).map_or(0.0, |r| r[i])))
             .collect();
+        let n4 = n.next_multiple_of(4);
+        let slot_modes = (0..n_slots)
+            .flat_map(|s| {
+                (0..n4).map(move |i| {
+                    slot_rows
+                        .get(s)
+                        .and_then(|r| r.get(i))
+                        .copied()
+                        .unwrap_or(0.0)
+                })
+            })
+            .collect();
         RhsTables {
             nodal_modes,
+            slot_modes,
             n_slots,
             groups,
             deformation_inertia: cm.deformation_inertia.clone(),
@@ -469,6 +484,8 @@ pub(crate) struct Workspace {
     nodal: Vec<f64>,
     nodal_rate: Vec<f64>,
     nodal_force: Vec<f64>,
+    /// The modal forces of the nodal forces, n rounded up to a multiple of 4.
+    modal_acc: Vec<f64>,
 }
 
 impl Workspace {
@@ -487,6 +504,7 @@ impl Workspace {
             nodal: vec![0.0; tables.n_slots],
             nodal_rate: vec![0.0; tables.n_slots],
             nodal_force: vec![0.0; tables.n_slots],
+            modal_acc: vec![0.0; n.next_multiple_of(4)],
         }
     }
 }
@@ -552,6 +570,17 @@ fn add_force(f: &mut [f64], k: &Kinematics, force: [f64; 2], arm: f64, w: f64, s
     f[2] += force[1] * arm - force[0] * w;
     for (fi, phi) in f[3..].iter_mut().zip(shape) {
         *fi += force[1] * phi;
+    }
+}
+
+/// a b + c, fused when the target has FMA (x86-64-v3, see .cargo/config.toml), else plain (a
+/// software fma would be slow).
+#[inline(always)]
+fn madd(a: f64, b: f64, c: f64) -> f64 {
+    if cfg!(target_feature = "fma") {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
     }
 }
 
@@ -645,7 +674,7 @@ fn add_mass_point(k: &Kinematics, gravity: f64, p: &PointBody, ws: &mut Workspac
         row.iter_mut()
             .zip(&j1[r..n_r])
             .zip(&j2[r..n_r])
-            .for_each(|((x, u), v)| *x += a1 * u + a2 * v);
+            .for_each(|((x, u), v)| *x = madd(a2, *v, madd(a1, *u, *x)));
         if let Some((is, ma, mb)) = own {
             m[r * ld + is] += ma * j1[r] + mb * j2[r];
         }
@@ -668,7 +697,7 @@ fn add_mass_point(k: &Kinematics, gravity: f64, p: &PointBody, ws: &mut Workspac
             let row = &mut m[r * ld + r..r * ld + n_r];
             row.iter_mut()
                 .zip(&j1[r..n_r])
-                .for_each(|(x, u)| *x += a * u);
+                .for_each(|(x, u)| *x = madd(a, *u, *x));
             e[r] += a;
         }
     }
@@ -698,6 +727,7 @@ fn aero_terms(
         nodal,
         nodal_rate,
         nodal_force,
+        modal_acc,
         ..
     } = ws;
     nodal_values(tables, k.eta(), k.eta_rate(), nodal, nodal_rate);
@@ -710,26 +740,21 @@ fn aero_terms(
     f[0] += inertial[0];
     f[1] += inertial[1];
     f[2] += moment;
-    modal_forces(tables, nodal_force, &mut f[3..]);
+    modal_forces(tables, nodal_force, modal_acc, &mut f[3..]);
 }
 
-/// f += Σ F φ, the modal forces of the nodal forces F, with [`SLOT_BLOCK`] partial sums per mode.
-fn modal_forces(tables: &RhsTables, nodal_force: &[f64], f: &mut [f64]) {
-    for (fi, phi) in f
-        .iter_mut()
-        .zip(tables.nodal_modes.chunks_exact(tables.n_slots))
-    {
-        let mut acc = [0.0; SLOT_BLOCK];
-        for (pb, fb) in phi
-            .chunks_exact(SLOT_BLOCK)
-            .zip(nodal_force.chunks_exact(SLOT_BLOCK))
-        {
-            for l in 0..SLOT_BLOCK {
-                acc[l] += pb[l] * fb[l];
-            }
-        }
-        let quarter = |k: usize| lanes([acc[k], acc[k + 4], acc[k + 8], acc[k + 12]]);
-        *fi += lanes([quarter(0), quarter(1), quarter(2), quarter(3)]);
+/// f += Σ F φ, the modal forces of the nodal forces F, accumulated slot by slot in `acc` (the modes
+/// padded to a multiple of 4).
+fn modal_forces(tables: &RhsTables, nodal_force: &[f64], acc: &mut [f64], f: &mut [f64]) {
+    if acc.is_empty() {
+        return;
+    }
+    acc.iter_mut().for_each(|x| *x = 0.0);
+    for (row, &force) in tables.slot_modes.chunks_exact(acc.len()).zip(nodal_force) {
+        axpy4(acc, force, row);
+    }
+    for (fi, a) in f.iter_mut().zip(&*acc) {
+        *fi += a;
     }
 }
 
@@ -756,8 +781,8 @@ fn nodal_values(
         {
             let phi = &phi[b * SLOT_BLOCK..(b + 1) * SLOT_BLOCK];
             for l in 0..SLOT_BLOCK {
-                a[l] += x * phi[l];
-                c[l] += v * phi[l];
+                a[l] = madd(x, phi[l], a[l]);
+                c[l] = madd(v, phi[l], c[l]);
             }
         }
         nw.copy_from_slice(&a);
@@ -800,9 +825,9 @@ fn aero_points<const SERIES: bool>(
         for l in 0..4 {
             let (u, ur) = (nodal[g.slots[l]], nodal_rate[g.slots[l]]);
             for j in 0..4 {
-                w[j] += g.shape[l][j] * u;
-                wp[j] += g.slope[l][j] * u;
-                w_rate[j] += g.shape[l][j] * ur;
+                w[j] = madd(g.shape[l][j], u, w[j]);
+                wp[j] = madd(g.slope[l][j], u, wp[j]);
+                w_rate[j] = madd(g.shape[l][j], ur, w_rate[j]);
             }
         }
         let mut fb2 = [0.0; 4];
@@ -889,10 +914,10 @@ fn axpy4(y: &mut [f64], a: f64, x: &[f64]) {
         let y: &mut [f64; 4] = y.try_into().expect("4 lanes");
         let x: &[f64; 4] = x.try_into().expect("4 lanes");
         *y = [
-            y[0] + a * x[0],
-            y[1] + a * x[1],
-            y[2] + a * x[2],
-            y[3] + a * x[3],
+            madd(a, x[0], y[0]),
+            madd(a, x[1], y[1]),
+            madd(a, x[2], y[2]),
+            madd(a, x[3], y[3]),
         ];
     }
 }
