@@ -385,6 +385,8 @@ struct AeroGroup {
     /// Hermite coefficients of w (1, m) and of w′ (1/m, 1), `[slot][point]`.
     shape: [[f64; 4]; 4],
     slope: [[f64; 4]; 4],
+    /// `shape` transposed, `[point][slot]`.
+    shape_t: [[f64; 4]; 4],
     /// Per point: arm d, m, and normal force per rad, N/rad.
     arm: [f64; 4],
     force_slope: [f64; 4],
@@ -407,6 +409,7 @@ impl RhsTables {
                 slots: [0; 4],
                 shape: [[0.0; 4]; 4],
                 slope: [[0.0; 4]; 4],
+                shape_t: [[0.0; 4]; 4],
                 arm: [0.0; 4],
                 force_slope: [0.0; 4],
             };
@@ -432,6 +435,7 @@ impl RhsTables {
                     assert!(j == 0 || ag.slots[l] == slot, "group {g} spans one element");
                     ag.slots[l] = slot;
                     ag.shape[l][j] = shape[l];
+                    ag.shape_t[j][l] = shape[l];
                     ag.slope[l][j] = slope[l];
                 }
                 ag.arm[j] = p.point.arm;
@@ -859,10 +863,15 @@ fn aero_points<const SERIES: bool>(
             m1[j] += e1 * w[j];
             fb2[j] = e2;
         }
+        // The slots' shares Σ_j N_l(x_j) F₂ⱼ as one 4-wide vector.
+        let mut share = [0.0; 4];
+        for j in 0..4 {
+            for l in 0..4 {
+                share[l] = madd(g.shape_t[j][l], fb2[j], share[l]);
+            }
+        }
         for l in 0..4 {
-            let c = g.shape[l];
-            nodal_force[g.slots[l]] +=
-                (c[0] * fb2[0] + c[1] * fb2[1]) + (c[2] * fb2[2] + c[3] * fb2[3]);
+            nodal_force[g.slots[l]] += share[l];
         }
     }
     let in_range = (0..4).all(|j| {
