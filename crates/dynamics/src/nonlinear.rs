@@ -865,13 +865,13 @@ fn aero_points<const SERIES: bool>(
         }
         // The slots' shares Σ_j N_l(x_j) F₂ⱼ as one 4-wide vector.
         let mut share = [0.0; 4];
-        for j in 0..4 {
-            for l in 0..4 {
-                share[l] = madd(g.shape_t[j][l], fb2[j], share[l]);
+        for (coef, &force) in g.shape_t.iter().zip(&fb2) {
+            for (x, &c) in share.iter_mut().zip(coef) {
+                *x = madd(c, force, *x);
             }
         }
-        for l in 0..4 {
-            nodal_force[g.slots[l]] += share[l];
+        for (&slot, x) in g.slots.iter().zip(share) {
+            nodal_force[slot] += x;
         }
     }
     let in_range = (0..4).all(|j| {
