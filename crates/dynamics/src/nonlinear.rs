@@ -488,8 +488,6 @@ pub(crate) struct Workspace {
     nodal: Vec<f64>,
     nodal_rate: Vec<f64>,
     nodal_force: Vec<f64>,
-    /// The modal forces of the nodal forces, n rounded up to a multiple of 4.
-    modal_acc: Vec<f64>,
 }
 
 impl Workspace {
@@ -508,7 +506,6 @@ impl Workspace {
             nodal: vec![0.0; tables.n_slots],
             nodal_rate: vec![0.0; tables.n_slots],
             nodal_force: vec![0.0; tables.n_slots],
-            modal_acc: vec![0.0; n.next_multiple_of(4)],
         }
     }
 }
@@ -731,7 +728,6 @@ fn aero_terms(
         nodal,
         nodal_rate,
         nodal_force,
-        modal_acc,
         ..
     } = ws;
     nodal_values(tables, k.eta(), k.eta_rate(), nodal, nodal_rate);
@@ -744,22 +740,42 @@ fn aero_terms(
     f[0] += inertial[0];
     f[1] += inertial[1];
     f[2] += moment;
-    modal_forces(tables, nodal_force, modal_acc, &mut f[3..]);
+    modal_forces(tables, nodal_force, &mut f[3..3 + k.lay.n_modes]);
 }
 
-/// f += Σ F φ, the modal forces of the nodal forces F, accumulated slot by slot in `acc` (the modes
-/// padded to a multiple of 4).
-fn modal_forces(tables: &RhsTables, nodal_force: &[f64], acc: &mut [f64], f: &mut [f64]) {
-    if acc.is_empty() {
-        return;
+/// f += Σ F φ, the modal forces of the nodal forces F, slot by slot, for blocks of 16 modes and then
+/// of 4 (their partial sums stay in registers; the modes padded to a multiple of 4 in the table).
+fn modal_forces(tables: &RhsTables, nodal_force: &[f64], f: &mut [f64]) {
+    let n4 = f.len().next_multiple_of(4);
+    let mut first = 0;
+    while first < n4 {
+        first += if n4 - first >= 16 {
+            modal_block::<16>(tables, nodal_force, first, f)
+        } else {
+            modal_block::<4>(tables, nodal_force, first, f)
+        };
     }
-    acc.iter_mut().for_each(|x| *x = 0.0);
-    for (row, &force) in tables.slot_modes.chunks_exact(acc.len()).zip(nodal_force) {
-        axpy4(acc, force, row);
+}
+
+/// f_i += Σ_k F_k φ_i(k) for the W modes from `first` (those of them that exist); returns W.
+fn modal_block<const W: usize>(
+    tables: &RhsTables,
+    nodal_force: &[f64],
+    first: usize,
+    f: &mut [f64],
+) -> usize {
+    let n4 = f.len().next_multiple_of(4);
+    let mut acc = [0.0; W];
+    for (row, &force) in tables.slot_modes.chunks_exact(n4).zip(nodal_force) {
+        let row: &[f64; W] = row[first..first + W].try_into().expect("W modes");
+        for (x, &c) in acc.iter_mut().zip(row) {
+            *x = madd(c, force, *x);
+        }
     }
-    for (fi, a) in f.iter_mut().zip(&*acc) {
-        *fi += a;
+    for (fi, x) in f[first..].iter_mut().zip(acc) {
+        *fi += x;
     }
+    W
 }
 
 /// Nodal values of w or θ from η and from η̇, a block of [`SLOT_BLOCK`] slots at a time.
