@@ -76,32 +76,7 @@ pub(crate) struct Kinematics<'a> {
     pub reference: Reference,
 }
 
-/// Dot product with eight independent partial sums (written so that the compiler packs them into
-/// two 4-wide vectors rather than interleaving iterations).
-#[inline]
-pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    const L: usize = 8;
-    let mut acc = [0.0; L];
-    let (ca, cb) = (a.chunks_exact(L), b.chunks_exact(L));
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    for (x, y) in ca.zip(cb) {
-        for lane in 0..L {
-            acc[lane] += x[lane] * y[lane];
-        }
-    }
-    let half = [
-        acc[0] + acc[4],
-        acc[1] + acc[5],
-        acc[2] + acc[6],
-        acc[3] + acc[7],
-    ];
-    lanes(half) + tail
-}
+pub(crate) use clusterflex_structure::dot;
 
 impl<'a> Kinematics<'a> {
     pub fn new(cm: &CoupledModel, y: &'a [f64]) -> Kinematics<'a> {

@@ -13,6 +13,7 @@
 //! |β_m y_m| exactly; it is accepted below [`RITZ_TOLERANCE`] θ.
 
 use crate::assembly::{StructureError, Triplets};
+use crate::kernels::dot;
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Mat, Side};
@@ -62,25 +63,6 @@ impl Csr {
                 .sum();
         }
     }
-}
-
-/// Dot product with eight independent partial sums, so that the compiler can keep it in SIMD registers
-/// (a plain `sum()` is one serial chain of additions, which it may not reorder).
-pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; 8];
-    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    for (xa, xb) in ca.zip(cb) {
-        for k in 0..8 {
-            acc[k] += xa[k] * xb[k];
-        }
-    }
-    acc.iter().sum::<f64>() + tail
 }
 
 fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {

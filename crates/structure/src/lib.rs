@@ -9,6 +9,7 @@
 
 mod assembly;
 pub mod element;
+mod kernels;
 mod lanczos;
 mod modes;
 
@@ -17,4 +18,5 @@ pub use assembly::{
     BodyMesh, ConnectionLink, DofRow, LiquidLoad, LiquidPoint, StructureError, StructureOptions,
     Triplets,
 };
+pub use kernels::dot;
 pub use modes::{dense, free_free_modes, rigid_body, ElasticMode, ModalBasis, RigidBody};
