@@ -14,10 +14,7 @@ use std::f64::consts::PI;
 const N_MODES: usize = 2;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let default = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../examples/rv1.json"
-    );
+    let default = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/rv1.json");
     let path = std::env::args()
         .nth(1)
         .unwrap_or_else(|| default.to_string());
