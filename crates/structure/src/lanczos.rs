@@ -115,27 +115,14 @@ pub fn lowest_modes(
     }
     let n_deflated = basis.len();
     let max_dim = n - n_deflated;
+    // One pass of classical Gram–Schmidt in the M-inner product against every basis vector. In a Lanczos
+    // step it follows the three-term recurrence, which has already removed w's large components along the
+    // last two vectors, so one full pass keeps the basis M-orthonormal to round-off (Paige's analysis; the
+    // tests check ΦᵀMΦ = I to 1e-9 and every residual).
     let orthogonalize = |w: &mut Vec<f64>, basis: &[(Vec<f64>, Vec<f64>)]| {
-        // Classical Gram–Schmidt in the M-inner product, repeated once when the first pass removed most of
-        // w (the DGKS criterion, ‖w′‖ < ‖w‖/√2): "twice is enough" (Kahan–Parlett). The M-norms are
-        // estimated from the coefficients, ‖w′‖² = ‖w‖² − Σc², so no extra product with M is needed.
-        let norm2 = |w: &[f64]| -> f64 {
-            let mut mw = vec![0.0; w.len()];
-            m_op.apply(w, &mut mw);
-            dot(w, &mw)
-        };
-        let before = norm2(w);
-        let mut removed = 0.0;
         for (v, mv) in basis {
             let c = dot(mv, w);
-            removed += c * c;
             axpy(-c, v, w);
-        }
-        if before - removed < 0.5 * before {
-            for (v, mv) in basis {
-                let c = dot(mv, w);
-                axpy(-c, v, w);
-            }
         }
     };
     // A deterministic start vector rich in every mode.
@@ -144,6 +131,8 @@ pub fn lowest_modes(
         .collect();
     let (mut alpha, mut beta): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     let mut mw = vec![0.0; n];
+    // The start vector has large rigid components: two passes remove them to round-off.
+    orthogonalize(&mut w, &basis);
     orthogonalize(&mut w, &basis);
     m_op.apply(&w, &mut mw);
     let norm = dot(&w, &mw).sqrt();
@@ -158,6 +147,13 @@ pub fn lowest_modes(
             let Some((v, mv)) = next.take() else { break };
             let mut w = solve(&mv);
             let a_j = dot(&mv, &w);
+            // The three-term recurrence, then the full pass.
+            axpy(-a_j, &v, &mut w);
+            if let (Some(b_prev), Some((v_prev, _))) =
+                (beta.last(), basis.get(n_deflated..).and_then(|b| b.last()))
+            {
+                axpy(-b_prev, v_prev, &mut w);
+            }
             basis.push((v, mv));
             alpha.push(a_j);
             orthogonalize(&mut w, &basis);

@@ -370,6 +370,25 @@ fn rv1_solves_on_a_fine_mesh() {
     for connection in [ConnectionKind::Rigid, ConnectionKind::Elastic] {
         let (model, basis) = modes_of(&fine, BeamModelKind::Multi, Some(connection), 30);
         assert!(model.n_dof > 4000);
+        // M-orthonormal on the fine mesh too (the single-pass reorthogonalization of the eigensolver).
+        let images: Vec<Vec<f64>> = basis
+            .modes
+            .iter()
+            .map(|m| {
+                let mut out = vec![0.0; model.n_dof];
+                for &(i, j, v) in &model.mass {
+                    out[i] += v * m.shape[j];
+                }
+                out
+            })
+            .collect();
+        for (i, mi) in basis.modes.iter().enumerate() {
+            for (j, mj) in images.iter().enumerate() {
+                let g: f64 = mi.shape.iter().zip(mj).map(|(a, b)| a * b).sum();
+                let expected = if i == j { 1.0 } else { 0.0 };
+                assert!((g - expected).abs() < 1e-9, "φ{i}ᵀMφ{j} = {g}");
+            }
+        }
         let (_, coarse) = modes_of(&v, BeamModelKind::Multi, Some(connection), 10);
         for (f, c) in basis.modes.iter().zip(&coarse.modes) {
             // The default mesh is within 0.1 % of a twice finer one (tested above), so within 0.2 % of this.
