@@ -1,7 +1,7 @@
 //! `linearize`, `poles` and `margins`: the frequency-domain commands (argument parsing, IO and printing;
 //! the work is in `clusterflex::frequency`).
 
-use crate::{write_out, ControlArg, VariantArgs};
+use crate::{write_out, ControlArg, OutputArgs, VariantArgs};
 use anyhow::{Context, Result};
 use clap::Args;
 use clusterflex::frequency::{
@@ -62,15 +62,9 @@ pub(crate) struct MarginsArgs {
     /// Points of the adaptive frequency grid.
     #[arg(long, default_value_t = LoopCriteria::default().n_points)]
     points: usize,
-    /// Write margins.json, loop_response.csv, bode.svg, nichols.svg and open_loop.json here.
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Write into an existing non-empty --out directory.
-    #[arg(long)]
-    force: bool,
-    /// Print the result as JSON on stdout instead of the table.
-    #[arg(long)]
-    json: bool,
+    /// --out DIR gets margins.json, loop_response.csv, bode.svg, nichols.svg and open_loop.json.
+    #[command(flatten)]
+    output: OutputArgs,
 }
 
 pub(crate) fn linearize(args: &LinearizeArgs) -> Result<()> {
@@ -104,16 +98,10 @@ pub(crate) fn margins(args: &MarginsArgs) -> Result<()> {
         n_points: args.points,
     };
     let run = run_margins(&vehicle, &options, &criteria).context("margin analysis failed")?;
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&margins_json(&vehicle, &run))?
-        );
-    } else {
-        print!("{}", margins_table(&vehicle, &run));
-    }
-    if let Some(dir) = &args.out {
-        write_out(dir, &margins_files(&vehicle, &run)?, args.force)?;
-    }
-    Ok(())
+    let files = margins_files(&vehicle, &run)?;
+    args.output.emit(
+        &margins_json(&vehicle, &run),
+        &margins_table(&vehicle, &run),
+        || files,
+    )
 }
