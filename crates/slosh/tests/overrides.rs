@@ -5,7 +5,7 @@ use clusterflex_slosh::{
     liquid_depth, liquid_mass_from_fill, slosh_model, station_of_height, ModeOverride,
     ParameterSource, TankShape,
 };
-use common::{assert_rel, cylinder_input};
+use common::{assert_rel, cylinder_input, split_totals};
 
 #[test]
 fn given_mode_values_drive_the_dependent_parameters_and_are_flagged() {
@@ -50,15 +50,8 @@ fn given_mode_values_drive_the_dependent_parameters_and_are_flagged() {
     assert_eq!(model.modes[1], derived.modes[1]);
     assert_eq!(model.modes[1].source.mass, ParameterSource::Derived);
     // The fixed part still preserves the totals around the given mode 1 (round-off; 1e-9 required).
-    let slosh_mass: f64 = model.modes.iter().map(|m| m.mass).sum();
-    assert_rel(
-        "mass",
-        model.fixed.mass + slosh_mass,
-        model.liquid_mass,
-        1e-9,
-    );
-    let moment = model.fixed.mass * model.fixed.cg_height
-        + model.modes.iter().map(|m| m.mass * m.height).sum::<f64>();
+    let (mass, moment, _) = split_totals(&model);
+    assert_rel("mass", mass, model.liquid_mass, 1e-9);
     assert_rel(
         "cg",
         moment / model.liquid_mass,

@@ -1,28 +1,11 @@
 //! The fixed + slosh split preserves liquid mass, CG and frozen pitch inertia; so does the beam layout.
 
 mod common;
-use clusterflex_slosh::{fixed_beam_layout, slosh_model, FixedBeamLayout, LayoutKind, SloshModel};
-use common::{assert_rel, cylinder_input};
+use clusterflex_slosh::{fixed_beam_layout, slosh_model, FixedBeamLayout, LayoutKind};
+use common::{assert_rel, cylinder_input, split_totals};
 
 /// 1e-9 relative (the requirement); the split is exact algebra, so round-off (~1e-15) is what remains.
 const PRESERVATION_TOL: f64 = 1e-9;
-
-/// Mass, first moment about the bottom and pitch inertia about the liquid CG of fixed + slosh masses.
-fn split_totals(model: &SloshModel) -> (f64, f64, f64) {
-    let zbar = model.liquid_cg_height;
-    let fixed = &model.fixed;
-    let mass = fixed.mass + model.modes.iter().map(|m| m.mass).sum::<f64>();
-    let moment =
-        fixed.mass * fixed.cg_height + model.modes.iter().map(|m| m.mass * m.height).sum::<f64>();
-    let inertia = fixed.pitch_inertia
-        + fixed.mass * (fixed.cg_height - zbar).powi(2)
-        + model
-            .modes
-            .iter()
-            .map(|m| m.mass * (m.height - zbar).powi(2))
-            .sum::<f64>();
-    (mass, moment, inertia)
-}
 
 #[test]
 fn split_preserves_mass_cg_and_rigid_inertia_for_one_two_three_modes() {

@@ -5,7 +5,7 @@ mod common;
 use clusterflex_slosh::{
     slosh_model, DampingModel, SloshInput, SloshModel, SloshOverrides, TankShape,
 };
-use common::assert_rel;
+use common::{assert_rel, split_totals};
 use std::f64::consts::PI;
 
 const DENSITY: f64 = 1141.0;
@@ -76,24 +76,14 @@ fn sphere_liquid_mass_properties_are_exact() {
         &sphere_model(radius, 0.25, 3),
         &sphere_model(radius, 0.8, 2),
     ] {
-        let zbar = model.liquid_cg_height;
-        let slosh_mass: f64 = model.modes.iter().map(|m| m.mass).sum();
+        let (mass, moment, inertia) = split_totals(model);
+        assert_rel("mass", mass, model.liquid_mass, 1e-9);
         assert_rel(
-            "mass",
-            model.fixed.mass + slosh_mass,
-            model.liquid_mass,
+            "cg",
+            moment / model.liquid_mass,
+            model.liquid_cg_height,
             1e-9,
         );
-        let moment = model.fixed.mass * model.fixed.cg_height
-            + model.modes.iter().map(|m| m.mass * m.height).sum::<f64>();
-        assert_rel("cg", moment / model.liquid_mass, zbar, 1e-9);
-        let inertia = model.fixed.pitch_inertia
-            + model.fixed.mass * (model.fixed.cg_height - zbar).powi(2)
-            + model
-                .modes
-                .iter()
-                .map(|m| m.mass * (m.height - zbar).powi(2))
-                .sum::<f64>();
         assert_rel("inertia", inertia, model.frozen_pitch_inertia, 1e-9);
     }
 }

@@ -2,7 +2,7 @@
 //! crate's `libm` path) and input builders.
 #![allow(dead_code)] // each test binary uses a subset
 
-use clusterflex_slosh::{DampingModel, SloshInput, SloshOverrides, TankShape};
+use clusterflex_slosh::{DampingModel, SloshInput, SloshModel, SloshOverrides, TankShape};
 use std::f64::consts::PI;
 
 /// J_n(x) = (1/2π) ∫₀^{2π} cos(nτ − x sin τ) dτ by the trapezoid rule on the full period. For a periodic
@@ -67,4 +67,21 @@ pub fn assert_rel(what: &str, actual: f64, expected: f64, tol: f64) {
         err <= tol,
         "{what}: {actual} vs {expected}, relative error {err:e} > {tol:e}"
     );
+}
+
+/// Mass, first moment about the bottom and pitch inertia about the liquid CG of fixed + slosh masses.
+pub fn split_totals(model: &SloshModel) -> (f64, f64, f64) {
+    let zbar = model.liquid_cg_height;
+    let fixed = &model.fixed;
+    let mass = fixed.mass + model.modes.iter().map(|m| m.mass).sum::<f64>();
+    let moment =
+        fixed.mass * fixed.cg_height + model.modes.iter().map(|m| m.mass * m.height).sum::<f64>();
+    let inertia = fixed.pitch_inertia
+        + fixed.mass * (fixed.cg_height - zbar).powi(2)
+        + model
+            .modes
+            .iter()
+            .map(|m| m.mass * (m.height - zbar).powi(2))
+            .sum::<f64>();
+    (mass, moment, inertia)
 }
