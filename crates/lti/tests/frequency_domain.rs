@@ -4,9 +4,9 @@ mod common;
 
 use clusterflex_lti::{
     adaptive_grid, frequency_response, poles, resonance_peak, simulate, siso, Complex64,
-    SignalNames, StateSpace, POINTS_PER_POLE,
+    StateSpace, POINTS_PER_POLE,
 };
-use common::{block_diagonal_a, oscillator, relative_error};
+use common::{block_diagonal_a, numbered_names, oscillator, relative_error};
 use faer::Mat;
 
 fn log_grid(w_min: f64, w_max: f64, n_points: usize) -> Vec<f64> {
@@ -68,11 +68,7 @@ fn dense_80_state_response_matches_the_modal_sum() {
         &t * &b_modal,
         &c_modal * &t,
         Mat::zeros(1, 1),
-        SignalNames {
-            states: (0..n).map(|idx| format!("x{idx}")).collect(),
-            inputs: vec!["u".into()],
-            outputs: vec!["y".into()],
-        },
+        numbered_names(n, 1, 1),
     )
     .unwrap();
     let grid = log_grid(0.1, 500.0, 300);
@@ -128,11 +124,7 @@ fn adaptive_grid_resolves_every_lightly_damped_peak() {
         Mat::from_fn(n, 1, |row, _| if row % 2 == 1 { 1.0 } else { 0.0 }),
         Mat::from_fn(1, n, |_, col| if col % 2 == 0 { 1.0 } else { 0.0 }),
         Mat::zeros(1, 1),
-        SignalNames {
-            states: (0..n).map(|idx| format!("x{idx}")).collect(),
-            inputs: vec!["u".into()],
-            outputs: vec!["y".into()],
-        },
+        numbered_names(n, 1, 1),
     )
     .unwrap();
     let found = poles(&sys).unwrap();

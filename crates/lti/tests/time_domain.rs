@@ -3,7 +3,7 @@
 mod common;
 
 use clusterflex_lti::{discretize, poles, simulate, Complex64, SignalNames, StateSpace};
-use common::{block_diagonal_a, oscillator, polynomial, relative_error};
+use common::{block_diagonal_a, numbered_names, oscillator, polynomial, relative_error};
 use faer::Mat;
 
 const EPS: f64 = f64::EPSILON;
@@ -235,11 +235,7 @@ fn simulation_of_a_multi_input_multi_output_system_matches_the_plain_recursion()
         Mat::from_fn(n, m, |row, col| entry(row, col, 2)),
         Mat::from_fn(p, n, |row, col| entry(row, col, 3)),
         Mat::from_fn(p, m, |row, col| entry(row, col, 4)),
-        SignalNames {
-            states: (0..n).map(|idx| format!("x{idx}")).collect(),
-            inputs: (0..m).map(|idx| format!("u{idx}")).collect(),
-            outputs: (0..p).map(|idx| format!("y{idx}")).collect(),
-        },
+        numbered_names(n, m, p),
     )
     .unwrap();
     let dt = 0.01;

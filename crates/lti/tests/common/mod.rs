@@ -4,6 +4,17 @@
 use clusterflex_lti::{SignalNames, StateSpace};
 use faer::Mat;
 
+/// Names `x0…`, `u0…`, `y0…` for a system of `n` states, `m` inputs and `p` outputs.
+pub fn numbered_names(n: usize, m: usize, p: usize) -> SignalNames {
+    let names =
+        |prefix: &str, count: usize| (0..count).map(|idx| format!("{prefix}{idx}")).collect();
+    SignalNames {
+        states: names("x", n),
+        inputs: names("u", m),
+        outputs: names("y", p),
+    }
+}
+
 /// Unit-mass oscillator `ẍ + 2ζω ẋ + ω² x = ω² u`, states (x, ẋ), output x:
 /// transfer function `ω² / (s² + 2ζω s + ω²)`.
 pub fn oscillator(omega: f64, zeta: f64) -> StateSpace {
