@@ -257,7 +257,7 @@ fn linear_outputs(
     // Samples within round-off of an edge count as on it.
     let on_grid = |x: f64| (x / step).round() * step;
     let near = |a: f64, b: f64| (a - b).abs() <= 1e-9 * step;
-    let mut out: Vec<Vec<f64>> = vec![Vec::with_capacity(t.len()); sys.n_outputs()];
+    let mut out: Vec<Vec<f64>> = vec![Vec::new(); sys.n_outputs()];
     let (mut x, mut t_now) = (x0, 0.0);
     let mut next = 0;
     for &edge in &edges {
@@ -265,8 +265,7 @@ fn linear_outputs(
         let at = |tk: f64| vec![inputs.wind(tk), command];
         // Reach the grid if the segment starts between samples.
         if next < t.len() && !near(t[next], t_now) && t[next] <= edge + 1e-9 * step {
-            let r = clusterflex_lti::simulate(sys, t[next] - t_now, &[at(t_now), at(t[next])], &x)?;
-            x = (0..x.len()).map(|i| r.states[(i, 1)]).collect();
+            x = advance(sys, t[next] - t_now, [at(t_now), at(t[next])], &x)?;
             t_now = t[next];
         }
         let last = t
@@ -275,7 +274,8 @@ fn linear_outputs(
             .unwrap_or(0);
         if next <= last && near(t[next], t_now) {
             let samples: Vec<Vec<f64>> = t[next..=last].iter().map(|&tk| at(tk)).collect();
-            let r = clusterflex_lti::simulate(sys, step, &samples, &x)?;
+            let discrete = clusterflex_lti::discretize(sys, step)?;
+            let r = clusterflex_lti::simulate_outputs(&discrete, &samples, &x)?;
             let n_new = samples.len();
             // The sample on the edge itself belongs to the next segment (the command is right-continuous).
             let keep = if near(t[last], edge) && edge < t_end {
@@ -283,20 +283,35 @@ fn linear_outputs(
             } else {
                 n_new
             };
-            for (row, values) in out.iter_mut().enumerate() {
-                values.extend((0..keep).map(|k| r.outputs[(row, k)]));
+            for (values, mut history) in out.iter_mut().zip(r.histories) {
+                history.truncate(keep);
+                if values.is_empty() {
+                    *values = history;
+                } else {
+                    values.extend_from_slice(&history);
+                }
             }
-            x = (0..x.len()).map(|i| r.states[(i, n_new - 1)]).collect();
+            x = r.final_state;
             t_now = on_grid(t[last]);
             next += keep;
         }
         if !near(t_now, edge) && edge < t_end {
-            let r = clusterflex_lti::simulate(sys, edge - t_now, &[at(t_now), at(edge)], &x)?;
-            x = (0..x.len()).map(|i| r.states[(i, 1)]).collect();
+            x = advance(sys, edge - t_now, [at(t_now), at(edge)], &x)?;
             t_now = edge;
         }
     }
     Ok(out)
+}
+
+/// The state `dt` after `x`, inputs linear between `inputs[0]` and `inputs[1]`.
+fn advance(
+    sys: &clusterflex_lti::StateSpace,
+    dt: f64,
+    inputs: [Vec<f64>; 2],
+    x: &[f64],
+) -> Result<Vec<f64>, DynamicsError> {
+    let discrete = clusterflex_lti::discretize(sys, dt)?;
+    Ok(clusterflex_lti::simulate_outputs(&discrete, &inputs, x)?.final_state)
 }
 
 /// Exact response of [`linear_model`] (matrix exponential; wind linear between output samples, gimbal

@@ -1,7 +1,7 @@
 //! Exact discretization (zero- and first-order hold) and simulation.
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, Par};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 use nalgebra::DMatrix;
 
 use crate::{LtiError, StateSpace};
@@ -116,13 +116,86 @@ pub fn simulate(
 
 /// [`simulate`] with a discretization computed once by [`discretize`] (for repeated runs).
 ///
-/// Cost per step: the products `Φ x`, `Γ u` and `C x` (register-blocked, vectorized for the CPU
-/// found at run time), all on data in cache.
+/// Cost per step: the products `Φ x` and `Γ u` (register-blocked, vectorized for the CPU found at
+/// run time, on data in cache); the outputs `C x + D u` are one matrix product at the end.
 pub fn simulate_discrete(
     discrete: &Discrete,
     inputs: &[Vec<f64>],
     x0: &[f64],
 ) -> Result<TimeResponse, LtiError> {
+    let u = input_samples(discrete, inputs, x0)?;
+    let mut states = Mat::<f64>::zeros(discrete.phi.nrows(), u.ncols());
+    let mut x = x0.to_vec();
+    Recursion::of(discrete).run(&u, 0, &mut x, states.as_mut())?;
+    let mut outputs = Mat::<f64>::zeros(discrete.c.nrows(), u.ncols());
+    add_outputs(discrete, states.as_ref(), u.as_ref(), outputs.as_mut());
+    Ok(TimeResponse {
+        t: sample_times(discrete.dt, u.ncols()),
+        states,
+        outputs,
+    })
+}
+
+/// The outputs of a simulated response and its last state, without the state history.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputResponse {
+    /// Sample times (s), `n_samples`.
+    pub t: Vec<f64>,
+    /// Output histories, `n_outputs` of `n_samples` each: `histories[j][k]` is output j at `t_k`.
+    pub histories: Vec<Vec<f64>>,
+    /// The state at the last sample, `n_states`.
+    pub final_state: Vec<f64>,
+}
+
+/// [`simulate_discrete`] keeping only the outputs and the last state: the states are made and
+/// used in blocks of [`STATE_BLOCK`] samples that stay in cache, so memory is `n_outputs × n_samples`.
+pub fn simulate_outputs(
+    discrete: &Discrete,
+    inputs: &[Vec<f64>],
+    x0: &[f64],
+) -> Result<OutputResponse, LtiError> {
+    let u = input_samples(discrete, inputs, x0)?;
+    let n_samples = u.ncols();
+    let recursion = Recursion::of(discrete);
+    let n_outputs = discrete.c.nrows();
+    let mut histories = vec![Vec::with_capacity(n_samples); n_outputs];
+    let mut block = Mat::<f64>::zeros(discrete.phi.nrows(), STATE_BLOCK.min(n_samples));
+    let mut block_outputs = Mat::<f64>::zeros(STATE_BLOCK.min(n_samples), n_outputs);
+    let mut x = x0.to_vec();
+    for col0 in (0..n_samples).step_by(STATE_BLOCK) {
+        let cols = STATE_BLOCK.min(n_samples - col0);
+        recursion.run(&u, col0, &mut x, block.as_mut().subcols_mut(0, cols))?;
+        add_outputs(
+            discrete,
+            block.as_ref().subcols(0, cols),
+            u.as_ref().subcols(col0, cols),
+            block_outputs.as_mut().subrows_mut(0, cols).transpose_mut(),
+        );
+        for (output, history) in histories.iter_mut().enumerate() {
+            history.extend_from_slice(&block_outputs.col_as_slice(output)[..cols]);
+        }
+    }
+    Ok(OutputResponse {
+        t: sample_times(discrete.dt, n_samples),
+        histories,
+        final_state: x,
+    })
+}
+
+/// Samples per block of states in [`simulate_outputs`]: 256 states of a 61-state model are 125 kB,
+/// well inside this machine's 2 MB L2 per core together with Φ and C.
+pub const STATE_BLOCK: usize = 256;
+
+fn sample_times(dt: f64, n_samples: usize) -> Vec<f64> {
+    (0..n_samples).map(|step| step as f64 * dt).collect()
+}
+
+/// The checked input samples as an `n_inputs × n_samples` matrix.
+fn input_samples(
+    discrete: &Discrete,
+    inputs: &[Vec<f64>],
+    x0: &[f64],
+) -> Result<Mat<f64>, LtiError> {
     let (n, m) = (discrete.phi.nrows(), discrete.gamma_zoh.ncols());
     if inputs.is_empty() {
         return Err(LtiError::NoSamples);
@@ -131,73 +204,111 @@ pub fn simulate_discrete(
     for (sample_idx, sample) in inputs.iter().enumerate() {
         check_vector("input sample", sample_idx, sample, m)?;
     }
-    let n_samples = inputs.len();
-    let u = Mat::from_fn(m, n_samples, |row, col| inputs[col][row]);
-    let mut states = Mat::<f64>::zeros(n, n_samples);
-    states
-        .col_as_slice_mut(0)
-        .iter_mut()
-        .zip(x0)
-        .for_each(|(entry, value)| *entry = *value);
-    let mut outputs = Mat::<f64>::zeros(discrete.c.nrows(), n_samples);
+    Ok(Mat::from_fn(m, inputs.len(), |row, col| inputs[col][row]))
+}
+
+/// `y = C x + D u` for a block of samples (columns), with faer's matrix product.
+fn add_outputs(
+    discrete: &Discrete,
+    states: MatRef<f64>,
+    inputs: MatRef<f64>,
+    outputs: MatMut<f64>,
+) {
+    let mut outputs = outputs;
     matmul(
         outputs.as_mut(),
         Accum::Replace,
-        discrete.d.as_ref(),
-        u.as_ref(),
+        discrete.c.as_ref(),
+        states,
         1.0,
         Par::Seq,
     );
-    pulp::Arch::new().dispatch(Propagate {
-        phi_columns: &column_major(&discrete.phi),
-        current_columns: &column_major(&discrete.gamma_foh_current),
-        next_columns: &column_major(&discrete.gamma_foh_next),
-        c_rows: &column_major(&discrete.c.transpose().to_owned()),
-        inputs: &u,
-        states: &mut states,
-        outputs: &mut outputs,
-    });
-    // a non-finite value never becomes finite again (inf·0 and inf − inf are NaN), so the last
-    // state tells whether any step overflowed
-    if states
-        .col(n_samples - 1)
-        .iter()
-        .any(|value| !value.is_finite())
-    {
-        let step = (0..n_samples)
-            .find(|&col| states.col(col).iter().any(|value| !value.is_finite()))
-            .unwrap_or(n_samples - 1);
-        return Err(LtiError::Overflow {
-            what: "state",
-            step,
-            dt: discrete.dt,
-        });
-    }
-    Ok(TimeResponse {
-        t: (0..n_samples)
-            .map(|step| step as f64 * discrete.dt)
-            .collect(),
-        states,
+    matmul(
         outputs,
-    })
+        Accum::Add,
+        discrete.d.as_ref(),
+        inputs,
+        1.0,
+        Par::Seq,
+    );
 }
 
-/// The recursion `x_k = Φ x_{k−1} + Γ_current u_{k−1} + Γ_next u_k` over the columns of `states`
-/// (column 0 holds x₀, the others zeros) and `y_k += C x_k` over the columns of `outputs` (which
-/// hold `D u_k`), compiled for the SIMD instruction set found at run time.
+/// The recursion `x_k = Φ x_{k−1} + Γ_current u_{k−1} + Γ_next u_k`, its matrices column-major
+/// with their rows padded by zeros to a multiple of [`ROW_PAD`], so that the products run in whole
+/// SIMD blocks.
+struct Recursion {
+    dt: f64,
+    /// Rows of the padded matrices.
+    padded_rows: usize,
+    phi_columns: Vec<f64>,
+    current_columns: Vec<f64>,
+    next_columns: Vec<f64>,
+}
+
+/// Row padding of the recursion's matrices: two AVX2 registers (or one AVX-512 register) of f64.
+const ROW_PAD: usize = 8;
+
+impl Recursion {
+    fn of(discrete: &Discrete) -> Self {
+        let padded_rows = discrete.phi.nrows().div_ceil(ROW_PAD) * ROW_PAD;
+        let padded = |matrix: &Mat<f64>| padded_column_major(matrix, padded_rows);
+        Recursion {
+            dt: discrete.dt,
+            padded_rows,
+            phi_columns: padded(&discrete.phi),
+            current_columns: padded(&discrete.gamma_foh_current),
+            next_columns: padded(&discrete.gamma_foh_next),
+        }
+    }
+
+    /// Fills column j of `states` with `x_{col0 + j}`, from `x = x_{col0 − 1}` (or `x₀` when
+    /// `col0 = 0`), and leaves the last state in `x`. An overflow is an error naming its step: a
+    /// non-finite value never becomes finite again (inf·0 and inf − inf are NaN), so the block's
+    /// last state tells whether any of its steps overflowed.
+    fn run(
+        &self,
+        inputs: &Mat<f64>,
+        col0: usize,
+        x: &mut [f64],
+        states: MatMut<f64>,
+    ) -> Result<(), LtiError> {
+        let mut states = states;
+        let cols = states.ncols();
+        pulp::Arch::new().dispatch(Propagate {
+            recursion: self,
+            inputs,
+            col0,
+            x: &mut *x,
+            states: states.as_mut(),
+        });
+        if x.iter().all(|value| value.is_finite()) {
+            return Ok(());
+        }
+        let first_bad = (0..cols)
+            .find(|&col| {
+                states
+                    .as_ref()
+                    .col(col)
+                    .iter()
+                    .any(|value| !value.is_finite())
+            })
+            .unwrap_or(cols - 1);
+        Err(LtiError::Overflow {
+            what: "state",
+            step: col0 + first_bad,
+            dt: self.dt,
+        })
+    }
+}
+
+/// [`Recursion::run`]'s loop, compiled for the SIMD instruction set found at run time.
 struct Propagate<'a> {
-    /// Φ, column-major.
-    phi_columns: &'a [f64],
-    /// Γ_current, column-major.
-    current_columns: &'a [f64],
-    /// Γ_next, column-major.
-    next_columns: &'a [f64],
+    recursion: &'a Recursion,
     /// The input samples, `n_inputs × n_samples`.
     inputs: &'a Mat<f64>,
-    /// C, row-major.
-    c_rows: &'a [f64],
-    states: &'a mut Mat<f64>,
-    outputs: &'a mut Mat<f64>,
+    col0: usize,
+    x: &'a mut [f64],
+    states: MatMut<'a, f64>,
 }
 
 impl pulp::WithSimd for Propagate<'_> {
@@ -205,66 +316,64 @@ impl pulp::WithSimd for Propagate<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) {
-        let n = self.states.nrows();
-        let mut previous = self.states.col_as_slice(0).to_vec();
-        for step in 0..self.states.ncols() {
+        let Propagate {
+            recursion,
+            inputs,
+            col0,
+            x,
+            mut states,
+        } = self;
+        let n = x.len();
+        let mut next = vec![0.0; recursion.padded_rows];
+        for col in 0..states.ncols() {
+            let step = col0 + col;
             if step > 0 {
-                let column = self.states.col_as_slice_mut(step);
-                add_product(self.phi_columns, &previous, column);
+                next.fill(0.0);
+                add_product(&recursion.phi_columns, x, &mut next);
                 add_product(
-                    self.current_columns,
-                    self.inputs.col_as_slice(step - 1),
-                    column,
+                    &recursion.current_columns,
+                    inputs.col_as_slice(step - 1),
+                    &mut next,
                 );
-                add_product(self.next_columns, self.inputs.col_as_slice(step), column);
-                previous.copy_from_slice(column);
-            }
-            let output = self.outputs.col_as_slice_mut(step);
-            for (output_idx, value) in output.iter_mut().enumerate() {
-                *value += dot(
-                    &self.c_rows[output_idx * n..(output_idx + 1) * n],
-                    &previous,
+                add_product(
+                    &recursion.next_columns,
+                    inputs.col_as_slice(step),
+                    &mut next,
                 );
+                x.copy_from_slice(&next[..n]);
             }
+            states
+                .as_mut()
+                .col_mut(col)
+                .iter_mut()
+                .zip(x.iter())
+                .for_each(|(entry, value)| *entry = *value);
         }
     }
 }
 
-/// Entries of a matrix in column-major order.
-fn column_major(matrix: &Mat<f64>) -> Vec<f64> {
+/// Entries of a matrix in column-major order, each column padded with zeros to `rows` entries.
+fn padded_column_major(matrix: &Mat<f64>, rows: usize) -> Vec<f64> {
     (0..matrix.ncols())
-        .flat_map(|col| (0..matrix.nrows()).map(move |row| matrix[(row, col)]))
+        .flat_map(|col| {
+            (0..rows).map(move |row| {
+                if row < matrix.nrows() {
+                    matrix[(row, col)]
+                } else {
+                    0.0
+                }
+            })
+        })
         .collect()
 }
 
-/// `Σ a_i b_i` with eight partial sums, so that it vectorizes.
-#[inline(always)]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    const LANES: usize = 8;
-    let (a_chunks, b_chunks) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
-    let tail: f64 = a_chunks
-        .remainder()
-        .iter()
-        .zip(b_chunks.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    let mut sums = [0.0; LANES];
-    for (x, y) in a_chunks.zip(b_chunks) {
-        for lane in 0..LANES {
-            sums[lane] = x[lane].mul_add(y[lane], sums[lane]);
-        }
-    }
-    sums.iter().sum::<f64>() + tail
-}
-
-/// `out += M x` for a column-major `out.len() × x.len()` matrix `M`: register-blocked axpy columns,
-/// written so that the compiler vectorizes it inside [`Propagate`] (AVX2/FMA when present).
+/// `out += M x` for a column-major `out.len() × x.len()` matrix `M` whose rows are a multiple of
+/// [`ROW_PAD`]: register-blocked axpy columns, written so that the compiler vectorizes it inside
+/// [`Propagate`] (AVX2/FMA when present).
 #[inline(always)]
 fn add_product(matrix: &[f64], x: &[f64], out: &mut [f64]) {
-    let row0 = add_product_rows::<32>(matrix, x, out, 0);
-    let row0 = add_product_rows::<16>(matrix, x, out, row0);
-    let row0 = add_product_rows::<4>(matrix, x, out, row0);
-    add_product_rows::<1>(matrix, x, out, row0);
+    let row0 = add_product_rows::<16>(matrix, x, out, 0);
+    add_product_rows::<ROW_PAD>(matrix, x, out, row0);
 }
 
 /// [`add_product`] for rows `row0 ..` in blocks of `BLOCK` rows while whole blocks fit; returns the

@@ -33,7 +33,10 @@ mod nyquist;
 mod poles;
 mod state_space;
 
-pub use discrete::{discretize, simulate, simulate_discrete, Discrete, TimeResponse};
+pub use discrete::{
+    discretize, simulate, simulate_discrete, simulate_outputs, Discrete, OutputResponse,
+    TimeResponse, STATE_BLOCK,
+};
 pub use error::LtiError;
 pub use export::{from_json, to_csv_files, to_json, JSON_FORMAT, JSON_VERSION};
 pub use frequency::{

@@ -3,8 +3,9 @@
 mod common;
 
 use clusterflex_lti::{
-    discretize, feedback, frequency_response, from_json, margins, series, simulate, siso,
-    to_csv_files, to_json, Complex64, LtiError, SignalNames, StateSpace,
+    discretize, feedback, frequency_response, from_json, margins, series, simulate,
+    simulate_outputs, siso, to_csv_files, to_json, Complex64, LtiError, SignalNames, StateSpace,
+    STATE_BLOCK,
 };
 use common::oscillator;
 use faer::Mat;
@@ -140,6 +141,18 @@ fn bad_time_steps_samples_and_frequencies_are_errors() {
             ..
         })
     ));
+    // an overflow past the first block of an outputs-only run is found at the same step
+    let dt = 709.0 / (100.0 * 300.5);
+    let samples = vec![vec![0.0]; 400];
+    let step_of = |result: Result<usize, LtiError>| match result {
+        Err(LtiError::Overflow { step, .. }) => step,
+        other => panic!("expected an overflow, got {other:?}"),
+    };
+    let with_states = step_of(simulate(&unstable, dt, &samples, &[1.0]).map(|r| r.t.len()));
+    let discrete = discretize(&unstable, dt).unwrap();
+    let outputs_only = step_of(simulate_outputs(&discrete, &samples, &[1.0]).map(|r| r.t.len()));
+    assert!(with_states > STATE_BLOCK);
+    assert_eq!(outputs_only, with_states);
     for omega in [-1.0, f64::NAN] {
         assert!(matches!(
             frequency_response(&sys, 0, 0, &[omega]),

@@ -2,7 +2,9 @@
 
 mod common;
 
-use clusterflex_lti::{discretize, poles, simulate, Complex64, SignalNames, StateSpace};
+use clusterflex_lti::{
+    discretize, poles, simulate, simulate_outputs, Complex64, SignalNames, StateSpace, STATE_BLOCK,
+};
 use common::{block_diagonal_a, numbered_names, oscillator, polynomial, relative_error};
 use faer::Mat;
 
@@ -250,6 +252,21 @@ fn simulation_of_a_multi_input_multi_output_system_matches_the_plain_recursion()
     let x0: Vec<f64> = (0..n).map(|row| entry(row, 0, 5)).collect();
     let response = simulate(&sys, dt, &inputs, &x0).unwrap();
     let discrete = discretize(&sys, dt).unwrap();
+    // the outputs-only run works in blocks of samples: 500 samples cross a block boundary
+    assert!(n_samples > STATE_BLOCK);
+    let outputs_only = simulate_outputs(&discrete, &inputs, &x0).unwrap();
+    assert_eq!(outputs_only.t, response.t);
+    for (row, history) in outputs_only.histories.iter().enumerate() {
+        assert_eq!(history.len(), n_samples);
+        for (step, value) in history.iter().enumerate() {
+            // the same recursion and the same output product, blocked differently: ≈ n·ε
+            let expected = response.outputs[(row, step)];
+            assert!((value - expected).abs() < 1e-13 * (1.0 + expected.abs()));
+        }
+    }
+    for (row, value) in outputs_only.final_state.iter().enumerate() {
+        assert_eq!(*value, response.states[(row, n_samples - 1)]);
+    }
     let mut state = x0.clone();
     for step in 0..n_samples {
         if step > 0 {
