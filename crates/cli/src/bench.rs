@@ -46,8 +46,7 @@ pub fn run(vehicle: &Vehicle) -> Result<()> {
             n_modes: 30,
         };
         let n_dof = run_modes(&v, request)?.model.n_dof;
-        let n_runs = if n_dof > 1500 { 1 } else { 5 };
-        let t = best_of(n_runs, || Ok(run_modes(&v, request)?))?;
+        let t = best_of(5, || Ok(run_modes(&v, request)?))?;
         report(
             &format!("modes: 30 modes, {epm} elements/m ({n_dof} DOFs)"),
             t,

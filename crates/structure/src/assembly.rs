@@ -190,7 +190,8 @@ pub struct BeamModel {
     pub stiffness: Triplets,
     /// Mass matrix, n_dof × n_dof, symmetric positive definite (kg, kg m, kg m²).
     pub mass: Triplets,
-    /// Each body's share of `mass` (its dry structure, point masses and liquid), same DOFs.
+    /// Each body's share of `mass` (its dry structure, point masses and liquid), same DOFs; `mass` is
+    /// exactly their sum (the concatenation of their triplets).
     pub body_mass: Vec<Triplets>,
     /// Connections (empty links are kept for rigid ones, to report them).
     pub connections: Vec<ConnectionLink>,

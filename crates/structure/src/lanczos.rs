@@ -14,59 +14,110 @@
 
 use crate::assembly::{StructureError, Triplets};
 use crate::kernels::dot;
+use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::matmul::sparse_dense_matmul;
 use faer::sparse::{SparseColMat, Triplet};
-use faer::{Mat, Side};
+use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 
 /// Relative residual of accepted Ritz pairs; the eigenvalue error is of order its square.
 const RITZ_TOLERANCE: f64 = 1e-11;
 
-/// Compressed sparse rows for fast products.
-struct Csr {
-    row_start: Vec<usize>,
-    col: Vec<usize>,
-    val: Vec<f64>,
+/// A second Gram–Schmidt pass is made when the first leaves less than this fraction of the vector's
+/// M-norm (the Daniel–Gragg–Kaufman–Stewart criterion, 1/√2, as ARPACK uses it): only then can the
+/// cancellation have left components along the basis above round-off.
+const DGKS_RATIO: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// A sparse symmetric matrix from (row, col, value) triplets, duplicates summed.
+fn sparse(
+    n: usize,
+    entries: &[Triplet<usize, usize, f64>],
+) -> Result<SparseColMat<usize, f64>, StructureError> {
+    SparseColMat::try_new_from_triplets(n, n, entries).map_err(|e| StructureError::Eigen {
+        cause: format!("cannot assemble a sparse matrix: {e:?}"),
+    })
 }
 
-impl Csr {
-    fn new(n: usize, triplets: &Triplets) -> Csr {
-        let mut sorted: Vec<(usize, usize, f64)> = triplets.clone();
-        sorted.sort_by_key(|t| (t.0, t.1));
-        let mut merged: Vec<(usize, usize, f64)> = Vec::with_capacity(sorted.len());
-        for (i, j, v) in sorted {
-            match merged.last_mut() {
-                Some(last) if (last.0, last.1) == (i, j) => last.2 += v,
-                _ => merged.push((i, j, v)),
-            }
-        }
-        let mut row_start = vec![0; n + 1];
-        for &(i, _, _) in &merged {
-            row_start[i + 1] += 1;
-        }
-        for i in 0..n {
-            row_start[i + 1] += row_start[i];
-        }
-        Csr {
-            row_start,
-            col: merged.iter().map(|t| t.1).collect(),
-            val: merged.iter().map(|t| t.2).collect(),
+fn column(v: &[f64]) -> MatRef<'_, f64> {
+    MatRef::from_column_major_slice(v, v.len(), 1)
+}
+
+fn column_mut(v: &mut [f64]) -> MatMut<'_, f64> {
+    let n = v.len();
+    MatMut::from_column_major_slice_mut(v, n, 1)
+}
+
+/// `out = M v`.
+fn apply(matrix: &SparseColMat<usize, f64>, v: &[f64], out: &mut [f64]) {
+    sparse_dense_matmul(
+        column_mut(out),
+        Accum::Replace,
+        matrix.as_ref(),
+        column(v),
+        1.0,
+        Par::Seq,
+    );
+}
+
+/// M-orthonormal vectors V and their images M V, each stored as the columns of one column-major block,
+/// so that projecting a vector out of all of them is two matrix–vector products over contiguous memory.
+struct Basis {
+    n: usize,
+    vectors: Vec<f64>,
+    images: Vec<f64>,
+}
+
+impl Basis {
+    fn with_capacity(n: usize, columns: usize) -> Basis {
+        Basis {
+            n,
+            vectors: Vec::with_capacity(n * columns),
+            images: Vec::with_capacity(n * columns),
         }
     }
 
-    fn apply(&self, v: &[f64], out: &mut [f64]) {
-        for (i, o) in out.iter_mut().enumerate() {
-            let range = self.row_start[i]..self.row_start[i + 1];
-            *o = self.col[range.clone()]
-                .iter()
-                .zip(&self.val[range])
-                .map(|(&j, &a)| a * v[j])
-                .sum();
-        }
+    fn len(&self) -> usize {
+        self.vectors.len() / self.n
     }
-}
 
-fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
-    y.iter_mut().zip(x).for_each(|(yi, xi)| *yi += alpha * xi);
+    /// Appends `v` with its image `mv = M v`.
+    fn push(&mut self, v: &[f64], mv: &[f64]) {
+        self.vectors.extend_from_slice(v);
+        self.images.extend_from_slice(mv);
+    }
+
+    fn vector(&self, k: usize) -> &[f64] {
+        &self.vectors[k * self.n..(k + 1) * self.n]
+    }
+
+    /// Vectors `first ..` as an `n × (len − first)` matrix.
+    fn vectors_from(&self, first: usize) -> MatRef<'_, f64> {
+        MatRef::from_column_major_slice(&self.vectors[first * self.n..], self.n, self.len() - first)
+    }
+
+    /// One classical Gram–Schmidt pass in the M-inner product, `w ← w − V (M V)ᵀ w`; returns the squared
+    /// M-norm of the part removed, `‖(M V)ᵀ w‖²` (V is M-orthonormal).
+    fn project_out(&self, w: &mut [f64]) -> f64 {
+        let mut coefficients = Mat::<f64>::zeros(self.len(), 1);
+        let images = MatRef::from_column_major_slice(&self.images, self.n, self.len());
+        matmul(
+            coefficients.as_mut(),
+            Accum::Replace,
+            images.transpose(),
+            column(w),
+            1.0,
+            Par::Seq,
+        );
+        matmul(
+            column_mut(w),
+            Accum::Add,
+            self.vectors_from(0),
+            coefficients.as_ref(),
+            -1.0,
+            Par::Seq,
+        );
+        coefficients.col_as_slice(0).iter().map(|c| c * c).sum()
+    }
 }
 
 /// The `n_wanted` lowest eigenpairs (λ ascending, φ M-normalized) of K φ = λ M φ in the M-orthogonal
@@ -79,86 +130,78 @@ pub fn lowest_modes(
     shift: f64,
     n_wanted: usize,
 ) -> Result<Vec<(f64, Vec<f64>)>, StructureError> {
-    let m_op = Csr::new(n, mass);
-    let entries: Vec<Triplet<usize, usize, f64>> = stiffness
+    let mass_entries: Vec<Triplet<usize, usize, f64>> = mass
+        .iter()
+        .map(|&(i, j, v)| Triplet::new(i, j, v))
+        .collect();
+    let m_op = sparse(n, &mass_entries)?;
+    let a_entries: Vec<Triplet<usize, usize, f64>> = stiffness
         .iter()
         .map(|&(i, j, v)| Triplet::new(i, j, v))
         .chain(mass.iter().map(|&(i, j, v)| Triplet::new(i, j, shift * v)))
         .collect();
-    let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries).map_err(|e| {
-        StructureError::Eigen {
-            cause: format!("cannot assemble K + sM: {e:?}"),
-        }
-    })?;
-    let llt = a
+    let llt = sparse(n, &a_entries)?
         .sp_cholesky(Side::Lower)
         .map_err(|e| StructureError::Eigen {
             cause: format!(
                 "K + {shift:.3e} M is not positive definite ({e:?}): the mass matrix is singular"
             ),
         })?;
-    let solve = |rhs: &[f64]| -> Vec<f64> {
-        let mut x = Mat::from_fn(n, 1, |i, _| rhs[i]);
-        llt.solve_in_place(x.as_mut());
-        (0..n).map(|i| x[(i, 0)]).collect()
-    };
-    // M-orthonormal deflation vectors and their M-images.
-    let mut basis: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
+    // Shift-invert separates the low modes strongly: k + 16 Lanczos vectors usually converge k of them.
+    let mut target_dim = (n_wanted + 16).min(n - deflate.len());
+    // M-orthonormal deflation vectors first; room for the first round and a few checks after it.
+    let mut basis = Basis::with_capacity(n, deflate.len() + target_dim + 16);
+    let mut mw = vec![0.0; n];
     for d in deflate {
-        let mut md = vec![0.0; n];
-        m_op.apply(d, &mut md);
-        let norm = dot(d, &md).sqrt();
-        basis.push((
-            d.iter().map(|x| x / norm).collect(),
-            md.iter().map(|x| x / norm).collect(),
-        ));
+        apply(&m_op, d, &mut mw);
+        let norm = dot(d, &mw).sqrt();
+        let unit: Vec<f64> = d.iter().map(|x| x / norm).collect();
+        let image: Vec<f64> = mw.iter().map(|x| x / norm).collect();
+        basis.push(&unit, &image);
     }
     let n_deflated = basis.len();
     let max_dim = n - n_deflated;
-    // One pass of classical Gram–Schmidt in the M-inner product against every basis vector. In a Lanczos
-    // step it follows the three-term recurrence, which has already removed w's large components along the
-    // last two vectors, so one full pass keeps the basis M-orthonormal to round-off (Paige's analysis; the
-    // tests check ΦᵀMΦ = I to 1e-9 and every residual).
-    let orthogonalize = |w: &mut Vec<f64>, basis: &[(Vec<f64>, Vec<f64>)]| {
-        for (v, mv) in basis {
-            let c = dot(mv, w);
-            axpy(-c, v, w);
-        }
-    };
-    // A deterministic start vector rich in every mode.
+    // A deterministic start vector rich in every mode. It has large rigid components: two passes remove
+    // them to round-off.
     let mut w: Vec<f64> = (0..n)
         .map(|i| 1.0 + ((i as f64 + 1.0) * 0.618_033_988_75).fract())
         .collect();
-    let (mut alpha, mut beta): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
-    let mut mw = vec![0.0; n];
-    // The start vector has large rigid components: two passes remove them to round-off.
-    orthogonalize(&mut w, &basis);
-    orthogonalize(&mut w, &basis);
-    m_op.apply(&w, &mut mw);
+    basis.project_out(&mut w);
+    basis.project_out(&mut w);
+    apply(&m_op, &w, &mut mw);
     let norm = dot(&w, &mw).sqrt();
     let mut next: Option<(Vec<f64>, Vec<f64>)> = Some((
         w.iter().map(|x| x / norm).collect(),
         mw.iter().map(|x| x / norm).collect(),
     ));
-    // Shift-invert separates the low modes strongly: k + 16 Lanczos vectors usually converge k of them.
-    let mut target_dim = (n_wanted + 16).min(max_dim);
+    let (mut alpha, mut beta): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     loop {
         while basis.len() - n_deflated < target_dim {
             let Some((v, mv)) = next.take() else { break };
-            let mut w = solve(&mv);
+            let mut w = mv.clone();
+            llt.solve_in_place(column_mut(&mut w));
             let a_j = dot(&mv, &w);
-            // The three-term recurrence, then the full pass.
+            // The three-term recurrence, then a full pass against every basis vector. The recurrence has
+            // already removed w's large components along the last two vectors, so one classical pass
+            // keeps the basis M-orthonormal to round-off (Paige's analysis), and the DGKS test adds a
+            // second where cancellation was severe (the tests check ΦᵀMΦ = I to 1e-9 and every
+            // residual).
             axpy(-a_j, &v, &mut w);
-            if let (Some(b_prev), Some((v_prev, _))) =
-                (beta.last(), basis.get(n_deflated..).and_then(|b| b.last()))
-            {
+            if let Some(&b_prev) = beta.last() {
+                let v_prev = basis.vector(basis.len() - 1);
                 axpy(-b_prev, v_prev, &mut w);
             }
-            basis.push((v, mv));
+            basis.push(&v, &mv);
             alpha.push(a_j);
-            orthogonalize(&mut w, &basis);
-            m_op.apply(&w, &mut mw);
-            let b_j = dot(&w, &mw).max(0.0).sqrt();
+            let b_j = loop {
+                let removed = basis.project_out(&mut w);
+                apply(&m_op, &w, &mut mw);
+                let norm = dot(&w, &mw).max(0.0).sqrt();
+                // the M-norm before the pass is √(norm² + removed) (Pythagoras in the M-inner product)
+                if norm >= DGKS_RATIO * (norm * norm + removed).sqrt() {
+                    break norm;
+                }
+            };
             // An invariant subspace: the Krylov space is exhausted and its Ritz pairs are exact.
             if b_j <= 1e-14 * a_j.abs() {
                 break;
@@ -198,17 +241,26 @@ pub fn lowest_modes(
                     available: n_found,
                 });
             }
+            // Ritz vectors V y for the largest θ (lowest λ), as one matrix product.
+            let wanted = Mat::from_fn(m, n_wanted, |k, r| y[(k, m - 1 - r)]);
+            let mut phi = Mat::<f64>::zeros(n, n_wanted);
+            matmul(
+                phi.as_mut(),
+                Accum::Replace,
+                basis.vectors_from(n_deflated),
+                wanted.as_ref(),
+                1.0,
+                Par::Seq,
+            );
             return Ok((0..n_wanted)
-                .map(|r| {
-                    let col = m - 1 - r;
-                    let mut phi = vec![0.0; n];
-                    for (k, (v, _)) in basis[n_deflated..].iter().enumerate() {
-                        axpy(y[(k, col)], v, &mut phi);
-                    }
-                    (1.0 / s[col] - shift, phi)
-                })
+                .map(|r| (1.0 / s[m - 1 - r] - shift, phi.col_as_slice(r).to_vec()))
                 .collect());
         }
-        target_dim = (m + n_wanted / 2 + 8).min(max_dim);
+        // Converged pairs come a few per step from here on: check again soon rather than overshoot.
+        target_dim = (m + (n_wanted / 8).max(4)).min(max_dim);
     }
+}
+
+fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    y.iter_mut().zip(x).for_each(|(yi, xi)| *yi += alpha * xi);
 }

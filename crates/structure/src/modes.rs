@@ -158,11 +158,59 @@ pub fn free_free_modes(
         .into_iter()
         .map(|r| (r.as_slice(), mat_vec(&model.mass, r)))
         .collect();
-    let modes = pairs
+    let (lambdas, shapes): (Vec<f64>, Vec<Vec<f64>>) = pairs
         .into_iter()
-        .map(|(lambda, phi)| finish_mode(vehicle, model, &rigid_images, phi, lambda))
+        .map(|(lambda, phi)| (lambda, without_rigid_part(&rigid_images, phi)))
+        .unzip();
+    let energies = body_energies(model, &shapes);
+    let modes = shapes
+        .into_iter()
+        .zip(lambdas)
+        .enumerate()
+        .map(|(r, (phi, lambda))| {
+            let per_body: Vec<f64> = energies.iter().map(|e| e[r]).collect();
+            finish_mode(vehicle, model, phi, lambda, &per_body)
+        })
         .collect();
     Ok(ModalBasis { rigid, modes })
+}
+
+/// `φᵀ M_b φ` of every body b for every vector φ (`result[b][r]` for `shapes[r]`), in one pass over
+/// each body's mass triplets with the vectors interleaved row by row, so that each triplet serves every
+/// vector in a few SIMD operations (30 separate passes over the triplets were 15 % of a modal analysis).
+fn body_energies(model: &BeamModel, shapes: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let k = shapes.len();
+    let mut interleaved = vec![0.0; model.n_dof * k];
+    for (r, phi) in shapes.iter().enumerate() {
+        for (i, value) in phi.iter().enumerate() {
+            interleaved[i * k + r] = *value;
+        }
+    }
+    let row = |i: usize| &interleaved[i * k..(i + 1) * k];
+    model
+        .body_mass
+        .iter()
+        .map(|mass| {
+            let mut energy = vec![0.0; k];
+            for &(i, j, x) in mass {
+                for ((e, a), b) in energy.iter_mut().zip(row(i)).zip(row(j)) {
+                    *e += x * a * b;
+                }
+            }
+            energy
+        })
+        .collect()
+}
+
+/// φ with its components along the rigid vectors removed (`rigid_images` holds each rigid r with M r).
+fn without_rigid_part(rigid_images: &[(&[f64], Vec<f64>)], mut phi: Vec<f64>) -> Vec<f64> {
+    for (r, mr) in rigid_images {
+        let coef = dot(&phi, mr) / dot(r, mr);
+        phi.iter_mut()
+            .zip(r.iter())
+            .for_each(|(p, ri)| *p -= coef * ri);
+    }
+    phi
 }
 
 /// max K_ii / M_ii: the order of the largest eigenvalue of the mesh (Rayleigh quotients of unit vectors).
@@ -201,34 +249,23 @@ fn shift_estimate(vehicle: &Vehicle, rigid: &RigidBody) -> f64 {
     0.1 * lambda1
 }
 
-/// Remove rigid components, M-normalize, fix the sign, and characterize.
-/// `rigid_images` holds each rigid vector r with M r.
+/// M-normalize, fix the sign, and characterize. `body_energy[b]` is `φᵀ M_b φ` before normalization;
+/// M is the sum of the bodies' M_b, so their sum is φᵀ M φ.
 fn finish_mode(
     vehicle: &Vehicle,
     model: &BeamModel,
-    rigid_images: &[(&[f64], Vec<f64>)],
     mut phi: Vec<f64>,
     lambda: f64,
+    body_energy: &[f64],
 ) -> ElasticMode {
-    for (r, mr) in rigid_images {
-        let coef = dot(&phi, mr) / dot(r, mr);
-        phi.iter_mut()
-            .zip(r.iter())
-            .for_each(|(p, ri)| *p -= coef * ri);
-    }
-    let norm = quadratic_form(&model.mass, &phi).sqrt();
+    let total: f64 = body_energy.iter().sum();
+    let norm = total.sqrt();
     phi.iter_mut().for_each(|p| *p /= norm);
     let w_max = max_lateral(model, &phi);
     if w_max.1 < 0.0 {
         phi.iter_mut().for_each(|p| *p = -*p);
     }
-    let energy_share: Vec<f64> = model
-        .body_mass
-        .iter()
-        .map(|mb| quadratic_form(mb, &phi))
-        .collect();
-    let total: f64 = energy_share.iter().sum();
-    let energy_share: Vec<f64> = energy_share.iter().map(|e| e / total).collect();
+    let energy_share: Vec<f64> = body_energy.iter().map(|e| e / total).collect();
     let omega = lambda.max(0.0).sqrt();
     ElasticMode {
         angular_frequency: omega,
