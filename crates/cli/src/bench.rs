@@ -34,7 +34,7 @@ fn report(what: &str, time: Duration, target: Duration) {
 /// Time every stage on `vehicle`.
 pub fn run(vehicle: &Vehicle) -> Result<()> {
     println!(
-        "clusterflex bench on {} (best of 5, one thread)",
+        "clusterflex bench on {} (best of 3 or 5 runs, one thread unless noted)",
         vehicle.name
     );
     for epm in [vehicle.mesh.elements_per_metre, 20.0] {

@@ -142,7 +142,8 @@ struct SimulateArgs {
     #[arg(long)]
     nonlinear: bool,
     /// Relative tolerance of the nonlinear solver, in [1e-12, 1e-2] (default 1e-6; the absolute
-    /// tolerance stays 1e-9 in each state's SI unit). Applies to --nonlinear only.
+    /// tolerance stays 1e-9 in each state's SI unit, a modal coordinate's in metres of its largest
+    /// deflection). Applies to --nonlinear only.
     #[arg(long)]
     tolerance: Option<f64>,
     /// Simulated time, s (default: the file's scenario).

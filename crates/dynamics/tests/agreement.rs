@@ -29,7 +29,13 @@ fn rv1_model(n_modes: usize) -> CoupledModel {
 fn parting(cm: &CoupledModel, peak_gust: f64) -> f64 {
     let sc = scenario(3.0, 0.005, gust(peak_gust, 0.2, 1.0));
     let lin = simulate_linear(cm, &sc).unwrap();
-    let nl = simulate_nonlinear(cm, &sc, &NonlinearSettings::with_tolerance(1e-9)).unwrap();
+    // The absolute tolerance (m of deflection, rad, m/s …) well below the 0.01 m/s gust's response
+    // (vertex ≈ 5e-6 m, α ≈ 2e-5 rad), so that the ODE error is far below the difference sought.
+    let settings = NonlinearSettings {
+        absolute_tolerance: 1e-14,
+        ..NonlinearSettings::with_tolerance(1e-9)
+    };
+    let nl = simulate_nonlinear(cm, &sc, &settings).unwrap();
     CHANNELS
         .iter()
         .map(|c| relative_difference(values(&nl, c), values(&lin, c)))
@@ -44,7 +50,7 @@ fn small_gust_responses_agree_and_part_as_the_gust_grows() {
     println!(
         "relative difference linear/nonlinear: 0.01 m/s gust {small:.2e}, 100 m/s gust {large:.2e}"
     );
-    // Issue 4: agree to 1e-3 for a small gust (here α ≈ 2e-5 rad; ODE tolerance 1e-9, input
+    // Issue 4: agree to 1e-3 for a small gust (here α ≈ 2e-5 rad; ODE tolerances above, input
     // interpolation (ω dt)²/8 ≈ 1e-5).
     assert!(small < 1e-3, "small gust: {small:.2e}");
     // A 100 m/s gust (α ≈ 0.2 rad) brings atan's α³/3 and the large-angle kinematics in: ≳ 1 %.
