@@ -18,7 +18,7 @@ use clusterflex_lti::{
 use clusterflex_model::Vehicle;
 use clusterflex_report::document::{Block, Section};
 use clusterflex_report::figure::{
-    figure_svg, panel_figure_svg, Figure, PanelFigure, Series, Style,
+    figure_svg, panel_figure_svg, AxisScale, Figure, PanelFigure, Series, Style,
 };
 use clusterflex_report::table::csv_table;
 use faer::Mat;
@@ -1256,16 +1256,12 @@ fn gain_db(l: Complex64) -> f64 {
     20.0 * l.norm().log10()
 }
 
-/// Bode plot of L: gain (dB) and phase (°) against log₁₀ of the frequency in Hz.
+/// Bode plot of L: gain (dB) and phase (°) against the frequency in Hz on a logarithmic axis.
 pub fn bode_svg(vehicle: &Vehicle, run: &MarginsRun) -> String {
-    let x: Vec<f64> = run
-        .grid
-        .iter()
-        .map(|w| (w / std::f64::consts::TAU).log10())
-        .collect();
+    let x: Vec<f64> = run.grid.iter().map(|w| w / std::f64::consts::TAU).collect();
     let panel = |title: &str, y_label: &str, y: Vec<f64>| Figure {
         title: title.to_string(),
-        x_label: "log10 of frequency (Hz)".to_string(),
+        x_label: "frequency (Hz)".to_string(),
         y_label: y_label.to_string(),
         series: vec![Series {
             label: "L(jω)".to_string(),
@@ -1273,10 +1269,12 @@ pub fn bode_svg(vehicle: &Vehicle, run: &MarginsRun) -> String {
             y,
             style: Style::Solid,
         }],
+        x_scale: AxisScale::Log10,
     };
     panel_figure_svg(&PanelFigure {
         title: format!(
-            "{}: attitude loop L = −K P, broken at the actuator input",
+            // 420 px wide: the break point is in the caption and the text file's header
+            "{}: attitude loop L = −K P",
             vehicle.name
         ),
         n_columns: 1,
@@ -1315,6 +1313,7 @@ pub fn nichols_svg(vehicle: &Vehicle, run: &MarginsRun) -> String {
                 style: Style::Markers,
             },
         ],
+        ..Default::default()
     })
 }
 
@@ -1388,7 +1387,7 @@ pub fn margins_section(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<S
             Block::Table { header: strings(&RIGID_HEADER), rows: rigid_rows(&run) },
             Block::Table { header: strings(&MODE_HEADER), rows: mode_rows(&run) },
             Block::Paragraph(stability_sentence(&run)),
-            Block::Figure { name: "margins_bode".to_string(), svg: bode_svg(vehicle, &run), caption: "Bode plot of the attitude loop L(jω).".to_string() },
+            Block::Figure { name: "margins_bode".to_string(), svg: bode_svg(vehicle, &run), caption: "Bode plot of the attitude loop L(jω) = −K P, broken at the actuator input.".to_string() },
             Block::Figure { name: "margins_nichols".to_string(), svg: nichols_svg(vehicle, &run), caption: "Nichols chart of L(jω); the marker is the critical point (−180°, 0 dB).".to_string() },
         ],
     })

@@ -233,6 +233,7 @@ pub fn mode_shapes_figure(vehicle: &Vehicle, run: &ModesRun, n_panels: usize) ->
                 x_label: "core station (m)".to_string(),
                 y_label: "normalized displacement (-)".to_string(),
                 series,
+                ..Default::default()
             }
         })
         .collect();

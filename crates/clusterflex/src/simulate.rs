@@ -227,6 +227,7 @@ pub fn simulation_figures(vehicle: &Vehicle, response: &TimeResponse) -> Vec<(St
                     x_label: "time (s)".to_string(),
                     y_label: y_label.to_string(),
                     series,
+                    ..Default::default()
                 };
                 (format!("{stem}.svg"), figure_svg(&figure))
             })

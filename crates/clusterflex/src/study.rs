@@ -454,6 +454,7 @@ fn comparison_figure(vehicle: &Vehicle, spec: &ComparisonSpec, runs: &[Simulatio
         x_label: "time (s)".to_string(),
         y_label: format!("displacement ({unit})"),
         series,
+        ..Default::default()
     }
 }
 

@@ -43,6 +43,17 @@ pub struct Series {
     pub style: Style,
 }
 
+/// How the horizontal axis maps data to position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AxisScale {
+    /// Linear, ticks at 1, 2 or 5 × 10ⁿ steps.
+    #[default]
+    Linear,
+    /// Logarithmic over whole decades, ticks at the powers of ten and grid lines at 2 … 9 × 10ⁿ;
+    /// points with x ≤ 0 are not drawn (they break the line like non-finite ones).
+    Log10,
+}
+
 /// A single plot: title, axis labels (each with its unit, e.g. `"time (s)"`) and curves.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Figure {
@@ -54,6 +65,8 @@ pub struct Figure {
     pub y_label: String,
     /// Curves, drawn in order.
     pub series: Vec<Series>,
+    /// Scale of the horizontal axis.
+    pub x_scale: AxisScale,
 }
 
 /// Several plots in a grid, filled row by row, under one title.
@@ -204,13 +217,25 @@ impl Frame {
 }
 
 fn draw_panel(svg: &mut String, figure: &Figure, origin: (f64, f64), width: f64, plot_height: f64) {
+    // A logarithmic figure is drawn as a linear one of log₁₀ x, with decade ticks.
+    let logarithmic;
+    let figure = match figure.x_scale {
+        AxisScale::Linear => figure,
+        AxisScale::Log10 => {
+            logarithmic = log10_x(figure);
+            &logarithmic
+        }
+    };
     let (x_range, y_range) = data_ranges(figure);
     let frame = Frame {
         left: origin.0 + MARGIN_LEFT,
         top: origin.1 + MARGIN_TOP,
         width: width - MARGIN_LEFT - MARGIN_RIGHT,
         height: plot_height,
-        x_axis: nice_axis(x_range, 7),
+        x_axis: match figure.x_scale {
+            AxisScale::Linear => nice_axis(x_range, 7),
+            AxisScale::Log10 => decade_axis(x_range),
+        },
         y_axis: nice_axis(y_range, 6),
     };
     text(
@@ -232,6 +257,14 @@ fn draw_axes(svg: &mut String, frame: &Frame, figure: &Figure) {
     let bottom = frame.top + frame.height;
     let right = frame.left + frame.width;
     svg.push_str("<g stroke=\"#dddddd\" stroke-width=\"1\">\n");
+    for &tick in &frame.x_axis.minor {
+        let (x, _) = frame.px(tick, frame.y_axis.lo);
+        let _ = writeln!(
+            svg,
+            "<line x1=\"{x:.1}\" y1=\"{:.1}\" x2=\"{x:.1}\" y2=\"{bottom:.1}\" stroke=\"#eeeeee\"/>",
+            frame.top
+        );
+    }
     for &tick in &frame.x_axis.ticks {
         let (x, _) = frame.px(tick, frame.y_axis.lo);
         let _ = writeln!(
@@ -500,17 +533,24 @@ pub fn decimate_min_max(
     kept
 }
 
-/// A linear axis from `lo` to `hi` with ticks every `step`, labels scaled by `10^exponent`.
+/// An axis from `lo` to `hi` with ticks every `step`, labels scaled by `10^exponent`; on a decade
+/// axis the values are log₁₀ of the data, the ticks whole decades labelled with the power of ten,
+/// and `minor` the grid lines between them.
 struct Axis {
     lo: f64,
     hi: f64,
     step: f64,
     ticks: Vec<f64>,
     exponent: i32,
+    decades: bool,
+    minor: Vec<f64>,
 }
 
 impl Axis {
     fn label(&self, value: f64) -> String {
+        if self.decades {
+            return decade_label(value.round() as i32);
+        }
         let scale = 10f64.powi(self.exponent);
         let decimals = (-(self.step / scale).log10().floor()).max(0.0) as usize;
         let text = format!("{:.*}", decimals, value / scale);
@@ -569,6 +609,56 @@ fn nice_axis(range: Option<(f64, f64)>, n_ticks: usize) -> Axis {
         step,
         ticks,
         exponent,
+        decades: false,
+        minor: Vec::new(),
+    }
+}
+
+/// The figure with every x replaced by log₁₀ x (NaN where x ≤ 0, so that the point is skipped).
+fn log10_x(figure: &Figure) -> Figure {
+    Figure {
+        series: figure
+            .series
+            .iter()
+            .map(|series| Series {
+                x: series
+                    .x
+                    .iter()
+                    .map(|&x| if x > 0.0 { x.log10() } else { f64::NAN })
+                    .collect(),
+                ..series.clone()
+            })
+            .collect(),
+        ..figure.clone()
+    }
+}
+
+/// The whole decades enclosing `range` (of log₁₀ x), at least one; no data gives 1 … 10.
+fn decade_axis(range: Option<(f64, f64)>) -> Axis {
+    let (lo, hi) = range.map_or((0.0, 1.0), |(lo, hi)| (lo.floor(), hi.ceil()));
+    let hi = if hi > lo { hi } else { lo + 1.0 };
+    let ticks: Vec<f64> = (0..=(hi - lo) as usize).map(|k| lo + k as f64).collect();
+    let minor = ticks[..ticks.len() - 1]
+        .iter()
+        .flat_map(|&decade| (2..10).map(move |m| decade + f64::from(m).log10()))
+        .collect();
+    Axis {
+        lo,
+        hi,
+        step: 1.0,
+        ticks,
+        exponent: 0,
+        decades: true,
+        minor,
+    }
+}
+
+/// 10ⁿ as a plain number from 0.001 to 10 000, else as `10ⁿ`.
+fn decade_label(n: i32) -> String {
+    match n {
+        -3..=0 => format!("{:.*}", n.unsigned_abs() as usize, 10f64.powi(n)),
+        1..=4 => format!("{}", 10u32.pow(n.unsigned_abs())),
+        _ => format!("10{}", superscript(n)),
     }
 }
 

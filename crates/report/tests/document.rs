@@ -41,6 +41,7 @@ fn synthetic_report() -> Report {
                 style: Style::Dashed,
             },
         ],
+        ..Default::default()
     };
     let x: Vec<f64> = (0..=30).map(f64::from).collect();
     let panels = PanelFigure {
@@ -57,6 +58,7 @@ fn synthetic_report() -> Report {
                     y: x.iter().map(|x| (mode as f64 * x / 9.0).sin()).collect(),
                     style: Style::SolidWithMarkers,
                 }],
+                ..Default::default()
             })
             .collect(),
     };

@@ -1,6 +1,6 @@
 //! SVG figures: well-formed, labelled, NaN-free, peaks kept by decimation.
 use clusterflex_report::figure::{
-    decimate_min_max, figure_svg, panel_figure_svg, Figure, PanelFigure, Series, Style,
+    decimate_min_max, figure_svg, panel_figure_svg, AxisScale, Figure, PanelFigure, Series, Style,
 };
 
 fn series(label: &str, x: Vec<f64>, y: Vec<f64>, style: Style) -> Series {
@@ -66,6 +66,7 @@ fn figure_has_title_labels_ticks_and_legend() {
                 Style::Dashed,
             ),
         ],
+        ..Default::default()
     };
     let svg = figure_svg(&figure);
     let doc = check_well_formed(&svg);
@@ -111,6 +112,7 @@ fn non_finite_constant_single_point_and_empty_series_are_safe() {
                 Style::SolidWithMarkers,
             ),
         ],
+        ..Default::default()
     };
     let svg = figure_svg(&figure);
     let doc = check_well_formed(&svg);
@@ -132,6 +134,7 @@ fn small_values_get_a_power_of_ten_factor() {
         x_label: "t (s)".into(),
         y_label: "q (m)".into(),
         series: vec![series("q", x, y, Style::Solid)],
+        ..Default::default()
     };
     let svg = figure_svg(&figure);
     assert!(texts(&check_well_formed(&svg)).iter().any(|t| t == "×10⁻⁵"));
@@ -158,6 +161,7 @@ fn decimation_keeps_the_global_maximum_and_minimum() {
             series("max", vec![0.0, 10.0], vec![3.0, 3.0], Style::Dashed),
             series("min", vec![0.0, 10.0], vec![-2.0, -2.0], Style::Dashed),
         ],
+        ..Default::default()
     };
     let svg = figure_svg(&figure);
     let doc = check_well_formed(&svg);
@@ -168,6 +172,50 @@ fn decimation_keeps_the_global_maximum_and_minimum() {
     // Same value, same rounding to 0.1 px: equal.
     assert_eq!(top, polyline(&doc, 1)[0].1);
     assert_eq!(bottom, polyline(&doc, 2)[0].1);
+}
+
+#[test]
+fn a_logarithmic_axis_spans_whole_decades_and_places_points_by_their_logarithm() {
+    // 0.03 … 300 Hz, one point at 0 and one below 0 (not drawable on a log axis)
+    let x = vec![-1.0, 0.0, 0.03, 0.3, 3.0, 30.0, 300.0];
+    let y = vec![5.0, 5.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+    let figure = Figure {
+        title: "Bode".into(),
+        x_label: "frequency (Hz)".into(),
+        y_label: "gain (dB)".into(),
+        series: vec![series("L", x, y, Style::Solid)],
+        x_scale: AxisScale::Log10,
+    };
+    let svg = figure_svg(&figure);
+    let doc = check_well_formed(&svg);
+    let texts = texts(&doc);
+    // the decades enclosing 0.03 … 300: 0.01 … 1000, labelled as plain numbers
+    for tick in ["0.01", "0.1", "1", "10", "100", "1000"] {
+        assert!(texts.iter().any(|t| t == tick), "missing decade {tick}");
+    }
+    assert!(!texts.iter().any(|t| t == "0.001" || t == "10000"));
+    // the points at x ≤ 0 are dropped; the others are equally spaced (one decade apart)
+    let line = polyline(&doc, 0);
+    assert_eq!(line.len(), 5);
+    let spacing: Vec<f64> = line.windows(2).map(|w| w[1].0 - w[0].0).collect();
+    for gap in &spacing {
+        // pixels are written to 0.1 px
+        assert!((gap - spacing[0]).abs() <= 0.11, "{spacing:?}");
+    }
+    // five decades across the plot: the first point sits log10(3) of a decade right of the left edge
+    let plot = doc
+        .descendants()
+        .find(|n| n.has_tag_name("rect") && n.attribute("fill") == Some("none"))
+        .expect("plot frame");
+    let left: f64 = plot.attribute("x").unwrap().parse().unwrap();
+    let decade = spacing[0];
+    assert!((line[0].0 - left - 3f64.log10() * decade).abs() <= 0.15);
+    // nine grid lines per decade: the decade ticks and the 2 … 9 minor lines
+    let minor = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("line") && n.attribute("stroke") == Some("#eeeeee"))
+        .count();
+    assert_eq!(minor, 5 * 8);
 }
 
 #[test]
@@ -192,6 +240,7 @@ fn panel_figure_holds_every_panel() {
                     Style::Dashed,
                 ),
             ],
+            ..Default::default()
         })
         .collect();
     let svg = panel_figure_svg(&PanelFigure {
