@@ -2,7 +2,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use clusterflex::dynamics::{ControlKind, DynamicsOptions, NonlinearSettings};
+use clusterflex::dynamics::{ControlKind, DynamicsOptions, NonlinearMethod, NonlinearSettings};
 use clusterflex::model::{parse_vehicle, ConnectionKind, Vehicle};
 use clusterflex::modes::{modes_files, modes_json, modes_table, run_modes, ModesRequest};
 use clusterflex::report::write::write_tree;
@@ -146,6 +146,9 @@ struct SimulateArgs {
     /// deflection). Applies to --nonlinear only.
     #[arg(long)]
     tolerance: Option<f64>,
+    /// ODE method of the nonlinear solver (default rk4). Applies to --nonlinear only.
+    #[arg(long, value_enum)]
+    method: Option<MethodArg>,
     /// Simulated time, s (default: the file's scenario).
     #[arg(long)]
     duration: Option<f64>,
@@ -220,6 +223,30 @@ enum OnOff {
 enum ControlArg {
     Pd,
     Off,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    /// Kutta's 3/8 rule, fourth order, embedded third-order estimate: the largest stable step per
+    /// evaluation for lightly damped modes.
+    Rk4,
+    /// Tsitouras 5(4): fewer steps at tight tolerances.
+    Tsit5,
+    /// Variable-order BDF, finite-difference Jacobian.
+    Bdf,
+    /// ESDIRK 3(4), L-stable, finite-difference Jacobian.
+    Esdirk34,
+}
+
+impl From<MethodArg> for NonlinearMethod {
+    fn from(method: MethodArg) -> NonlinearMethod {
+        match method {
+            MethodArg::Rk4 => NonlinearMethod::Explicit,
+            MethodArg::Tsit5 => NonlinearMethod::ExplicitFifthOrder,
+            MethodArg::Bdf => NonlinearMethod::Implicit,
+            MethodArg::Esdirk34 => NonlinearMethod::ImplicitRungeKutta,
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -322,18 +349,28 @@ fn slosh(args: &SloshArgs) -> Result<()> {
 
 fn simulate(args: &SimulateArgs) -> Result<()> {
     let (vehicle, options) = args.variant.load(&args.vehicle, args.control)?;
-    let solver = match (args.nonlinear, args.tolerance) {
-        (false, Some(_)) => {
-            bail!("--tolerance applies to --nonlinear only: the linear model is integrated exactly")
+    let solver = if args.nonlinear {
+        let settings = match args.tolerance {
+            Some(t) if !(1e-12..=1e-2).contains(&t) => {
+                bail!("--tolerance {t:e} is outside the allowed range [1e-12, 1e-2]")
+            }
+            Some(t) => NonlinearSettings::with_tolerance(t),
+            None => NonlinearSettings::default(),
+        };
+        Solver::Nonlinear(NonlinearSettings {
+            method: args.method.map_or(settings.method, NonlinearMethod::from),
+            ..settings
+        })
+    } else {
+        for (flag, given) in [
+            ("--tolerance", args.tolerance.is_some()),
+            ("--method", args.method.is_some()),
+        ] {
+            if given {
+                bail!("{flag} applies to --nonlinear only: the linear model is integrated exactly")
+            }
         }
-        (true, Some(t)) if !(1e-12..=1e-2).contains(&t) => {
-            bail!("--tolerance {t:e} is outside the allowed range [1e-12, 1e-2]")
-        }
-        (true, t) => Solver::Nonlinear(t.map_or_else(
-            NonlinearSettings::default,
-            NonlinearSettings::with_tolerance,
-        )),
-        (false, None) => Solver::Linear,
+        Solver::Linear
     };
     let request = SimulateRequest {
         options,

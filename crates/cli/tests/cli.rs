@@ -121,6 +121,8 @@ fn bad_input_names_file_field_and_range_and_exits_non_zero() {
         "1e-3",
     ]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("applies to --nonlinear only"));
+    let out = run(&["simulate", example().to_str().unwrap(), "--method", "bdf"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--method applies to --nonlinear only"));
     let out = run(&["modes", dir.join("missing.toml").to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read vehicle file"));
     let _ = std::fs::remove_dir_all(&dir);
@@ -171,4 +173,40 @@ fn a_nested_error_is_reported_once() {
         1,
         "{err}"
     );
+}
+
+#[test]
+fn the_nonlinear_method_can_be_chosen_and_the_methods_agree() {
+    let summary = |method: &str| -> serde_json::Value {
+        let out = run(&[
+            "simulate",
+            example().to_str().unwrap(),
+            "--nonlinear",
+            "--method",
+            method,
+            "--duration",
+            "1.5",
+            "--json",
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{method}");
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let (rk4, tsit5) = (summary("rk4"), summary("tsit5"));
+    assert!(rk4["solver"]["method"]
+        .as_str()
+        .unwrap()
+        .contains("3/8 rule"));
+    assert!(tsit5["solver"]["method"]
+        .as_str()
+        .unwrap()
+        .contains("Tsitouras"));
+    let peak = |run: &serde_json::Value, name: &str| -> f64 {
+        let outputs = run["outputs"].as_array().unwrap();
+        let output = outputs.iter().find(|o| o["output"] == name).unwrap();
+        output["max"].as_f64().unwrap()
+    };
+    // both at the default tolerances (rtol 1e-6, 1e-9 m): the core vertex peak (~5 mm) agrees
+    // to a few 1e-6 (docs/dynamics.md §9: 4.5e-6 of the peak at most over 10 s)
+    let (a, b) = (peak(&rk4, "vertex_core"), peak(&tsit5, "vertex_core"));
+    assert!(a > 1e-3 && ((a - b) / b).abs() < 1e-5, "{a} vs {b}");
 }
