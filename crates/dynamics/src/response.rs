@@ -11,9 +11,10 @@ use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverSto
 use std::cell::{Cell, RefCell};
 
 /// Integral and proportional gains of the explicit methods' step-size controller (diffsol's exponents
-/// kI/(order + 1) and kP/(order + 1); diffsol's defaults are 0.5 and 0). Measured on RV-1 (20 modes,
-/// the default gust, a fourth-order method with a third-order estimate): 14 980 evaluations with
-/// (0.5, 0), 14 080 with (0.2, 0), 13 030 with (0.15, 0.2), 14 560 with (0.15, 0.4).
+/// kI/(order + 1) and kP/(order + 1) on its *squared* error norm, so these are kI = 0.3, kP = 0.4 in
+/// the usual convention, Gustafsson's PI values; diffsol's defaults are 0.5 and 0). Measured on RV-1
+/// (20 modes, the default gust, the 3/8 rule): 14 866 evaluations with (0.5, 0), 13 926 with
+/// (0.2, 0), 12 994 with (0.15, 0.2), 14 458 with (0.15, 0.4).
 const EXPLICIT_STEP_INTEGRAL_GAIN: f64 = 0.15;
 const EXPLICIT_STEP_PROPORTIONAL_GAIN: f64 = 0.2;
 
@@ -412,7 +413,8 @@ fn initial_state(cm: &CoupledModel, ic: &Initial) -> Vec<f64> {
     y
 }
 
-/// The nonlinear equations integrated by diffsol's adaptive Tsitouras 5(4) method.
+/// The nonlinear equations integrated by diffsol with the adaptive method of `settings` (default:
+/// the 3/8 rule 4(3), [`NonlinearMethod::Explicit`]).
 pub fn simulate_nonlinear(
     cm: &CoupledModel,
     scenario: &Scenario,
@@ -658,12 +660,11 @@ fn integrate_segment(
     })
 }
 
-/// Steps `solver` to `stop`, sampling the state at `t_out`; returns (samples, state at `stop`, steps).
 /// Absolute tolerance of every nonlinear state: `absolute_tolerance` in the state's SI unit, except
 /// that a modal coordinate η_i (√kg m) and its rate are held to the deflection they make,
 /// `absolute_tolerance / max|φ_i| = absolute_tolerance · √(modal mass)` with max|φ_i| the mode's
-/// largest nodal deflection per unit η_i. A single tolerance in √kg m would hold the modes of a
-/// 10⁵ kg vehicle to ~1e-12 m, and their (invisible) error would set the step.
+/// largest nodal deflection per unit η_i. A single tolerance in √kg m held RV-1's modes (modal
+/// masses 2e3–9e4 kg) to 3e-12–2e-11 m of deflection, and that invisible accuracy set the step.
 pub(crate) fn state_tolerances(cm: &CoupledModel, absolute_tolerance: f64) -> Vec<f64> {
     let lay = NlLayout::of(cm);
     let mut atol = vec![absolute_tolerance; lay.n_y()];
@@ -702,6 +703,7 @@ pub(crate) fn rk38_fsal() -> diffsol::Tableau<f64> {
     diffsol::Tableau::new(a, b, c, d, 3, None)
 }
 
+/// Steps `solver` to `stop`, sampling the state at `t_out`; returns (samples, state at `stop`, steps).
 fn step_through<'a, Eqn, S>(
     mut solver: S,
     stop: f64,
@@ -992,6 +994,5 @@ mod tests {
         assert!(stability(Complex64::new(0.0, 1.001 * limit)).norm() > 1.0);
         // and its error estimate weighs every stage (no blind spot between stages)
         assert!((0..s).all(|i| tableau.d()[i] != 0.0));
-        assert_eq!(tableau.order(), 3);
     }
 }

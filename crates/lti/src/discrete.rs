@@ -158,7 +158,10 @@ pub fn simulate_outputs(
     let n_samples = u.ncols();
     let recursion = Recursion::of(discrete);
     let n_outputs = discrete.c.nrows();
-    let mut histories = vec![Vec::with_capacity(n_samples); n_outputs];
+    // one allocation per output (a `vec![v; n]` would clone `v` without its capacity)
+    let mut histories: Vec<Vec<f64>> = (0..n_outputs)
+        .map(|_| Vec::with_capacity(n_samples))
+        .collect();
     let mut block = Mat::<f64>::zeros(discrete.phi.nrows(), STATE_BLOCK.min(n_samples));
     let mut block_outputs = Mat::<f64>::zeros(STATE_BLOCK.min(n_samples), n_outputs);
     let mut x = x0.to_vec();
@@ -183,7 +186,8 @@ pub fn simulate_outputs(
 }
 
 /// Samples per block of states in [`simulate_outputs`]: 256 states of a 61-state model are 125 kB,
-/// well inside this machine's 2 MB L2 per core together with Φ and C.
+/// well inside a current core's L2 cache (1–2 MB) together with Φ and C. Public so that tests can
+/// cross a block boundary.
 pub const STATE_BLOCK: usize = 256;
 
 fn sample_times(dt: f64, n_samples: usize) -> Vec<f64> {

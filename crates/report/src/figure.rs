@@ -633,19 +633,35 @@ fn log10_x(figure: &Figure) -> Figure {
     }
 }
 
+/// Most decade ticks on an axis; wider ranges tick every second, fifth, tenth … decade, and drop the
+/// 2 … 9 × 10ⁿ grid lines.
+const MAX_DECADE_TICKS: usize = 12;
+
 /// The whole decades enclosing `range` (of log₁₀ x), at least one; no data gives 1 … 10.
 fn decade_axis(range: Option<(f64, f64)>) -> Axis {
     let (lo, hi) = range.map_or((0.0, 1.0), |(lo, hi)| (lo.floor(), hi.ceil()));
     let hi = if hi > lo { hi } else { lo + 1.0 };
-    let ticks: Vec<f64> = (0..=(hi - lo) as usize).map(|k| lo + k as f64).collect();
-    let minor = ticks[..ticks.len() - 1]
-        .iter()
-        .flat_map(|&decade| (2..10).map(move |m| decade + f64::from(m).log10()))
+    let n_decades = (hi - lo) as usize;
+    let every = [1, 2, 5, 10, 20, 50, 100]
+        .into_iter()
+        .find(|&k| n_decades / k < MAX_DECADE_TICKS)
+        .unwrap_or(200);
+    let ticks: Vec<f64> = (0..=n_decades)
+        .step_by(every)
+        .map(|k| lo + k as f64)
         .collect();
+    let minor = if every == 1 {
+        ticks[..n_decades]
+            .iter()
+            .flat_map(|&decade| (2..10).map(move |m| decade + f64::from(m).log10()))
+            .collect()
+    } else {
+        Vec::new()
+    };
     Axis {
         lo,
         hi,
-        step: 1.0,
+        step: every as f64,
         ticks,
         exponent: 0,
         decades: true,

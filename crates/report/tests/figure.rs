@@ -188,19 +188,19 @@ fn a_logarithmic_axis_spans_whole_decades_and_places_points_by_their_logarithm()
     };
     let svg = figure_svg(&figure);
     let doc = check_well_formed(&svg);
-    let texts = texts(&doc);
+    let labels = texts(&doc);
     // the decades enclosing 0.03 … 300: 0.01 … 1000, labelled as plain numbers
     for tick in ["0.01", "0.1", "1", "10", "100", "1000"] {
-        assert!(texts.iter().any(|t| t == tick), "missing decade {tick}");
+        assert!(labels.iter().any(|t| t == tick), "missing decade {tick}");
     }
-    assert!(!texts.iter().any(|t| t == "0.001" || t == "10000"));
+    assert!(!labels.iter().any(|t| t == "0.001" || t == "10000"));
     // the points at x ≤ 0 are dropped; the others are equally spaced (one decade apart)
     let line = polyline(&doc, 0);
     assert_eq!(line.len(), 5);
     let spacing: Vec<f64> = line.windows(2).map(|w| w[1].0 - w[0].0).collect();
     for gap in &spacing {
-        // pixels are written to 0.1 px
-        assert!((gap - spacing[0]).abs() <= 0.11, "{spacing:?}");
+        // each coordinate is rounded to 0.1 px (±0.05), so a gap to ±0.1 and two gaps differ by ≤ 0.2
+        assert!((gap - spacing[0]).abs() <= 0.2, "{spacing:?}");
     }
     // five decades across the plot: the first point sits log10(3) of a decade right of the left edge
     let plot = doc
@@ -210,12 +210,32 @@ fn a_logarithmic_axis_spans_whole_decades_and_places_points_by_their_logarithm()
     let left: f64 = plot.attribute("x").unwrap().parse().unwrap();
     let decade = spacing[0];
     assert!((line[0].0 - left - 3f64.log10() * decade).abs() <= 0.15);
-    // nine grid lines per decade: the decade ticks and the 2 … 9 minor lines
+    // eight light grid lines per decade, at 2 … 9 × 10ⁿ
     let minor = doc
         .descendants()
         .filter(|n| n.has_tag_name("line") && n.attribute("stroke") == Some("#eeeeee"))
         .count();
     assert_eq!(minor, 5 * 8);
+    // 1e-300 … 1e300, 600 decades: every 100th is labelled (7 ticks), without minor lines
+    let wide = Figure {
+        series: vec![series(
+            "L",
+            vec![1e-300, 1e300],
+            vec![0.0, 1.0],
+            Style::Solid,
+        )],
+        ..figure
+    };
+    let wide_svg = figure_svg(&wide);
+    let wide_texts = texts(&check_well_formed(&wide_svg));
+    for tick in ["10⁻³⁰⁰", "10⁻¹⁰⁰", "1", "10¹⁰⁰", "10³⁰⁰"] {
+        assert!(
+            wide_texts.iter().any(|t| t == tick),
+            "missing decade {tick}"
+        );
+    }
+    assert!(!wide_texts.iter().any(|t| t == "10" || t == "10⁵⁰"));
+    assert!(!wide_svg.contains("#eeeeee"));
 }
 
 #[test]

@@ -47,12 +47,14 @@ fn column_mut(v: &mut [f64]) -> MatMut<'_, f64> {
     MatMut::from_column_major_slice_mut(v, n, 1)
 }
 
-/// `out = M v`.
+/// `out = M v` for a symmetric M.
 fn apply(matrix: &SparseColMat<usize, f64>, v: &[f64], out: &mut [f64]) {
+    // M's rows are its columns: the row form (one dot product per entry of `out`) gathers where the
+    // column form scatters
     sparse_dense_matmul(
         column_mut(out),
         Accum::Replace,
-        matrix.as_ref(),
+        matrix.as_ref().transpose(),
         column(v),
         1.0,
         Par::Seq,
@@ -193,15 +195,7 @@ pub fn lowest_modes(
             }
             basis.push(&v, &mv);
             alpha.push(a_j);
-            let b_j = loop {
-                let removed = basis.project_out(&mut w);
-                apply(&m_op, &w, &mut mw);
-                let norm = dot(&w, &mw).max(0.0).sqrt();
-                // the M-norm before the pass is √(norm² + removed) (Pythagoras in the M-inner product)
-                if norm >= DGKS_RATIO * (norm * norm + removed).sqrt() {
-                    break norm;
-                }
-            };
+            let b_j = reorthogonalized_norm(&basis, &m_op, &mut w, &mut mw)?;
             // An invariant subspace: the Krylov space is exhausted and its Ritz pairs are exact.
             if b_j <= 1e-14 * a_j.abs() {
                 break;
@@ -259,6 +253,34 @@ pub fn lowest_modes(
         // Converged pairs come a few per step from here on: check again soon rather than overshoot.
         target_dim = (m + (n_wanted / 8).max(4)).min(max_dim);
     }
+}
+
+/// Projects `w` out of the basis (one pass, a second by the DGKS test, as ARPACK) and returns its
+/// M-norm, with `mw = M w` updated. When even the second pass removes more than half of what is left,
+/// w lies in the basis's span to round-off: the norm is 0 (an invariant subspace).
+fn reorthogonalized_norm(
+    basis: &Basis,
+    m_op: &SparseColMat<usize, f64>,
+    w: &mut [f64],
+    mw: &mut [f64],
+) -> Result<f64, StructureError> {
+    for _ in 0..2 {
+        let removed = basis.project_out(w);
+        apply(m_op, w, mw);
+        let squared = dot(w, mw);
+        if !(squared.is_finite() && removed.is_finite()) {
+            return Err(StructureError::Eigen {
+                cause: "a Lanczos vector is not finite (the factorization of K + sM overflowed)"
+                    .into(),
+            });
+        }
+        let norm = squared.max(0.0).sqrt();
+        // the M-norm before the pass is √(norm² + removed) (Pythagoras in the M-inner product)
+        if norm >= DGKS_RATIO * (norm * norm + removed).sqrt() {
+            return Ok(norm);
+        }
+    }
+    Ok(0.0)
 }
 
 fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {

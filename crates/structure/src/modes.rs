@@ -163,6 +163,17 @@ pub fn free_free_modes(
         .map(|(lambda, phi)| (lambda, without_rigid_part(&rigid_images, phi)))
         .unzip();
     let energies = body_energies(model, &shapes);
+    // The norm comes from the bodies' shares, which add up to φᵀMφ (`BeamModel::body_mass`).
+    let total = |r: usize| -> f64 { energies.iter().map(|e| e[r]).sum() };
+    if let Some(r) = (0..shapes.len()).find(|&r| !(total(r).is_finite() && total(r) > 0.0)) {
+        return Err(StructureError::Eigen {
+            cause: format!(
+                "elastic mode {} has no kinetic energy in the bodies' mass matrices, which must add \
+                 up to the mass matrix",
+                r + 1
+            ),
+        });
+    }
     let modes = shapes
         .into_iter()
         .zip(lambdas)
