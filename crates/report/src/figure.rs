@@ -257,21 +257,19 @@ fn draw_axes(svg: &mut String, frame: &Frame, figure: &Figure) {
     let bottom = frame.top + frame.height;
     let right = frame.left + frame.width;
     svg.push_str("<g stroke=\"#dddddd\" stroke-width=\"1\">\n");
-    for &tick in &frame.x_axis.minor {
-        let (x, _) = frame.px(tick, frame.y_axis.lo);
-        let _ = writeln!(
-            svg,
-            "<line x1=\"{x:.1}\" y1=\"{:.1}\" x2=\"{x:.1}\" y2=\"{bottom:.1}\" stroke=\"#eeeeee\"/>",
-            frame.top
-        );
-    }
-    for &tick in &frame.x_axis.ticks {
-        let (x, _) = frame.px(tick, frame.y_axis.lo);
-        let _ = writeln!(
-            svg,
-            "<line x1=\"{x:.1}\" y1=\"{:.1}\" x2=\"{x:.1}\" y2=\"{bottom:.1}\"/>",
-            frame.top
-        );
+    // minor lines lighter than the ticks' (the group's colour)
+    for (ticks, stroke) in [
+        (&frame.x_axis.minor, " stroke=\"#eeeeee\""),
+        (&frame.x_axis.ticks, ""),
+    ] {
+        for &tick in ticks {
+            let (x, _) = frame.px(tick, frame.y_axis.lo);
+            let _ = writeln!(
+                svg,
+                "<line x1=\"{x:.1}\" y1=\"{:.1}\" x2=\"{x:.1}\" y2=\"{bottom:.1}\"{stroke}/>",
+                frame.top
+            );
+        }
     }
     for &tick in &frame.y_axis.ticks {
         let (_, y) = frame.px(frame.x_axis.lo, tick);
