@@ -87,7 +87,7 @@ pub struct NonlinearSettings {
     pub relative_tolerance: f64,
     /// Absolute tolerance (default 1e-9) in each state's SI unit, except for the modal coordinates
     /// and their rates, which are held to the deflection they make: this many metres (m/s) at the
-    /// mode's largest nodal deflection (see [`state_tolerances`]).
+    /// mode's largest nodal deflection (docs/dynamics.md §9).
     pub absolute_tolerance: f64,
     /// Integration method (default explicit).
     pub method: NonlinearMethod,
