@@ -140,3 +140,37 @@ fn bending_filter_and_tail_wags_dog_are_the_same_in_both_models() {
         relative_difference(values(&without, "vertex_core"), values(&lin, "vertex_core")) > 1e-3
     );
 }
+
+#[test]
+fn the_default_nonlinear_method_is_as_accurate_as_its_tolerance() {
+    // RV-1, 20 modes, the default gust (10 m/s from 0.5 s for 1 s), 3 s at 1 kHz: the default method
+    // (3/8 rule 4(3), rtol 1e-6, 1e-9 m) against Tsitouras 5(4) at rtol 1e-11, atol 1e-14.
+    let cm = rv1_model(20);
+    let sc = scenario(3.0, 0.001, gust(10.0, 0.5, 1.0));
+    let reference = simulate_nonlinear(
+        &cm,
+        &sc,
+        &NonlinearSettings {
+            relative_tolerance: 1e-11,
+            absolute_tolerance: 1e-14,
+            method: NonlinearMethod::ExplicitFifthOrder,
+            ..NonlinearSettings::default()
+        },
+    )
+    .unwrap();
+    let default = simulate_nonlinear(&cm, &sc, &NonlinearSettings::default()).unwrap();
+    let mut channels = CHANNELS.to_vec();
+    channels.extend(["connection_B1", "connection_H1", "angle_of_attack"]);
+    let worst = channels
+        .iter()
+        .map(|c| relative_difference(values(&default, c), values(&reference, c)))
+        .fold(0.0, f64::max);
+    println!(
+        "default method vs reference: {worst:.2e} of the peak, {} steps, {} evaluations",
+        default.stats.n_steps, default.stats.n_rhs_evaluations
+    );
+    // The absolute tolerance, 1e-9 m of deflection, is 1e-5 of the smallest of these peaks (connection
+    // deflections ≈ 1e-4 m); observed 1.2e-6 here and 4.5e-6 over 10 s (docs/dynamics.md §9). The
+    // reference is held to tolerances five orders of magnitude tighter.
+    assert!(worst < 2e-5, "{worst:.2e}");
+}
