@@ -11,12 +11,12 @@ use crate::modes::{mode_shapes_figure, run_modes, ModesRequest, ModesRun};
 use crate::simulate::{
     run_simulation, simulation_csv, JobError, SimulateRequest, SimulationRun, Solver,
 };
-use clusterflex_dynamics::{BeamModelKind, ConnectionKind, DynamicsOptions, TimeResponse};
+use clusterflex_dynamics::{cell, BeamModelKind, ConnectionKind, DynamicsOptions, TimeResponse};
 use clusterflex_model::{Gust, Vehicle};
 use clusterflex_report::document::{
     figure_files, report_html, report_markdown, Block, Report, Section,
 };
-use clusterflex_report::figure::{figure_svg, panel_figure_svg, Figure, Series, Style};
+use clusterflex_report::figure::{panel_figure_svg, Figure, PanelFigure, Series, Style};
 use clusterflex_report::metrics::{compare, signal_metrics};
 use clusterflex_report::schema::{
     output_record, ComparisonRecord, MetricsDocument, ModeRecord, OutputRecord,
@@ -100,17 +100,26 @@ const fn variant(
     }
 }
 
+/// Which bodies a vertex comparison looks at, taken from the vehicle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bodies {
+    /// The core only.
+    Core,
+    /// The core and every booster.
+    All,
+}
+
 /// Which outputs a comparison looks at.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Outputs {
-    /// `vertex_<body>` of the named bodies ("booster" matches every booster).
-    Vertex(&'static [&'static str]),
+    /// `vertex_<body>` of the bodies.
+    Vertex(Bodies),
     /// The first slosh mode of every tank.
     Slosh,
     /// Every connection deflection.
     Connections,
-    /// One connection's deflection.
-    Connection(&'static str),
+    /// The deflection of the connection that deflects most (largest peak absolute value) in the variant.
+    MostDeflectedConnection,
 }
 
 /// One figure of the paper.
@@ -137,7 +146,7 @@ pub const COMPARISONS: [ComparisonSpec; 9] = [
         name: "core vertex displacement, single-beam vs multi-beam",
         baseline: "single_rigid",
         variant: "multi_rigid",
-        outputs: Outputs::Vertex(&["core"]),
+        outputs: Outputs::Vertex(Bodies::Core),
         paper: "multi-beam displacement about 20 % larger than the traditional model",
     },
     ComparisonSpec {
@@ -153,7 +162,7 @@ pub const COMPARISONS: [ComparisonSpec; 9] = [
         name: "core vertex displacement without vs with slosh",
         baseline: "multi_rigid",
         variant: "multi_rigid_slosh",
-        outputs: Outputs::Vertex(&["core"]),
+        outputs: Outputs::Vertex(Bodies::Core),
         paper: "with slosh the vertex amplitude increases significantly and its frequency is lower",
     },
     ComparisonSpec {
@@ -166,18 +175,18 @@ pub const COMPARISONS: [ComparisonSpec; 9] = [
     },
     ComparisonSpec {
         figure: "fig8",
-        name: "core and booster1 vertex displacement, rigid vs elastic connections",
+        name: "core and booster vertex displacement, rigid vs elastic connections",
         baseline: "multi_rigid",
         variant: "multi_elastic",
-        outputs: Outputs::Vertex(&["core", "booster1"]),
+        outputs: Outputs::Vertex(Bodies::All),
         paper: "core amplitude about +15 %, frequency a little lower; booster1 displacement greatly increased",
     },
     ComparisonSpec {
         figure: "fig9",
-        name: "connection B1 deflection without vs with slosh",
+        name: "deflection of the most deflected connection, without vs with slosh",
         baseline: "multi_elastic",
         variant: "multi_elastic_slosh",
-        outputs: Outputs::Connection("B1"),
+        outputs: Outputs::MostDeflectedConnection,
         paper: "with slosh the B1 deflection changes greatly",
     },
     ComparisonSpec {
@@ -190,10 +199,10 @@ pub const COMPARISONS: [ComparisonSpec; 9] = [
     },
     ComparisonSpec {
         figure: "fig11",
-        name: "core and booster1 vertex displacement with slosh, rigid vs elastic connections",
+        name: "core and booster vertex displacement with slosh, rigid vs elastic connections",
         baseline: "multi_rigid_slosh",
         variant: "multi_elastic_slosh",
-        outputs: Outputs::Vertex(&["core", "booster1"]),
+        outputs: Outputs::Vertex(Bodies::All),
         paper: "core vertex changes little; booster1 amplitude greatly increased",
     },
     ComparisonSpec {
@@ -201,7 +210,7 @@ pub const COMPARISONS: [ComparisonSpec; 9] = [
         name: "core and booster vertex displacement, rigid without slosh vs elastic with slosh",
         baseline: "multi_rigid",
         variant: "multi_elastic_slosh",
-        outputs: Outputs::Vertex(&["core", "booster"]),
+        outputs: Outputs::Vertex(Bodies::All),
         paper: "core maximum +10 %, minimum −30 %; the boosters change much more than the core",
     },
 ];
@@ -226,14 +235,33 @@ pub struct StudyRun {
     pub margins: Vec<Section>,
 }
 
-fn options_of(vehicle: &Vehicle, v: &Variant) -> DynamicsOptions {
-    DynamicsOptions {
+/// The vehicle the elastic variants use: every connection the file gives a `lateral_stiffness` is a spring
+/// and damper; a connection without one stays a pin (the study runs what it can and says so).
+pub fn elastic_variant_vehicle(vehicle: &Vehicle) -> Vehicle {
+    let mut elastic = vehicle.clone();
+    for c in &mut elastic.connections {
+        if c.lateral_stiffness.is_some() {
+            c.kind = ConnectionKind::Elastic;
+        }
+    }
+    elastic
+}
+
+/// The vehicle and options of one variant: rigid variants pin every connection, elastic ones take
+/// [`elastic_variant_vehicle`].
+fn variant_setup(vehicle: &Vehicle, v: &Variant) -> (Vehicle, DynamicsOptions) {
+    let (variant_vehicle, connection) = match v.connection {
+        ConnectionKind::Rigid => (vehicle.clone(), Some(ConnectionKind::Rigid)),
+        ConnectionKind::Elastic => (elastic_variant_vehicle(vehicle), None),
+    };
+    let options = DynamicsOptions {
         kind: v.kind,
-        connection: Some(v.connection),
+        connection,
         slosh: v.slosh,
         n_modes: STUDY_N_MODES,
         ..DynamicsOptions::for_vehicle(vehicle)
-    }
+    };
+    (variant_vehicle, options)
 }
 
 /// Run the study: 3 modal analyses and 6 simulations, in parallel; `progress(done, total)` is called after
@@ -253,11 +281,13 @@ pub fn run_study(
         )
     };
     let modes = |kind, connection| -> Result<ModesRun, JobError> {
+        let v = variant("modes", "modes", kind, connection, false);
+        let (variant_vehicle, options) = variant_setup(vehicle, &v);
         let run = run_modes(
-            vehicle,
+            &variant_vehicle,
             ModesRequest {
                 kind,
-                connection: Some(connection),
+                connection: options.connection,
                 n_modes: 8,
             },
         )?;
@@ -269,12 +299,13 @@ pub fn run_study(
             VARIANTS
                 .par_iter()
                 .map(|v| {
+                    let (variant_vehicle, options) = variant_setup(vehicle, v);
                     let request = SimulateRequest {
-                        options: options_of(vehicle, v),
+                        options,
                         solver: Solver::Linear,
                         duration: None,
                     };
-                    let run = run_simulation(vehicle, &request);
+                    let run = run_simulation(&variant_vehicle, &request);
                     tick();
                     run
                 })
@@ -297,7 +328,8 @@ pub fn run_study(
                 .iter()
                 .find(|v| v.key == *key)
                 .expect("a known variant");
-            let mut section = margins_section(vehicle, &options_of(vehicle, v))?;
+            let (variant_vehicle, options) = variant_setup(vehicle, v);
+            let mut section = margins_section(&variant_vehicle, &options)?;
             tick();
             section.heading = format!("Stability margins: {}", v.label);
             for block in &mut section.blocks {
@@ -327,20 +359,22 @@ fn run_of<'a>(runs: &'a [SimulationRun], key: &str) -> &'a SimulationRun {
     &runs[idx]
 }
 
-/// The channel names a comparison looks at, present in `response`.
-fn output_names(outputs: Outputs, response: &TimeResponse) -> Vec<String> {
+/// The channel names a comparison looks at, present in `response`: every body, tank or connection of the
+/// vehicle that the variant's model has.
+fn output_names(vehicle: &Vehicle, outputs: Outputs, response: &TimeResponse) -> Vec<String> {
     let names = response.channels.iter().map(|c| c.name.as_str());
     match outputs {
-        Outputs::Vertex(bodies) => names
-            .filter(|n| {
-                n.strip_prefix("vertex_").is_some_and(|b| {
-                    bodies
-                        .iter()
-                        .any(|want| b == *want || (*want == "booster" && b.starts_with("booster")))
-                })
-            })
-            .map(String::from)
-            .collect(),
+        Outputs::Vertex(bodies) => {
+            let n_bodies = match bodies {
+                Bodies::Core => 1,
+                Bodies::All => vehicle.bodies.len(),
+            };
+            vehicle.bodies[..n_bodies]
+                .iter()
+                .map(|b| format!("vertex_{}", cell(&b.name)))
+                .filter(|n| response.channel(n).is_some())
+                .collect()
+        }
         Outputs::Slosh => names
             .filter(|n| n.starts_with("slosh_") && n.ends_with("_1"))
             .map(String::from)
@@ -349,10 +383,27 @@ fn output_names(outputs: Outputs, response: &TimeResponse) -> Vec<String> {
             .filter(|n| n.starts_with("connection_"))
             .map(String::from)
             .collect(),
-        Outputs::Connection(c) => names
-            .filter(|n| *n == format!("connection_{c}"))
-            .map(String::from)
+        Outputs::MostDeflectedConnection => response
+            .channels
+            .iter()
+            .filter(|c| c.name.starts_with("connection_"))
+            .map(|c| (c.name.clone(), c.values.iter().fold(0.0, |m: f64, v| m.max(v.abs()))))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(name, _)| name)
+            .into_iter()
             .collect(),
+    }
+}
+
+/// Why a comparison has no outputs on this vehicle, in words for the report.
+fn no_outputs_reason(outputs: Outputs) -> &'static str {
+    match outputs {
+        Outputs::Vertex(_) => "the variant's model has no vertex output of these bodies",
+        Outputs::Slosh => "the vehicle has no tanks, so there is no slosh to compare",
+        Outputs::Connections | Outputs::MostDeflectedConnection => {
+            "no connection of the vehicle has a lateral_stiffness, so every connection is a pin in every \
+             variant and none deflects"
+        }
     }
 }
 
@@ -364,7 +415,11 @@ fn channel_values(run: &SimulationRun, name: &str) -> (String, Vec<f64>) {
     }
 }
 
-fn comparison_record(spec: &ComparisonSpec, runs: &[SimulationRun]) -> ComparisonRecord {
+fn comparison_record(
+    vehicle: &Vehicle,
+    spec: &ComparisonSpec,
+    runs: &[SimulationRun],
+) -> ComparisonRecord {
     let (base, var) = (run_of(runs, spec.baseline), run_of(runs, spec.variant));
     let label = |key: &str| {
         VARIANTS
@@ -373,7 +428,7 @@ fn comparison_record(spec: &ComparisonSpec, runs: &[SimulationRun]) -> Compariso
             .map_or(key, |v| v.label)
             .to_string()
     };
-    let outputs: Vec<OutputRecord> = output_names(spec.outputs, &var.response)
+    let outputs: Vec<OutputRecord> = output_names(vehicle, spec.outputs, &var.response)
         .iter()
         .filter_map(|name| {
             let (unit, yb) = channel_values(base, name);
@@ -408,7 +463,7 @@ fn metrics_document(
         vehicle: vehicle.name.clone(),
         comparisons: COMPARISONS
             .iter()
-            .map(|c| comparison_record(c, runs))
+            .map(|c| comparison_record(vehicle, c, runs))
             .collect(),
         modes: modes
             .basis
@@ -424,37 +479,43 @@ fn metrics_document(
     }
 }
 
-/// The figure of one comparison: baseline solid, variant dashed, for each output.
-fn comparison_figure(vehicle: &Vehicle, spec: &ComparisonSpec, runs: &[SimulationRun]) -> Figure {
+/// The figure of one comparison: one panel per output, baseline solid and variant dashed (only the variant
+/// where the baseline has no such output, e.g. a connection that is a pin in the baseline).
+fn comparison_figure(
+    vehicle: &Vehicle,
+    spec: &ComparisonSpec,
+    record: &ComparisonRecord,
+    runs: &[SimulationRun],
+) -> PanelFigure {
     let (base, var) = (run_of(runs, spec.baseline), run_of(runs, spec.variant));
-    let names = output_names(spec.outputs, &var.response);
-    let mut series = Vec::new();
-    for name in &names {
-        // A connection's deflection is identically zero in the rigid baseline: plot only the variant.
-        if !matches!(spec.outputs, Outputs::Connections) {
+    let panel = |output: &OutputRecord| {
+        let mut series = Vec::new();
+        if base.response.channel(&output.output).is_some() {
             series.push(Series {
-                label: format!("{name}: {}", label_of(spec.baseline)),
+                label: label_of(spec.baseline).to_string(),
                 x: base.response.t.clone(),
-                y: channel_values(base, name).1,
+                y: channel_values(base, &output.output).1,
                 style: Style::Solid,
             });
         }
         series.push(Series {
-            label: format!("{name}: {}", label_of(spec.variant)),
+            label: label_of(spec.variant).to_string(),
             x: var.response.t.clone(),
-            y: channel_values(var, name).1,
+            y: channel_values(var, &output.output).1,
             style: Style::Dashed,
         });
-    }
-    let unit = names
-        .first()
-        .map_or("m".to_string(), |n| channel_values(var, n).0);
-    Figure {
+        Figure {
+            title: output.output.clone(),
+            x_label: "time (s)".to_string(),
+            y_label: format!("displacement ({})", output.unit),
+            series,
+            ..Default::default()
+        }
+    };
+    PanelFigure {
         title: format!("{} {}: {}", vehicle.name, spec.figure, spec.name),
-        x_label: "time (s)".to_string(),
-        y_label: format!("displacement ({unit})"),
-        series,
-        ..Default::default()
+        n_columns: 2,
+        panels: record.outputs.iter().map(panel).collect(),
     }
 }
 
@@ -559,20 +620,40 @@ fn comparison_section(
             ]
         })
         .collect();
+    let heading = match (spec.outputs, record.outputs.first()) {
+        (Outputs::MostDeflectedConnection, Some(o)) => {
+            format!("{}: {} ({})", spec.figure, spec.name, o.output)
+        }
+        _ => format!("{}: {}", spec.figure, spec.name),
+    };
+    let intro = Block::Paragraph(format!(
+        "Baseline: {}. Variant: {}. The paper: {}.",
+        record.baseline, record.variant, spec.paper
+    ));
+    if record.outputs.is_empty() {
+        return Section {
+            heading,
+            blocks: vec![
+                intro,
+                Block::Paragraph(format!(
+                    "This comparison cannot be made on {}: {}.",
+                    vehicle.name,
+                    no_outputs_reason(spec.outputs)
+                )),
+            ],
+        };
+    }
     Section {
-        heading: format!("{}: {}", spec.figure, spec.name),
+        heading,
         blocks: vec![
-            Block::Paragraph(format!(
-                "Baseline: {}. Variant: {}. The paper: {}.",
-                record.baseline, record.variant, spec.paper
-            )),
+            intro,
             Block::Table {
                 header: header.iter().map(|h| h.to_string()).collect(),
                 rows,
             },
             Block::Figure {
                 name: spec.figure.to_string(),
-                svg: figure_svg(&comparison_figure(vehicle, spec, runs)),
+                svg: panel_figure_svg(&comparison_figure(vehicle, spec, record, runs)),
                 caption: format!("{}: baseline solid, variant dashed.", spec.name),
             },
         ],
@@ -596,6 +677,36 @@ fn gust_words(gust: &Gust) -> String {
     }
 }
 
+/// Which connection model each variant used, and why, in words.
+fn connection_models_words(vehicle: &Vehicle) -> String {
+    let names = |elastic: bool| {
+        let names: Vec<&str> = vehicle
+            .connections
+            .iter()
+            .filter(|c| c.lateral_stiffness.is_some() == elastic)
+            .map(|c| c.name.as_str())
+            .collect();
+        names.join(", ")
+    };
+    let (springs, pins) = (names(true), names(false));
+    let mut words = "Connections: in the rigid variants every connection is a pin (shared lateral displacement). "
+        .to_string();
+    words += &match (springs.is_empty(), pins.is_empty()) {
+        (false, true) => format!(
+            "In the elastic variants every connection ({springs}) is a lateral spring and damper with the \
+             lateral_stiffness and lateral_damping of the file."
+        ),
+        (false, false) => format!(
+            "In the elastic variants {springs} are lateral springs and dampers with the lateral_stiffness and \
+             lateral_damping of the file; {pins} stay pins, because the file gives them no lateral_stiffness."
+        ),
+        (true, _) => "No connection has a lateral_stiffness in the file, so the elastic variants are the rigid \
+             ones and the rigid-vs-elastic comparisons show no change."
+            .to_string(),
+    };
+    words
+}
+
 /// The report document.
 pub fn study_report(vehicle: &Vehicle, study: &StudyRun) -> Report {
     let scenario = &study.runs[0].scenario;
@@ -613,7 +724,7 @@ pub fn study_report(vehicle: &Vehicle, study: &StudyRun) -> Report {
             scenario.duration,
             scenario.output_step,
             scenario.gust.as_ref().map_or("no gust".to_string(), gust_words)
-        ))],
+        )), Block::Paragraph(connection_models_words(vehicle))],
     };
     let mut sections = vec![intro, modes_section(vehicle, study)];
     for (spec, record) in COMPARISONS.iter().zip(&study.metrics.comparisons) {

@@ -1,11 +1,16 @@
-//! The whole study on RV-1: it finishes, every figure and table is there and non-empty, metrics.json
+//! The whole study on RV-1 and on XV-2 (other names, lengths, connection types and tank shapes): it finishes,
+//! every figure has data for every body, tank and connection it names, every table row is filled, metrics.json
 //! validates against its schema, and the report renders in headless Chromium.
 
 use clusterflex::model::parse_vehicle;
 use clusterflex::report::browser::{non_white_fraction, screenshot_html, ScreenshotOptions};
 use clusterflex::report::schema::validate_metrics;
 use clusterflex::report::write::write_tree;
-use clusterflex::study::{run_study, study_files, COMPARISONS, VARIANTS};
+use clusterflex::model::Vehicle;
+use clusterflex::report::document::Block;
+use clusterflex::study::{
+    run_study, study_files, study_report, Bodies, Outputs, StudyRun, COMPARISONS, VARIANTS,
+};
 use std::path::PathBuf;
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -16,7 +21,91 @@ fn temp_dir(name: &str) -> PathBuf {
 
 #[test]
 fn rv1_study_produces_every_figure_table_and_valid_metrics_and_renders() {
-    let vehicle = parse_vehicle(include_str!("../../../examples/rv1.toml"), "rv1.toml").unwrap();
+    check_study(include_str!("../../../examples/rv1.toml"), "rv1.toml");
+}
+
+#[test]
+fn xv2_study_takes_its_bodies_and_connections_from_the_vehicle_and_renders() {
+    check_study(include_str!("../../../examples/xv2.toml"), "xv2.toml");
+}
+
+/// The outputs each comparison must show on `vehicle`: channel names, in vehicle order.
+fn expected_outputs(vehicle: &Vehicle, outputs: Outputs) -> Vec<String> {
+    let cell = |name: &str| name.split_whitespace().collect::<Vec<_>>().join("_");
+    match outputs {
+        Outputs::Vertex(Bodies::Core) => vec![format!("vertex_{}", cell(&vehicle.core().name))],
+        Outputs::Vertex(Bodies::All) => vehicle
+            .bodies
+            .iter()
+            .map(|b| format!("vertex_{}", cell(&b.name)))
+            .collect(),
+        Outputs::Slosh => vehicle
+            .bodies
+            .iter()
+            .flat_map(|b| {
+                b.tanks
+                    .iter()
+                    .map(move |t| format!("slosh_{}_{}_1", cell(&b.name), cell(&t.name)))
+            })
+            .collect(),
+        Outputs::Connections => vehicle
+            .connections
+            .iter()
+            .filter(|c| c.lateral_stiffness.is_some())
+            .map(|c| format!("connection_{}", cell(&c.name)))
+            .collect(),
+        Outputs::MostDeflectedConnection => Vec::new(),
+    }
+}
+
+/// Every comparison names every body, tank or elastic connection of the vehicle, and its figure has a panel
+/// for each; every table cell of the report is filled.
+fn check_names_and_tables(vehicle: &Vehicle, study: &StudyRun) {
+    let report = study_report(vehicle, study);
+    for (spec, c) in COMPARISONS.iter().zip(&study.metrics.comparisons) {
+        let got: Vec<&str> = c.outputs.iter().map(|o| o.output.as_str()).collect();
+        if spec.outputs == Outputs::MostDeflectedConnection {
+            assert_eq!(got.len(), 1, "{}: one connection", c.figure);
+            assert!(got[0].starts_with("connection_"), "{}: {got:?}", c.figure);
+        } else {
+            assert_eq!(got, expected_outputs(vehicle, spec.outputs), "{}", c.figure);
+        }
+        let section = report
+            .sections
+            .iter()
+            .find(|s| s.heading.starts_with(&format!("{}:", c.figure)))
+            .expect("a section per comparison");
+        let svg = section
+            .blocks
+            .iter()
+            .find_map(|b| match b {
+                Block::Figure { svg, .. } => Some(svg),
+                _ => None,
+            })
+            .expect("a figure per comparison");
+        for name in &got {
+            assert!(svg.contains(&format!(">{name}<")), "{}: no panel for {name}", c.figure);
+        }
+    }
+    for section in &report.sections {
+        for block in &section.blocks {
+            if let Block::Table { header, rows } = block {
+                assert!(!rows.is_empty(), "{}: empty table", section.heading);
+                for row in rows {
+                    assert_eq!(row.len(), header.len(), "{}: short row", section.heading);
+                    assert!(
+                        row.iter().all(|cell| !cell.trim().is_empty()),
+                        "{}: empty cell in {row:?}",
+                        section.heading
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn check_study(text: &str, file: &str) {
+    let vehicle = parse_vehicle(text, file).unwrap();
     let calls = std::sync::atomic::AtomicUsize::new(0);
     let study = run_study(&vehicle, &|_, _| {
         calls.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
@@ -46,6 +135,7 @@ fn rv1_study_produces_every_figure_table_and_valid_metrics_and_renders() {
         study.metrics.modes.len() >= 4,
         "Table 1 has at least four modes"
     );
+    check_names_and_tables(&vehicle, &study);
 
     let json = serde_json::to_value(&study.metrics).unwrap();
     validate_metrics(&json).expect("metrics.json validates against its schema");
@@ -94,7 +184,7 @@ fn rv1_study_produces_every_figure_table_and_valid_metrics_and_renders() {
     }
     assert!(html.matches("<table").count() > COMPARISONS.len());
 
-    let dir = temp_dir("study");
+    let dir = temp_dir(&format!("study-{file}"));
     write_tree(&dir, &files, false).unwrap();
     let png = dir.join("screenshot.png");
     let options = ScreenshotOptions {

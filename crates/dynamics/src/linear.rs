@@ -47,7 +47,7 @@ impl Layout {
 }
 
 /// A channel name cell: blanks become `_`.
-pub(crate) fn cell(name: &str) -> String {
+pub fn cell(name: &str) -> String {
     name.split_whitespace().collect::<Vec<_>>().join("_")
 }
 
