@@ -383,16 +383,31 @@ fn output_names(vehicle: &Vehicle, outputs: Outputs, response: &TimeResponse) ->
             .filter(|n| n.starts_with("connection_"))
             .map(String::from)
             .collect(),
-        Outputs::MostDeflectedConnection => response
-            .channels
-            .iter()
-            .filter(|c| c.name.starts_with("connection_"))
-            .map(|c| (c.name.clone(), c.values.iter().fold(0.0, |m: f64, v| m.max(v.abs()))))
-            .max_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(name, _)| name)
-            .into_iter()
-            .collect(),
+        Outputs::MostDeflectedConnection => {
+            most_deflected_connection(response).into_iter().collect()
+        }
     }
+}
+
+/// The connection channel with the largest peak absolute value; of connections equal within 1e-9 (the
+/// mirror images of a symmetric vehicle), the first in vehicle order.
+fn most_deflected_connection(response: &TimeResponse) -> Option<String> {
+    let peaks: Vec<(&str, f64)> = response
+        .channels
+        .iter()
+        .filter(|c| c.name.starts_with("connection_"))
+        .map(|c| {
+            (
+                c.name.as_str(),
+                c.values.iter().fold(0.0, |m: f64, v| m.max(v.abs())),
+            )
+        })
+        .collect();
+    let largest = peaks.iter().map(|p| p.1).fold(0.0, f64::max);
+    peaks
+        .iter()
+        .find(|p| p.1 >= largest * (1.0 - 1e-9))
+        .map(|p| p.0.to_string())
 }
 
 /// Why a comparison has no outputs on this vehicle, in words for the report.

@@ -3,11 +3,11 @@
 //! validates against its schema, and the report renders in headless Chromium.
 
 use clusterflex::model::parse_vehicle;
+use clusterflex::model::Vehicle;
 use clusterflex::report::browser::{non_white_fraction, screenshot_html, ScreenshotOptions};
+use clusterflex::report::document::Block;
 use clusterflex::report::schema::validate_metrics;
 use clusterflex::report::write::write_tree;
-use clusterflex::model::Vehicle;
-use clusterflex::report::document::Block;
 use clusterflex::study::{
     run_study, study_files, study_report, Bodies, Outputs, StudyRun, COMPARISONS, VARIANTS,
 };
@@ -84,7 +84,11 @@ fn check_names_and_tables(vehicle: &Vehicle, study: &StudyRun) {
             })
             .expect("a figure per comparison");
         for name in &got {
-            assert!(svg.contains(&format!(">{name}<")), "{}: no panel for {name}", c.figure);
+            assert!(
+                svg.contains(&format!(">{name}<")),
+                "{}: no panel for {name}",
+                c.figure
+            );
         }
     }
     for section in &report.sections {
