@@ -1,7 +1,7 @@
 //! `linearize`, `poles` and `margins`: the frequency-domain commands (argument parsing, IO and printing;
 //! the work is in `clusterflex::frequency`).
 
-use crate::{write_out, ControlArg, OutputArgs, VariantArgs};
+use crate::{check_out, print_out, write_out, ControlArg, OutputArgs, VariantArgs};
 use anyhow::{Context, Result};
 use clap::Args;
 use clusterflex::frequency::{
@@ -68,9 +68,10 @@ pub(crate) struct MarginsArgs {
 }
 
 pub(crate) fn linearize(args: &LinearizeArgs) -> Result<()> {
+    check_out(&args.out, args.force)?;
     let (vehicle, options) = args.variant.load(&args.vehicle, args.control)?;
     let run = run_linearize(&vehicle, &options).context("linear model failed")?;
-    print!("{}", linear_model_summary(&vehicle, &run.system));
+    print_out(&linear_model_summary(&vehicle, &run.system))?;
     write_out(&args.out, &linear_model_files(&run.system)?, args.force)
 }
 
@@ -78,17 +79,17 @@ pub(crate) fn poles(args: &PolesArgs) -> Result<()> {
     let (vehicle, options) = args.variant.load(&args.vehicle, args.control)?;
     let run = run_poles(&vehicle, &options).context("pole analysis failed")?;
     if args.json {
-        println!(
-            "{}",
+        print_out(&format!(
+            "{}\n",
             serde_json::to_string_pretty(&poles_json(&vehicle, &run))?
-        );
+        ))
     } else {
-        print!("{}", poles_table(&vehicle, &run));
+        print_out(&poles_table(&vehicle, &run))
     }
-    Ok(())
 }
 
 pub(crate) fn margins(args: &MarginsArgs) -> Result<()> {
+    args.output.check()?;
     let (vehicle, options) = args.variant.load(&args.vehicle, ControlArg::Pd)?;
     let criteria = LoopCriteria {
         rigid_gain_margin_db: args.gain_margin,

@@ -12,6 +12,7 @@ use clusterflex::simulate::{
 use clusterflex::structure::BeamModelKind;
 use clusterflex::study::{run_study, run_summary, study_files};
 use clusterflex::tanks::{run_slosh, slosh_csv, slosh_json, slosh_table};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 mod bench;
@@ -83,6 +84,13 @@ pub(crate) struct OutputArgs {
 }
 
 impl OutputArgs {
+    /// Refuse an unusable --out before any computing (see [`check_out`]).
+    pub fn check(&self) -> Result<()> {
+        self.out
+            .as_deref()
+            .map_or(Ok(()), |dir| check_out(dir, self.force))
+    }
+
     /// Print `json` or `table`, then write `files` if --out was given.
     pub fn emit(
         &self,
@@ -91,9 +99,9 @@ impl OutputArgs {
         files: impl FnOnce() -> Vec<(String, Vec<u8>)>,
     ) -> Result<()> {
         if self.json {
-            println!("{}", serde_json::to_string_pretty(json)?);
+            print_out(&format!("{}\n", serde_json::to_string_pretty(json)?))?;
         } else {
-            print!("{table}");
+            print_out(table)?;
         }
         if let Some(dir) = &self.out {
             write_out(dir, &files(), self.force)?;
@@ -296,6 +304,38 @@ pub(crate) fn load_vehicle(path: &Path) -> Result<Vehicle> {
     Ok(vehicle)
 }
 
+/// Refuse an --out path that is a file, or a non-empty directory without --force, before any computing.
+pub(crate) fn check_out(dir: &Path, force: bool) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        bail!("--out {} is a file, not a directory", dir.display());
+    }
+    let non_empty = std::fs::read_dir(dir).is_ok_and(|mut entries| entries.next().is_some());
+    if non_empty && !force {
+        bail!(
+            "--out {} is a directory that is not empty: give --force to write into it, or name a new or empty one",
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// Write `text` to standard output; a closed pipe comes back as an error that `main` ends on quietly.
+pub(crate) fn print_out(text: &str) -> Result<()> {
+    let mut stdout = std::io::stdout().lock();
+    stdout.write_all(text.as_bytes())?;
+    stdout.flush()?;
+    Ok(())
+}
+
+/// Whether `error` comes from a closed output pipe (`clusterflex … | head`).
+fn is_broken_pipe(error: &anyhow::Error) -> bool {
+    error.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
 pub(crate) fn write_out(dir: &Path, files: &[(String, Vec<u8>)], force: bool) -> Result<()> {
     write_tree(dir, files, force)
         .with_context(|| format!("cannot write results to {}", dir.display()))?;
@@ -304,6 +344,7 @@ pub(crate) fn write_out(dir: &Path, files: &[(String, Vec<u8>)], force: bool) ->
 }
 
 fn modes(args: &ModesArgs) -> Result<()> {
+    args.output.check()?;
     let mut vehicle = load_vehicle(&args.vehicle)?;
     args.structure.apply(&mut vehicle)?;
     if args.n_modes == 0 {
@@ -323,6 +364,7 @@ fn modes(args: &ModesArgs) -> Result<()> {
 }
 
 fn slosh(args: &SloshArgs) -> Result<()> {
+    args.output.check()?;
     let vehicle = load_vehicle(&args.vehicle)?;
     if let Some(n) = args.n_modes {
         if !(1..=10).contains(&n) {
@@ -348,6 +390,7 @@ fn slosh(args: &SloshArgs) -> Result<()> {
 }
 
 fn simulate(args: &SimulateArgs) -> Result<()> {
+    args.output.check()?;
     let (vehicle, options) = args.variant.load(&args.vehicle, args.control)?;
     let solver = if args.nonlinear {
         let settings = match args.tolerance {
@@ -386,18 +429,8 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
 }
 
 fn study(args: &StudyArgs) -> Result<()> {
+    check_out(&args.out, args.force)?;
     let vehicle = load_vehicle(&args.vehicle)?;
-    if args.out.exists()
-        && std::fs::read_dir(&args.out)
-            .map(|mut d| d.next().is_some())
-            .unwrap_or(true)
-        && !args.force
-    {
-        bail!(
-            "{} exists and is not empty: give --force to write into it",
-            args.out.display()
-        );
-    }
     if let Some(n) = args.jobs {
         if n == 0 {
             bail!("--jobs 0: give at least one");
@@ -421,16 +454,19 @@ fn study(args: &StudyArgs) -> Result<()> {
     let run = run_study(&vehicle, &progress).context("study failed")?;
     bar.finish();
     write_out(&args.out, &study_files(&vehicle, &run), args.force)?;
-    println!("{}", run_summary(&run));
-    println!("open {}", args.out.join("report.html").display());
+    print_out(&format!(
+        "{}\nopen {}\n",
+        run_summary(&run),
+        args.out.join("report.html").display()
+    ))?;
     Ok(())
 }
 
 fn check(path: &Path) -> Result<()> {
     let vehicle = load_vehicle(path)?;
     let mp = clusterflex::model::mass_properties(&vehicle);
-    println!(
-        "{}: valid. {} bodies, {} connections, {} tanks; mass {:.1} kg, CG at core station {:.4} m, pitch inertia {:.6e} kg m²",
+    print_out(&format!(
+        "{}: valid. {} bodies, {} connections, {} tanks; mass {:.1} kg, CG at core station {:.4} m, pitch inertia {:.6e} kg m²\n",
         vehicle.name,
         vehicle.bodies.len(),
         vehicle.connections.len(),
@@ -438,12 +474,11 @@ fn check(path: &Path) -> Result<()> {
         mp.mass,
         mp.cg_core_x,
         mp.pitch_inertia
-    );
-    println!(
-        "attitude sensor at core station {} m, rate gyro at {} m",
+    ))?;
+    print_out(&format!(
+        "attitude sensor at core station {} m, rate gyro at {} m\n",
         vehicle.sensors.attitude_core_x, vehicle.sensors.rate_gyro_core_x
-    );
-    Ok(())
+    ))
 }
 
 fn main() {
@@ -460,6 +495,10 @@ fn main() {
         Command::Bench { vehicle } => load_vehicle(vehicle).and_then(|v| bench::run(&v)),
     };
     if let Err(e) = result {
+        if is_broken_pipe(&e) {
+            // The reader has what it wanted (`| head`): end quietly, as ripgrep does.
+            std::process::exit(0);
+        }
         eprintln!("error: {e:#}");
         std::process::exit(1);
     }

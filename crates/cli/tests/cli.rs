@@ -55,6 +55,25 @@ fn modes_json_lists_rigid_and_elastic_modes_with_energy_shares() {
 }
 
 #[test]
+fn a_closed_output_pipe_ends_the_program_quietly() {
+    use std::process::Stdio;
+    // `clusterflex … --json | head`: the reader goes away before the program writes.
+    for args in [["simulate", "--json"], ["modes", "--json"]] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_clusterflex"))
+            .args([args[0], example().to_str().unwrap(), args[1]])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("the binary runs");
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {:?} {stderr}", out.status);
+        assert!(stderr.is_empty(), "{args:?}: {stderr}");
+    }
+}
+
+#[test]
 fn modes_out_writes_csv_and_svg_and_refuses_to_overwrite() {
     let dir = temp("modes");
     let vehicle = example();
@@ -70,10 +89,17 @@ fn modes_out_writes_csv_and_svg_and_refuses_to_overwrite() {
     }
     let again = run(&args);
     assert!(!again.status.success());
+    let message = String::from_utf8_lossy(&again.stderr);
     assert!(
-        String::from_utf8_lossy(&again.stderr).contains("not empty"),
+        message.contains("not empty") && message.contains("--force"),
+        "{message}"
+    );
+    assert!(!message.contains("exists exists"), "{message}");
+    // The directory is checked before computing: no table is printed before the refusal.
+    assert!(
+        again.stdout.is_empty(),
         "{}",
-        String::from_utf8_lossy(&again.stderr)
+        String::from_utf8_lossy(&again.stdout)
     );
     let mut forced = args.to_vec();
     forced.push("--force");
