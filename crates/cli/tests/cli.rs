@@ -55,6 +55,42 @@ fn modes_json_lists_rigid_and_elastic_modes_with_energy_shares() {
 }
 
 #[test]
+fn every_csv_header_is_ascii() {
+    let dir = temp("ascii");
+    let vehicle = example();
+    for command in [
+        &["modes", "--out"][..],
+        &["slosh", "--out"],
+        &["simulate", "--nonlinear", "--duration", "0.2", "--out"],
+        &["linearize", "--out"],
+        &["margins", "--out"],
+    ] {
+        let out_dir = dir.join(command[0]);
+        let mut args = vec![command[0], vehicle.to_str().unwrap()];
+        args.extend(&command[1..]);
+        args.push(out_dir.to_str().unwrap());
+        let out = run(&args);
+        assert!(
+            out.status.success(),
+            "{command:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut n_csv = 0;
+        for entry in std::fs::read_dir(&out_dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "csv") {
+                let text = std::fs::read_to_string(&path).unwrap();
+                let header = text.lines().next().unwrap_or_default();
+                assert!(header.is_ascii(), "{}: {header}", path.display());
+                n_csv += 1;
+            }
+        }
+        assert!(n_csv > 0, "{command:?} wrote no CSV");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_closed_output_pipe_ends_the_program_quietly() {
     use std::process::Stdio;
     // `clusterflex … --json | head`: the reader goes away before the program writes.

@@ -166,8 +166,14 @@ pub fn simulation_csv(response: &TimeResponse) -> String {
     csv_table(&header, &columns).unwrap_or_default()
 }
 
+/// A unit as an ASCII column-name suffix: `√kg m` → `sqrt_kg_m`, `kg m²/s` → `kg_m2_per_s`.
 fn unit_suffix(unit: &str) -> String {
-    unit.replace('/', "_per_").replace(' ', "_")
+    unit.replace('√', "sqrt_")
+        .replace('²', "2")
+        .replace('³', "3")
+        .replace('°', "deg")
+        .replace('/', "_per_")
+        .replace(' ', "_")
 }
 
 /// The groups of channels plotted together: (file stem, title, y label, channel-name prefix).
