@@ -222,7 +222,18 @@ fn slosh_json_has_the_documented_shape() {
         ] {
             assert!(m[key].as_f64().unwrap() > 0.0, "{key}");
         }
+        // One truth for the damping source: the JSON says what the table says (RV-1: the flight's ratio).
+        assert_eq!(t["damping_model"], "given (flight)");
+        assert_eq!(m["source"]["damping_ratio"], "given (flight)");
+        assert_eq!(m["source"]["mass"], "derived");
     }
+    let table = run(&["slosh", example().to_str().unwrap()]);
+    let table = String::from_utf8_lossy(&table.stdout);
+    assert_eq!(
+        table.matches("damping given (flight)").count(),
+        8,
+        "{table}"
+    );
 }
 
 #[test]

@@ -17,6 +17,22 @@ pub fn run_slosh(vehicle: &Vehicle, n_modes: Option<usize>) -> Result<Vec<TankSl
     vehicle_slosh(&v)
 }
 
+fn word(source: ParameterSource) -> &'static str {
+    match source {
+        ParameterSource::Derived => "derived",
+        ParameterSource::Given => "given",
+    }
+}
+
+/// Where a mode's damping ratio comes from, in the same words in every product: the mode's own given
+/// value, else the tank's damping model ("given (flight)", "smooth wall", …).
+fn damping_word(ts: &TankSlosh, source: ParameterSource) -> &'static str {
+    match source {
+        ParameterSource::Given => "given (mode)",
+        ParameterSource::Derived => ts.damping_source,
+    }
+}
+
 fn source_word(sources: &[ParameterSource]) -> &'static str {
     if sources.iter().all(|s| *s == ParameterSource::Derived) {
         "derived"
@@ -61,7 +77,7 @@ fn mode_rows<'a>(
             pendulum_length: mode.pendulum_length,
             damping_ratio: mode.damping_ratio,
             source: source_word(&[s.angular_frequency, s.mass, s.height]),
-            damping_source: ts.damping_source,
+            damping_source: damping_word(ts, s.damping_ratio),
         }
     })
 }
@@ -136,7 +152,12 @@ pub fn slosh_json(vehicle: &Vehicle, tanks: &[TankSlosh]) -> Value {
                         "station": r.station,
                         "pendulum_length": r.pendulum_length,
                         "damping_ratio": r.damping_ratio,
-                        "source": mode.source,
+                        "source": {
+                            "angular_frequency": word(mode.source.angular_frequency),
+                            "mass": word(mode.source.mass),
+                            "height": word(mode.source.height),
+                            "damping_ratio": r.damping_source,
+                        },
                     })
                 })
                 .collect();
