@@ -10,7 +10,7 @@ use clusterflex::simulate::{
     run_simulation, simulation_files, simulation_json, simulation_table, SimulateRequest, Solver,
 };
 use clusterflex::structure::BeamModelKind;
-use clusterflex::study::{run_study, run_summary, study_files};
+use clusterflex::study::{run_study, run_summary, study_files, Provenance};
 use clusterflex::tanks::{run_slosh, slosh_csv, slosh_json, slosh_table};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -431,6 +431,7 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
 fn study(args: &StudyArgs) -> Result<()> {
     check_out(&args.out, args.force)?;
     let vehicle = load_vehicle(&args.vehicle)?;
+    let provenance = provenance(&args.vehicle)?;
     if let Some(n) = args.jobs {
         if n == 0 {
             bail!("--jobs 0: give at least one");
@@ -453,13 +454,34 @@ fn study(args: &StudyArgs) -> Result<()> {
     };
     let run = run_study(&vehicle, &progress).context("study failed")?;
     bar.finish();
-    write_out(&args.out, &study_files(&vehicle, &run), args.force)?;
+    write_out(
+        &args.out,
+        &study_files(&vehicle, &run, &provenance),
+        args.force,
+    )?;
     print_out(&format!(
         "{}\nopen {}\n",
         run_summary(&run),
         args.out.join("report.html").display()
     ))?;
     Ok(())
+}
+
+/// The study's provenance: the file's name and SHA-256, this program's version, the command line.
+fn provenance(path: &Path) -> Result<Provenance> {
+    use sha2::Digest;
+    let bytes = std::fs::read(path)
+        .with_context(|| format!("cannot read vehicle file {}", path.display()))?;
+    let sha256 = sha2::Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    Ok(Provenance {
+        file_name: path.display().to_string(),
+        sha256,
+        program: format!("clusterflex {}", env!("CARGO_PKG_VERSION")),
+        command_line: std::env::args().collect::<Vec<_>>().join(" "),
+    })
 }
 
 fn check(path: &Path) -> Result<()> {

@@ -91,6 +91,42 @@ fn every_csv_header_is_ascii() {
 }
 
 #[test]
+fn the_study_report_records_file_hash_version_and_command_line() {
+    let dir = temp("provenance");
+    let vehicle = example();
+    let out = run(&[
+        "study",
+        vehicle.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let sha = Command::new("sha256sum")
+        .arg(&vehicle)
+        .output()
+        .expect("sha256sum runs");
+    let sha = String::from_utf8_lossy(&sha.stdout);
+    let sha = sha.split_whitespace().next().unwrap();
+    assert_eq!(sha.len(), 64);
+    for file in ["report.md", "report.html"] {
+        let report = std::fs::read_to_string(dir.join(file)).unwrap();
+        for want in [
+            sha,
+            vehicle.to_str().unwrap(),
+            &format!("clusterflex {}", env!("CARGO_PKG_VERSION")),
+            &format!("study {} --out {}", vehicle.display(), dir.display()),
+        ] {
+            assert!(report.contains(want), "{file} lacks {want}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_closed_output_pipe_ends_the_program_quietly() {
     use std::process::Stdio;
     // `clusterflex … --json | head`: the reader goes away before the program writes.

@@ -692,6 +692,32 @@ fn gust_words(gust: &Gust) -> String {
     }
 }
 
+/// Where a study came from, recorded in its report: the CLI fills it (only the CLI reads files).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Provenance {
+    /// The vehicle file as given on the command line.
+    pub file_name: String,
+    /// SHA-256 of the file's bytes, 64 lower-case hex digits.
+    pub sha256: String,
+    /// Program name and version, e.g. `clusterflex 0.1.0`.
+    pub program: String,
+    /// The command line, arguments separated by blanks.
+    pub command_line: String,
+}
+
+fn provenance_table(provenance: &Provenance) -> Block {
+    let row = |what: &str, value: &str| vec![what.to_string(), value.to_string()];
+    Block::Table {
+        header: vec!["input".to_string(), "value".to_string()],
+        rows: vec![
+            row("vehicle file", &provenance.file_name),
+            row("SHA-256 of the file", &provenance.sha256),
+            row("program", &provenance.program),
+            row("command line", &provenance.command_line),
+        ],
+    }
+}
+
 /// Which connection model each variant used, and why, in words.
 fn connection_models_words(vehicle: &Vehicle) -> String {
     let names = |elastic: bool| {
@@ -723,7 +749,7 @@ fn connection_models_words(vehicle: &Vehicle) -> String {
 }
 
 /// The report document.
-pub fn study_report(vehicle: &Vehicle, study: &StudyRun) -> Report {
+pub fn study_report(vehicle: &Vehicle, study: &StudyRun, provenance: &Provenance) -> Report {
     let scenario = &study.runs[0].scenario;
     let intro = Section {
         heading: "The study".to_string(),
@@ -739,7 +765,7 @@ pub fn study_report(vehicle: &Vehicle, study: &StudyRun) -> Report {
             scenario.duration,
             scenario.output_step,
             scenario.gust.as_ref().map_or("no gust".to_string(), gust_words)
-        )), Block::Paragraph(connection_models_words(vehicle))],
+        )), Block::Paragraph(connection_models_words(vehicle)), provenance_table(provenance)],
     };
     let mut sections = vec![intro, modes_section(vehicle, study)];
     for (spec, record) in COMPARISONS.iter().zip(&study.metrics.comparisons) {
@@ -753,8 +779,12 @@ pub fn study_report(vehicle: &Vehicle, study: &StudyRun) -> Report {
 }
 
 /// Every file of the study's output directory.
-pub fn study_files(vehicle: &Vehicle, study: &StudyRun) -> Vec<(String, Vec<u8>)> {
-    let report = study_report(vehicle, study);
+pub fn study_files(
+    vehicle: &Vehicle,
+    study: &StudyRun,
+    provenance: &Provenance,
+) -> Vec<(String, Vec<u8>)> {
+    let report = study_report(vehicle, study, provenance);
     let mut files = vec![
         ("report.html".to_string(), report_html(&report).into_bytes()),
         (

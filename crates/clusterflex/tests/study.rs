@@ -9,7 +9,8 @@ use clusterflex::report::document::Block;
 use clusterflex::report::schema::validate_metrics;
 use clusterflex::report::write::write_tree;
 use clusterflex::study::{
-    run_study, study_files, study_report, Bodies, Outputs, StudyRun, COMPARISONS, VARIANTS,
+    run_study, study_files, study_report, Bodies, Outputs, Provenance, StudyRun, COMPARISONS,
+    VARIANTS,
 };
 use std::path::PathBuf;
 
@@ -61,7 +62,7 @@ fn expected_outputs(vehicle: &Vehicle, outputs: Outputs) -> Vec<String> {
 /// Every comparison names every body, tank or elastic connection of the vehicle, and its figure has a panel
 /// for each; every table cell of the report is filled.
 fn check_names_and_tables(vehicle: &Vehicle, study: &StudyRun) {
-    let report = study_report(vehicle, study);
+    let report = study_report(vehicle, study, &provenance(vehicle));
     for (spec, c) in COMPARISONS.iter().zip(&study.metrics.comparisons) {
         let got: Vec<&str> = c.outputs.iter().map(|o| o.output.as_str()).collect();
         if spec.outputs == Outputs::MostDeflectedConnection {
@@ -108,6 +109,16 @@ fn check_names_and_tables(vehicle: &Vehicle, study: &StudyRun) {
     }
 }
 
+/// A stand-in for the provenance the CLI records (its own test checks the real one).
+fn provenance(vehicle: &Vehicle) -> Provenance {
+    Provenance {
+        file_name: format!("{}.toml", vehicle.name),
+        sha256: "0".repeat(64),
+        program: "clusterflex test".to_string(),
+        command_line: "cargo test".to_string(),
+    }
+}
+
 fn check_study(text: &str, file: &str) {
     let vehicle = parse_vehicle(text, file).unwrap();
     let calls = std::sync::atomic::AtomicUsize::new(0);
@@ -144,7 +155,7 @@ fn check_study(text: &str, file: &str) {
     let json = serde_json::to_value(&study.metrics).unwrap();
     validate_metrics(&json).expect("metrics.json validates against its schema");
 
-    let files = study_files(&vehicle, &study);
+    let files = study_files(&vehicle, &study, &provenance(&vehicle));
     let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
     for required in ["report.html", "report.md", "metrics.json", "data/modes.csv"] {
         assert!(names.contains(&required), "missing {required}");
