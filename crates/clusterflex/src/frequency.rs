@@ -1093,7 +1093,7 @@ fn mode_rows(run: &MarginsRun) -> Vec<Vec<String>> {
                 format!("{:.4}", m.peak.omega / std::f64::consts::TAU),
                 format!("{:.4}", m.pole.pole.damping_ratio),
                 format!("{:.2}", m.peak.gain_db),
-                format!("{:.1}", m.peak.phase_deg),
+                format!("{:.1}", nichols_deg(m.peak.phase_deg)),
                 match m.stabilization {
                     Stabilization::Gain => "gain".to_string(),
                     Stabilization::Phase => format!(
@@ -1113,7 +1113,7 @@ const MODE_HEADER: [&str; 7] = [
     "peak frequency (Hz)",
     "open-loop ζ",
     "peak gain (dB)",
-    "peak phase (°)",
+    "peak phase (°, (−360, 0])",
     "stabilized by",
     "verdict",
 ];
@@ -1216,6 +1216,7 @@ pub fn margins_json(vehicle: &Vehicle, run: &MarginsRun) -> Value {
     let c = &run.criteria;
     json!({
         "vehicle": vehicle.name,
+        "phase_convention": PHASE_CONVENTION,
         "control": {"attitude_gain": run.model.control.attitude_gain, "rate_gain": run.model.control.rate_gain, "time_constant": run.model.control.time_constant, "filter": run.model.control.filter.is_some()},
         "criteria": {"rigid_gain_margin_db": c.rigid_gain_margin_db, "rigid_phase_margin_deg": c.rigid_phase_margin_deg, "mode_attenuation_db": c.mode_attenuation_db, "mode_phase_margin_deg": c.mode_phase_margin_deg, "n_points": c.n_points},
         "rigid": {
@@ -1231,7 +1232,7 @@ pub fn margins_json(vehicle: &Vehicle, run: &MarginsRun) -> Value {
             "pole": {"re": m.pole.pole.re, "im": m.pole.pole.im, "damping_ratio": m.pole.pole.damping_ratio},
             "peak_omega": m.peak.omega,
             "peak_gain_db": m.peak.gain_db,
-            "peak_phase_deg": m.peak.phase_deg,
+            "peak_phase_deg": nichols_deg(m.peak.phase_deg),
             "stabilization": match m.stabilization { Stabilization::Gain => "gain", Stabilization::Phase => "phase" },
             "phase_distance_deg": m.phase_distance_deg,
             "pass": m.pass,
@@ -1242,36 +1243,65 @@ pub fn margins_json(vehicle: &Vehicle, run: &MarginsRun) -> Value {
     })
 }
 
+/// The one phase convention of every margins product (table, JSON, CSV, plots): degrees in (−360°, 0],
+/// the Nichols chart's; a phase of −180° is the critical one.
+pub const PHASE_CONVENTION: &str = "degrees in (-360, 0]";
+
+/// A phase in degrees from (−180°, 180°] to (−360°, 0] (the Nichols convention).
+fn nichols_deg(phase_deg: f64) -> f64 {
+    if phase_deg > 0.0 {
+        phase_deg - 360.0
+    } else {
+        phase_deg
+    }
+}
+
 /// Phase of L in degrees, in (−360°, 0] (the Nichols convention).
 fn nichols_phase(l: Complex64) -> f64 {
-    let phase = l.arg().to_degrees();
-    if phase > 0.0 {
-        phase - 360.0
-    } else {
-        phase
+    nichols_deg(l.arg().to_degrees())
+}
+
+/// A wrapped phase curve ready to plot: where the phase jumps by more than 180° between neighbours (a
+/// wrap from −360° to 0°, not a change of the response), a non-finite point is put in between in both
+/// coordinates, so the plot breaks the line there instead of drawing it across the axes.
+/// Returns `(phase, other)`, each as long as the input plus the breaks.
+pub fn broken_at_wraps(phase: &[f64], other: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let mut phase_out = Vec::with_capacity(phase.len());
+    let mut other_out = Vec::with_capacity(other.len());
+    for (idx, (&p, &o)) in phase.iter().zip(other).enumerate() {
+        if idx > 0 && (p - phase[idx - 1]).abs() > 180.0 {
+            phase_out.push(f64::NAN);
+            other_out.push(f64::NAN);
+        }
+        phase_out.push(p);
+        other_out.push(o);
     }
+    (phase_out, other_out)
 }
 
 fn gain_db(l: Complex64) -> f64 {
     20.0 * l.norm().log10()
 }
 
-/// Bode plot of L: gain (dB) and phase (°) against the frequency in Hz on a logarithmic axis.
-pub fn bode_svg(vehicle: &Vehicle, run: &MarginsRun) -> String {
-    let x: Vec<f64> = run.grid.iter().map(|w| w / std::f64::consts::TAU).collect();
-    let panel = |title: &str, y_label: &str, y: Vec<f64>| Figure {
+/// Bode plot of L: gain (dB) and phase (°, in (−360°, 0], the line broken at each wrap) against the
+/// frequency in Hz on a logarithmic axis.
+pub fn bode_figure(vehicle: &Vehicle, run: &MarginsRun) -> PanelFigure {
+    let hz: Vec<f64> = run.grid.iter().map(|w| w / std::f64::consts::TAU).collect();
+    let panel = |title: &str, y_label: &str, x: Vec<f64>, y: Vec<f64>| Figure {
         title: title.to_string(),
         x_label: "frequency (Hz)".to_string(),
         y_label: y_label.to_string(),
         series: vec![Series {
             label: "L(jω)".to_string(),
-            x: x.clone(),
+            x,
             y,
             style: Style::Solid,
         }],
         x_scale: AxisScale::Log10,
     };
-    panel_figure_svg(&PanelFigure {
+    let phase: Vec<f64> = run.response.iter().map(|&l| nichols_phase(l)).collect();
+    let (phase, phase_hz) = broken_at_wraps(&phase, &hz);
+    PanelFigure {
         title: format!(
             // 420 px wide: the break point is in the caption and the text file's header
             "{}: attitude loop L = −K P",
@@ -1282,28 +1312,34 @@ pub fn bode_svg(vehicle: &Vehicle, run: &MarginsRun) -> String {
             panel(
                 "gain",
                 "gain (dB)",
+                hz.clone(),
                 run.response.iter().map(|&l| gain_db(l)).collect(),
             ),
-            panel(
-                "phase",
-                "phase (°, in (−360, 0])",
-                run.response.iter().map(|&l| nichols_phase(l)).collect(),
-            ),
+            panel("phase", "phase (°, in (−360, 0])", phase_hz, phase),
         ],
-    })
+    }
 }
 
-/// Nichols chart of L (gain in dB against phase in (−360°, 0]) with the critical point (−180°, 0 dB).
-pub fn nichols_svg(vehicle: &Vehicle, run: &MarginsRun) -> String {
-    figure_svg(&Figure {
+/// [`bode_figure`] as SVG.
+pub fn bode_svg(vehicle: &Vehicle, run: &MarginsRun) -> String {
+    panel_figure_svg(&bode_figure(vehicle, run))
+}
+
+/// Nichols chart of L (gain in dB against phase in (−360°, 0], the line broken at each wrap) with the
+/// critical point (−180°, 0 dB).
+pub fn nichols_figure(vehicle: &Vehicle, run: &MarginsRun) -> Figure {
+    let phase: Vec<f64> = run.response.iter().map(|&l| nichols_phase(l)).collect();
+    let gain: Vec<f64> = run.response.iter().map(|&l| gain_db(l)).collect();
+    let (x, y) = broken_at_wraps(&phase, &gain);
+    Figure {
         title: format!("{}: Nichols chart of the attitude loop", vehicle.name),
-        x_label: "phase (°)".to_string(),
+        x_label: "phase (°, in (−360, 0])".to_string(),
         y_label: "gain (dB)".to_string(),
         series: vec![
             Series {
                 label: "L(jω)".to_string(),
-                x: run.response.iter().map(|&l| nichols_phase(l)).collect(),
-                y: run.response.iter().map(|&l| gain_db(l)).collect(),
+                x,
+                y,
                 style: Style::Solid,
             },
             Series {
@@ -1314,10 +1350,16 @@ pub fn nichols_svg(vehicle: &Vehicle, run: &MarginsRun) -> String {
             },
         ],
         ..Default::default()
-    })
+    }
 }
 
-/// `loop_response.csv`: ω (rad/s), f (Hz), Re L, Im L, gain (dB), phase (°).
+/// [`nichols_figure`] as SVG.
+pub fn nichols_svg(vehicle: &Vehicle, run: &MarginsRun) -> String {
+    figure_svg(&nichols_figure(vehicle, run))
+}
+
+/// `loop_response.csv`: ω (rad/s), f (Hz), Re L, Im L, gain (dB), phase (° in (−360, 0], named so in the
+/// header).
 pub fn loop_response_csv(run: &MarginsRun) -> String {
     let header: Vec<String> = [
         "omega_rad_per_s",
@@ -1325,7 +1367,7 @@ pub fn loop_response_csv(run: &MarginsRun) -> String {
         "re",
         "im",
         "gain_db",
-        "phase_deg",
+        "phase_deg_minus360_to_0",
     ]
     .iter()
     .map(|s| s.to_string())

@@ -7,8 +7,9 @@ use clusterflex::dynamics::{
     CoupledModel, DynamicsOptions,
 };
 use clusterflex::frequency::{
-    attitude_loop, characterize_poles, check_criteria, margins_of, margins_table, poles_table,
-    run_margins, run_poles, LoopCriteria, PoleCharacter,
+    attitude_loop, bode_figure, characterize_poles, check_criteria, loop_response_csv,
+    margins_json, margins_of, margins_table, nichols_figure, poles_table, run_margins, run_poles,
+    LoopCriteria, PoleCharacter,
 };
 use clusterflex::lti::{feedback, poles, siso, Complex64, GainMarginKind, StateSpace};
 use clusterflex::model::{mass_properties, parse_vehicle, InitialConditions, Scenario, Vehicle};
@@ -376,6 +377,86 @@ fn the_loop_plant_keeps_the_engine_reaction_to_the_command_rate() {
         worst > 1e-4,
         "the engine reaction matters in this vehicle (else the test cannot fail): {worst:.2e}"
     );
+}
+
+/// Consecutive finite points of a plotted phase never jump by more than 180°; returns the number of
+/// breaks (non-finite points) in the line.
+#[track_caller]
+fn check_no_wrap_drawn(phase: &[f64]) -> usize {
+    for pair in phase.windows(2) {
+        if pair[0].is_finite() && pair[1].is_finite() {
+            assert!((pair[1] - pair[0]).abs() <= 180.0, "a drawn jump {pair:?}");
+        }
+    }
+    phase.iter().filter(|p| !p.is_finite()).count()
+}
+
+#[test]
+fn rv1_phase_has_one_convention_and_no_wrap_is_drawn() {
+    let vehicle = rv1();
+    let run = run_margins(
+        &vehicle,
+        &DynamicsOptions::for_vehicle(&vehicle),
+        &LoopCriteria::default(),
+    )
+    .unwrap();
+    let bode = bode_figure(&vehicle, &run);
+    let bode_phase = &bode.panels[1].series[0];
+    let n_breaks = check_no_wrap_drawn(&bode_phase.y);
+    assert!(n_breaks >= 1, "RV-1's loop phase wraps at least once");
+    let nichols = nichols_figure(&vehicle, &run);
+    assert_eq!(check_no_wrap_drawn(&nichols.series[0].x), n_breaks);
+
+    // Table, JSON, CSV and plot agree at bending mode 1's peak, all in (−360°, 0].
+    let json = margins_json(&vehicle, &run);
+    assert_eq!(json["phase_convention"], "degrees in (-360, 0]");
+    let mode = json["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["mode"].as_str().unwrap().starts_with("bending mode 1 "))
+        .unwrap();
+    let peak_phase = mode["peak_phase_deg"].as_f64().unwrap();
+    let peak_omega = mode["peak_omega"].as_f64().unwrap();
+    assert!((-360.0..=0.0).contains(&peak_phase), "{peak_phase}");
+    let table = margins_table(&vehicle, &run);
+    let row = table
+        .lines()
+        .find(|l| l.starts_with("bending mode 1 "))
+        .unwrap();
+    assert!(row.contains(&format!(" {peak_phase:.1} ")), "{row}");
+    let csv = loop_response_csv(&run);
+    assert!(csv.starts_with("omega_rad_per_s,frequency_hz,re,im,gain_db,phase_deg_minus360_to_0\n"));
+    let (csv_omega, csv_phase) = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (v[0], v[5])
+        })
+        .min_by(|a, b| {
+            (a.0 - peak_omega)
+                .abs()
+                .total_cmp(&(b.0 - peak_omega).abs())
+        })
+        .unwrap();
+    // Near a lightly damped resonance the phase turns at most 1/σ rad per rad/s (σ = |Re pole|, the
+    // half-bandwidth; steepest at the peak), so the nearest grid point differs by at most |Δω|/σ, with 50 %
+    // allowance for the neighbouring modes; one convention means no 360° offset on top.
+    let sigma = mode["pole"]["re"].as_f64().unwrap().abs();
+    let allowed = 1.5 * ((csv_omega - peak_omega).abs() / sigma).to_degrees();
+    assert!(
+        (csv_phase - peak_phase).abs() <= allowed && allowed < 90.0,
+        "CSV {csv_phase}° at {csv_omega} rad/s, peak {peak_phase}° at {peak_omega} rad/s, allowed {allowed}°"
+    );
+    let plotted = bode_phase
+        .x
+        .iter()
+        .zip(&bode_phase.y)
+        .find(|(x, _)| (**x * std::f64::consts::TAU / csv_omega - 1.0).abs() < 1e-12)
+        .map(|(_, y)| *y)
+        .unwrap();
+    assert_eq!(plotted, csv_phase);
 }
 
 #[test]
