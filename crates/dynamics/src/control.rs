@@ -51,7 +51,7 @@ impl Filter {
 
 /// The attitude control law and actuator of a coupled model.
 ///
-/// Sign convention (FORMULAS.md §3): δ > 0 turns the thrust toward +n, which pitches the nose toward −n.
+/// Sign convention (the classical one, docs/dynamics.md §8): δ > 0 turns the thrust toward +n, which pitches the nose toward −n.
 /// So the stabilizing law is δ_c = F(s) [K_p θ_s + K_d θ̇_s] + δ_cmd with positive gains, θ_s the
 /// sensed attitude (rigid pitch minus the local elastic slope at the attitude sensor, relative to the
 /// reference attitude) and θ̇_s the rate-gyro signal (with its local slope rate).

@@ -1,5 +1,5 @@
 //! The linear model against an independent assembly, here, of the classical pitch-plane equations of
-//! FORMULAS.md §3 for the same modal data, plus each documented difference (docs/dynamics.md §8),
+//! the classical pitch-plane equations (docs/dynamics.md §8) for the same modal data, plus each documented difference (docs/dynamics.md §8),
 //! labelled D1–D5. Without the differences the two disagree (checked), so each label is load-bearing.
 
 mod common;

@@ -12,7 +12,7 @@
 //! are relative to the tank wall at the slosh-mass height, positive along the lateral axis of the caller.
 //!
 //! # Station convention
-//! The spring of mode n attaches at the slosh-mass height h/2 + ℓ_n (FORMULAS.md §2). This is exact (it
+//! The spring of mode n attaches at the slosh-mass height h/2 + ℓ_n (NASA SP-106 ch. 6; Dodge 2000). This is exact (it
 //! reproduces the potential-flow force and moment on the tank) only if the model that uses it also carries
 //! the moment m_n a u_n of the slosh mass's axial load at its lateral offset. A Lagrangian model with the
 //! slosh mass as a point mass in the accelerating vehicle carries that term by itself; the pendulum form

@@ -167,7 +167,7 @@ pub fn station_of_height(bottom_station: f64, height: f64) -> f64 {
     bottom_station - height
 }
 
-/// Published ω² R / a of a half-full sphere, modes 1–3 (Budiansky 1960, as in FORMULAS.md §2).
+/// Published ω² R / a of a half-full sphere, modes 1–3 (Budiansky 1960).
 const BUDIANSKY_HALF_FULL: [f64; 3] = [1.565, 5.34, 8.66];
 
 /// The upright flat-bottom cylinder whose slosh formulas are evaluated: the tank itself, or for a sphere

@@ -1,10 +1,10 @@
-//! Each formula of FORMULAS.md §2 against an independent evaluation, plus its limits.
+//! Each cylinder slosh formula of docs/slosh.md (NASA SP-106 ch. 6; Dodge 2000) against an independent evaluation, plus its limits.
 
 mod common;
 use clusterflex_slosh::{j1_prime_roots, slosh_model, DampingModel};
 use common::{assert_rel, bessel_j, cylinder_input, j1_prime, j1_prime_root};
 
-/// Published roots (FORMULAS.md §2, 10 decimals).
+/// Published roots of J₁′(ξ) = 0 (10 decimals).
 const PUBLISHED_ROOTS: [f64; 3] = [1.8411837813, 5.3314427735, 8.5363163663];
 
 #[test]
@@ -100,7 +100,7 @@ fn spring_pendulum_and_damping_follow_from_frequency_and_mass() {
     let model = slosh_model(&cylinder_input(radius, depth, accel, 3)).unwrap();
     let roots = j1_prime_roots(3);
     for (mode, xi) in model.modes.iter().zip(roots) {
-        // L_n = (R/ξ) coth(ξh/R), the second form of FORMULAS.md; same quantity by another route: round-off.
+        // L_n = (R/ξ) coth(ξh/R), the second form in NASA SP-106 ch. 6; same quantity by another route: round-off.
         let coth = 1.0 / (xi * depth / radius).tanh();
         assert_rel("L_n", mode.pendulum_length, radius / xi * coth, 1e-13);
         // k_n = m_n ω_n²: a mass on that spring oscillates at ω_n (round-off).
@@ -156,7 +156,7 @@ fn deep_tank_frequency_tends_to_the_deep_water_value() {
 
 #[test]
 fn shallow_tank_sloshes_nearly_all_its_liquid() {
-    // FORMULAS.md says m₁/m_L → 1; what the formula gives is m₁/m_L → 2/(ξ₁² − 1) = 0.8369 and
+    // A statement often quoted says m₁/m_L → 1; what the formula gives is m₁/m_L → 2/(ξ₁² − 1) = 0.8369 and
     // Σ_n m_n/m_L → Σ 2/(ξ_n² − 1) = 1 (the fixed mass vanishes). Tested as it is (docs/slosh.md).
     let radius = 3.0;
     let model = slosh_model(&cylinder_input(radius, 1e-4 * radius, 13.1, 200)).unwrap();
@@ -215,7 +215,7 @@ fn smooth_wall_damping_matches_its_galilei_number_form() {
         assert_rel("smooth wall", model.modes[0].damping_ratio, expected, 1e-13);
         // Mode 2 takes the mode-1 value (documented).
         assert_eq!(model.modes[1].damping_ratio, model.modes[0].damping_ratio);
-        // FORMULAS.md: smooth walls give 1e-4…1e-3; a 2.5 m LOX tank sits at the low end.
+        // Dodge (2000): smooth walls give 1e-4…1e-3; a 2.5 m LOX tank sits at the low end.
         assert!(expected > 5e-5 && expected < 1e-3, "{expected}");
     }
 }
@@ -239,7 +239,7 @@ fn ring_baffle_damping_follows_miles() {
         * (amplitude / radius).sqrt();
     // Same formula, areas computed differently: round-off.
     assert_rel("Miles", zeta, expected, 1e-13);
-    // FORMULAS.md: ring baffles give 1–5 %; this moderately deep, narrow ring gives ~0.8 %.
+    // Miles (1958), NASA SP-8031: ring baffles give 1–5 %; this moderately deep, narrow ring gives ~0.8 %.
     assert!(zeta > 0.005 && zeta < 0.05, "{zeta}");
     // √amplitude law: four times the amplitude doubles ζ.
     input.damping = DampingModel::RingBaffles {

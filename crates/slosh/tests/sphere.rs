@@ -30,7 +30,7 @@ fn half_full_sphere_has_budiansky_frequencies() {
     let model = sphere_model(radius, 0.5, 3);
     // Half the volume is half the height (bisection to round-off).
     assert_rel("depth", model.liquid_depth, radius, 1e-14);
-    // FORMULAS.md §2 (Budiansky 1960): ω² R/a = 1.565, 5.34, 8.66. The approximation is calibrated to
+    // Budiansky (1960): ω² R/a = 1.565, 5.34, 8.66. The approximation is calibrated to
     // these, so this checks the calibration is applied to the right modes (round-off).
     for (mode, published) in model.modes.iter().zip([1.565, 5.34, 8.66]) {
         assert_rel(
