@@ -261,6 +261,8 @@ fn short_character(character: &str) -> String {
     };
     let head = if character.starts_with("booster-local") {
         "booster-local"
+    } else if character.starts_with("core and boosters equally") {
+        "all equally"
     } else {
         "core"
     };

@@ -39,7 +39,9 @@ pub struct ElasticMode {
     pub modal_mass: f64,
     /// Share of the modal kinetic energy in each body (`Vehicle::bodies` order), summing to 1.
     pub energy_share: Vec<f64>,
-    /// Plain-words character, e.g. "core bending" or "booster-local: booster1+booster2 out of phase".
+    /// Plain-words character, e.g. "core bending", "booster-local: booster1+booster2 out of phase", or
+    /// "core and boosters equally: booster1+booster2 in phase" when the core and the boosters taking part
+    /// hold equal shares of the kinetic energy (within 0.1 percentage point).
     pub character: String,
 }
 
@@ -364,8 +366,17 @@ fn characterize(vehicle: &Vehicle, model: &BeamModel, phi: &[f64], share: &[f64]
             vehicle.bodies[a].name, vehicle.bodies[b].name
         )
     };
+    // Shares closer than this count as equal: 0.1 percentage point, the resolution of the modes table.
+    const EQUAL_SHARES: f64 = 1e-3;
+    let core_and_boosters = || boosters.iter().map(|&b| share[b]).chain([share[0]]);
+    let equal_shares = share[0] > TAKES_PART
+        && core_and_boosters().fold(f64::NEG_INFINITY, f64::max)
+            - core_and_boosters().fold(f64::INFINITY, f64::min)
+            < EQUAL_SHARES;
     if model.kind == BeamModelKind::Single || boosters.is_empty() {
         "core bending".to_string()
+    } else if equal_shares {
+        format!("core and boosters equally: {}", phase(&boosters))
     } else if share[0] >= booster_total {
         format!("core bending with {}", phase(&boosters))
     } else {
