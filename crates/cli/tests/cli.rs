@@ -319,3 +319,145 @@ fn the_nonlinear_method_can_be_chosen_and_the_methods_agree() {
     let (a, b) = (peak(&rk4, "vertex_core"), peak(&tsit5, "vertex_core"));
     assert!(a > 1e-3 && ((a - b) / b).abs() < 1e-5, "{a} vs {b}");
 }
+
+/// A matrix file of `linearize --out` (`A.csv` …: rows of comma-separated numbers, no header).
+fn read_matrix(path: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
+/// The names of a `states.csv`, `inputs.csv` or `outputs.csv` (`name,unit` per line), with their units.
+fn read_names(path: &Path) -> Vec<(String, String)> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let (name, unit) = l.split_once(',').expect("name,unit");
+            (name.to_string(), unit.to_string())
+        })
+        .collect()
+}
+
+/// A user rebuilds the attitude loop from the exported A, B, C, D alone: the open-loop model's
+/// `gimbal_command` input, its `attitude_sensor` and `rate_gyro` outputs, and the documented PD law
+/// δ_c = K_p θ_s + K_d θ̇_s give L = −(K_p P_att + K_d P_gyro), which must equal `margins`' loop response.
+#[test]
+fn the_exported_linear_model_rebuilds_the_attitude_loop_of_margins() {
+    use nalgebra::{Complex, DMatrix, DVector};
+    let dir = temp("rebuild");
+    let vehicle = example();
+    let (lin, mar) = (dir.join("linear"), dir.join("margins"));
+    for args in [
+        vec![
+            "linearize",
+            vehicle.to_str().unwrap(),
+            "--control",
+            "off",
+            "--out",
+            lin.to_str().unwrap(),
+        ],
+        vec![
+            "margins",
+            vehicle.to_str().unwrap(),
+            "--out",
+            mar.to_str().unwrap(),
+        ],
+    ] {
+        let out = run(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let (a, b, c, d) = (
+        read_matrix(&lin.join("A.csv")),
+        read_matrix(&lin.join("B.csv")),
+        read_matrix(&lin.join("C.csv")),
+        read_matrix(&lin.join("D.csv")),
+    );
+    let states = read_names(&lin.join("states.csv"));
+    let inputs = read_names(&lin.join("inputs.csv"));
+    let outputs = read_names(&lin.join("outputs.csv"));
+    assert_eq!(states.len(), a.len());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(lin.join("linear_model.json")).unwrap())
+            .unwrap();
+    for (key, names) in [
+        ("state_units", &states),
+        ("input_units", &inputs),
+        ("output_units", &outputs),
+    ] {
+        let units: Vec<&str> = json[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|u| u.as_str().unwrap())
+            .collect();
+        assert_eq!(
+            units,
+            names.iter().map(|n| n.1.as_str()).collect::<Vec<_>>(),
+            "{key}"
+        );
+    }
+    let index = |list: &[(String, String)], name: &str, unit: &str| {
+        let idx = list
+            .iter()
+            .position(|n| n.0 == name)
+            .unwrap_or_else(|| panic!("no {name}"));
+        assert_eq!(list[idx].1, unit, "{name}");
+        idx
+    };
+    let command = index(&inputs, "gimbal_command", "rad");
+    let (att, gyro) = (
+        index(&outputs, "attitude_sensor", "rad"),
+        index(&outputs, "rate_gyro", "rad/s"),
+    );
+    let margins: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(mar.join("margins.json")).unwrap()).unwrap();
+    assert_eq!(
+        margins["control"]["filter"], false,
+        "RV-1's default law has no bending filter"
+    );
+    let kp = margins["control"]["attitude_gain"].as_f64().unwrap();
+    let kd = margins["control"]["rate_gain"].as_f64().unwrap();
+    let n = a.len();
+    let csv = std::fs::read_to_string(mar.join("loop_response.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    for fraction in [0.1, 0.3, 0.5, 0.7, 0.9] {
+        let row = &rows[(fraction * rows.len() as f64) as usize];
+        let omega = row[0];
+        let jw_minus_a = DMatrix::from_fn(n, n, |i, j| {
+            Complex::new(-a[i][j], if i == j { omega } else { 0.0 })
+        });
+        let x = jw_minus_a
+            .lu()
+            .solve(&DVector::from_fn(n, |i, _| {
+                Complex::new(b[i][command], 0.0)
+            }))
+            .expect("jω is not a pole");
+        let p =
+            |out: usize| (0..n).map(|j| x[j] * c[out][j]).sum::<Complex<f64>>() + d[out][command];
+        let rebuilt = -(p(att) * kp + p(gyro) * kd);
+        let reported = Complex::new(row[2], row[3]);
+        println!(
+            "ω = {omega:.4} rad/s: |L| = {:.4e}, relative difference {:.1e}",
+            reported.norm(),
+            (rebuilt - reported).norm() / reported.norm()
+        );
+        // Both evaluate the same rational function at the same ω by different solvers: agreement to the
+        // round-off of a 61-state complex solve, scaled by |L|.
+        assert!(
+            (rebuilt - reported).norm() <= 1e-8 * reported.norm(),
+            "ω = {omega}: rebuilt {rebuilt}, margins {reported}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

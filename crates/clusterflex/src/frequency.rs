@@ -6,14 +6,14 @@
 
 use crate::simulate::JobError;
 use clusterflex_dynamics::{
-    coupled_model, linear_model, ControlKind, ControlLaw, CoupledModel, DynamicsError,
+    coupled_model, linear_model, signal_unit, ControlKind, ControlLaw, CoupledModel, DynamicsError,
     DynamicsOptions,
 };
 use clusterflex_lti::{
     adaptive_grid, margins, nyquist_closed_loop_unstable_count, poles, resonance_peak_within,
-    series, siso, to_csv_files, to_json, Complex64, GainMargin, GainMarginKind, LoopMargins,
-    LtiError, NyquistCount, PhaseMargin, Pole, ResonancePeak, SignalNames, Siso, StateSpace,
-    AXIS_TOLERANCE,
+    series, siso, to_csv_files_with_units, to_json, to_json_with_units, Complex64, GainMargin,
+    GainMarginKind, LoopMargins, LtiError, NyquistCount, PhaseMargin, Pole, ResonancePeak,
+    SignalNames, SignalUnits, Siso, StateSpace, AXIS_TOLERANCE,
 };
 use clusterflex_model::Vehicle;
 use clusterflex_report::document::{Block, Section};
@@ -133,15 +133,24 @@ pub fn run_linearize(
     Ok(LinearizeRun { model, system })
 }
 
-/// Files of `linearize --out DIR`: `linear_model.json` (lti JSON) and `A.csv`, `B.csv`, `C.csv`,
-/// `D.csv`, `states.csv`, `inputs.csv`, `outputs.csv` (docs/linear-systems.md §9).
+/// Files of `linearize --out DIR`: `linear_model.json` (lti JSON with `state_units`, `input_units`,
+/// `output_units`) and `A.csv`, `B.csv`, `C.csv`, `D.csv`, and `states.csv`, `inputs.csv`, `outputs.csv` with
+/// one `name,unit` per line (docs/linear-systems.md §9).
 pub fn linear_model_files(system: &StateSpace) -> Result<Vec<(String, Vec<u8>)>, JobError> {
+    let units_of = |names: &[String]| names.iter().map(|n| signal_unit(n)).collect();
+    let units = SignalUnits {
+        states: units_of(&system.state_names),
+        inputs: units_of(&system.input_names),
+        outputs: units_of(&system.output_names),
+    };
     let mut files = vec![(
         "linear_model.json".to_string(),
-        to_json(system).map_err(lti)?.into_bytes(),
+        to_json_with_units(system, &units)
+            .map_err(lti)?
+            .into_bytes(),
     )];
     files.extend(
-        to_csv_files(system)
+        to_csv_files_with_units(system, &units)
             .map_err(lti)?
             .into_iter()
             .map(|(name, text)| (name, text.into_bytes())),

@@ -42,7 +42,7 @@ pub use control::{
     DEFAULT_LOOP_DAMPING_RATIO, DEFAULT_LOOP_FREQUENCY_FACTOR, MIN_LOOP_FREQUENCY,
 };
 pub use error::DynamicsError;
-pub use linear::{cell, linear_model, INPUTS};
+pub use linear::{cell, linear_model, signal_unit, INPUTS};
 pub use model::{
     coupled_model, AeroPoint, ConnectionPoint, CoupledModel, DynamicsOptions, EngineMass,
     EnginePoint, FlightData, ModalPoint, SloshPoint, DEFAULT_N_MODES,

@@ -46,6 +46,26 @@ impl Layout {
     }
 }
 
+/// The SI unit of a state, input or output of [`linear_model`] (and of a time-response channel), by its
+/// name (docs/dynamics.md §7); `filter_<k>` is the controllable-canonical state x_k of the bending filter,
+/// rad s^k.
+pub fn signal_unit(name: &str) -> String {
+    let unit = match name {
+        "pitch" | "angle_of_attack" | "gimbal" | "attitude_sensor" | "gimbal_command" => "rad",
+        "pitch_rate" | "rate_gyro" => "rad/s",
+        "wind" | "drift_rate" => "m/s",
+        n if n.starts_with("modal_rate_") => "√kg m/s",
+        n if n.starts_with("modal_") => "√kg m",
+        n if n.starts_with("slosh_rate_") => "m/s",
+        n if n.starts_with("filter_") => return format!("rad s^{}", &n["filter_".len()..]),
+        n if n.starts_with("energy_") => "J",
+        "momentum_x" | "momentum_y" => "kg m/s",
+        "angular_momentum" => "kg m²/s",
+        _ => "m",
+    };
+    unit.to_string()
+}
+
 /// A channel name cell: blanks become `_`.
 pub fn cell(name: &str) -> String {
     name.split_whitespace().collect::<Vec<_>>().join("_")
@@ -401,6 +421,15 @@ fn output_rows(
     };
     rows.push(("pitch".into(), unit(1), [0.0; 2]));
     rows.push(("pitch_rate".into(), unit(n_q + 1), [0.0; 2]));
+    // The sensors see the local elastic slope (docs/dynamics.md §6): θ_s = θ − w′(x_att), θ̇_s = θ̇ − ẇ′(x_gyro).
+    let mut attitude_sensor = unit(1);
+    let mut rate_gyro = unit(n_q + 1);
+    for i in 0..n {
+        attitude_sensor[lay.eta(i)] = -cm.attitude_sensor.slope[i];
+        rate_gyro[n_q + lay.eta(i)] = -cm.rate_gyro.slope[i];
+    }
+    rows.push(("attitude_sensor".into(), attitude_sensor, [0.0; 2]));
+    rows.push(("rate_gyro".into(), rate_gyro, [0.0; 2]));
     // drift of the total CG: z + Σ m_p (A₀ θ + B_p) / m_total.
     let total = cm.total_mass();
     let mut drift = unit(0);

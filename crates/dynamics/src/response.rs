@@ -357,7 +357,7 @@ pub fn simulate_linear(
         .enumerate()
         .map(|(row, name)| Channel {
             name: name.clone(),
-            unit: unit_of(name),
+            unit: crate::linear::signal_unit(name),
             values: std::mem::take(&mut outputs[row]),
         })
         .collect();
@@ -371,20 +371,6 @@ pub fn simulate_linear(
         },
         t,
     })
-}
-
-/// SI unit of an output channel.
-fn unit_of(name: &str) -> String {
-    let unit = match name {
-        "pitch" | "angle_of_attack" | "gimbal" => "rad",
-        "pitch_rate" => "rad/s",
-        n if n.starts_with("modal_") => "√kg m",
-        n if n.starts_with("energy_") => "J",
-        "momentum_x" | "momentum_y" => "kg m/s",
-        "angular_momentum" => "kg m²/s",
-        _ => "m",
-    };
-    unit.to_string()
 }
 
 /// Initial nonlinear state: on the reference path, at the time slice's speed along it, turning with it.
@@ -816,7 +802,7 @@ fn nonlinear_channels(
         .into_iter()
         .enumerate()
         .map(|(j, name)| Channel {
-            unit: unit_of(&name),
+            unit: crate::linear::signal_unit(&name),
             values: rows.iter().map(|r| r[j]).collect(),
             name,
         })

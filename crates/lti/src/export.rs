@@ -22,16 +22,53 @@ struct StateSpaceDocument {
     state_names: Vec<String>,
     input_names: Vec<String>,
     output_names: Vec<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    state_units: Option<Vec<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    input_units: Option<Vec<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    output_units: Option<Vec<String>>,
     a: Vec<Vec<f64>>,
     b: Vec<Vec<f64>>,
     c: Vec<Vec<f64>>,
     d: Vec<Vec<f64>>,
 }
 
+/// The unit of every signal of a system, in the order of its names (e.g. `"rad/s"`, `"m"`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SignalUnits {
+    /// One unit per state.
+    pub states: Vec<String>,
+    /// One unit per input.
+    pub inputs: Vec<String>,
+    /// One unit per output.
+    pub outputs: Vec<String>,
+}
+
 /// The system as one pretty-printed JSON object (see docs/linear-systems.md):
 /// `format`, `version`, `n_states`, `n_inputs`, `n_outputs`, `state_names`, `input_names`,
 /// `output_names`, and `a`, `b`, `c`, `d` as arrays of rows. Numbers round-trip exactly.
 pub fn to_json(sys: &StateSpace) -> Result<String, LtiError> {
+    document_json(sys, None)
+}
+
+/// As [`to_json`], with `state_units`, `input_units` and `output_units` beside the names.
+///
+/// # Panics
+/// When a unit list's length differs from its name list's (a caller bug).
+pub fn to_json_with_units(sys: &StateSpace, units: &SignalUnits) -> Result<String, LtiError> {
+    check_unit_counts(sys, units);
+    document_json(sys, Some(units))
+}
+
+#[track_caller]
+fn check_unit_counts(sys: &StateSpace, units: &SignalUnits) {
+    assert_eq!(units.states.len(), sys.n_states(), "one unit per state");
+    assert_eq!(units.inputs.len(), sys.n_inputs(), "one unit per input");
+    assert_eq!(units.outputs.len(), sys.n_outputs(), "one unit per output");
+}
+
+fn document_json(sys: &StateSpace, units: Option<&SignalUnits>) -> Result<String, LtiError> {
     sys.validate()?;
     let document = StateSpaceDocument {
         format: JSON_FORMAT.to_string(),
@@ -42,6 +79,9 @@ pub fn to_json(sys: &StateSpace) -> Result<String, LtiError> {
         state_names: sys.state_names.clone(),
         input_names: sys.input_names.clone(),
         output_names: sys.output_names.clone(),
+        state_units: units.map(|u| u.states.clone()),
+        input_units: units.map(|u| u.inputs.clone()),
+        output_units: units.map(|u| u.outputs.clone()),
         a: rows(&sys.a),
         b: rows(&sys.b),
         c: rows(&sys.c),
@@ -74,6 +114,18 @@ pub fn from_json(text: &str) -> Result<StateSpace, LtiError> {
             (document.n_states, document.n_inputs, document.n_outputs)
         )));
     }
+    for (what, units, n) in [
+        ("state_units", &document.state_units, counts.0),
+        ("input_units", &document.input_units, counts.1),
+        ("output_units", &document.output_units, counts.2),
+    ] {
+        if let Some(units) = units.as_ref().filter(|u| u.len() != n) {
+            return Err(json_error(format!(
+                "{what} has {} entries, expected {n}",
+                units.len()
+            )));
+        }
+    }
     let (n, m, p) = counts;
     StateSpace::new(
         matrix("A", &document.a, n, n)?,
@@ -95,16 +147,52 @@ pub fn from_json(text: &str) -> Result<StateSpace, LtiError> {
 /// Load with `np.loadtxt("A.csv", delimiter=",", ndmin=2)` or `readmatrix("A.csv")`; a matrix with
 /// no rows or columns is an empty file.
 pub fn to_csv_files(sys: &StateSpace) -> Result<Vec<(String, String)>, LtiError> {
+    csv_files(sys, None)
+}
+
+/// As [`to_csv_files`], with each line of `states.csv`, `inputs.csv` and `outputs.csv` `name,unit`.
+///
+/// # Panics
+/// When a unit list's length differs from its name list's (a caller bug).
+pub fn to_csv_files_with_units(
+    sys: &StateSpace,
+    units: &SignalUnits,
+) -> Result<Vec<(String, String)>, LtiError> {
+    check_unit_counts(sys, units);
+    csv_files(sys, Some(units))
+}
+
+fn csv_files(
+    sys: &StateSpace,
+    units: Option<&SignalUnits>,
+) -> Result<Vec<(String, String)>, LtiError> {
     sys.validate()?;
-    let names = |list: &[String]| list.iter().map(|name| format!("{name}\n")).collect();
+    let names = |list: &[String], unit_list: Option<&Vec<String>>| -> String {
+        list.iter()
+            .enumerate()
+            .map(|(idx, name)| match unit_list {
+                Some(u) => format!("{name},{}\n", u[idx]),
+                None => format!("{name}\n"),
+            })
+            .collect()
+    };
     Ok(vec![
         ("A.csv".to_string(), matrix_csv(&sys.a)),
         ("B.csv".to_string(), matrix_csv(&sys.b)),
         ("C.csv".to_string(), matrix_csv(&sys.c)),
         ("D.csv".to_string(), matrix_csv(&sys.d)),
-        ("states.csv".to_string(), names(&sys.state_names)),
-        ("inputs.csv".to_string(), names(&sys.input_names)),
-        ("outputs.csv".to_string(), names(&sys.output_names)),
+        (
+            "states.csv".to_string(),
+            names(&sys.state_names, units.map(|u| &u.states)),
+        ),
+        (
+            "inputs.csv".to_string(),
+            names(&sys.input_names, units.map(|u| &u.inputs)),
+        ),
+        (
+            "outputs.csv".to_string(),
+            names(&sys.output_names, units.map(|u| &u.outputs)),
+        ),
     ])
 }
 

@@ -38,7 +38,10 @@ pub use discrete::{
     TimeResponse, STATE_BLOCK,
 };
 pub use error::LtiError;
-pub use export::{from_json, to_csv_files, to_json, JSON_FORMAT, JSON_VERSION};
+pub use export::{
+    from_json, to_csv_files, to_csv_files_with_units, to_json, to_json_with_units, SignalUnits,
+    JSON_FORMAT, JSON_VERSION,
+};
 pub use frequency::{
     adaptive_grid, frequency_response, resonance_peak, resonance_peak_within, siso, ResonancePeak,
     Siso, LIGHT_DAMPING_RATIO, POINTS_PER_POLE,

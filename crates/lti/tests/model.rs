@@ -4,8 +4,8 @@ mod common;
 
 use clusterflex_lti::{
     discretize, feedback, frequency_response, from_json, margins, series, simulate,
-    simulate_outputs, siso, to_csv_files, to_json, Complex64, LtiError, SignalNames, StateSpace,
-    STATE_BLOCK,
+    simulate_outputs, siso, to_csv_files, to_csv_files_with_units, to_json, to_json_with_units,
+    Complex64, LtiError, SignalNames, SignalUnits, StateSpace, STATE_BLOCK,
 };
 use common::oscillator;
 use faer::Mat;
@@ -267,6 +267,35 @@ fn json_round_trips_exactly_and_rejects_foreign_documents() {
     let foreign = text.replace("clusterflex-lti-state-space", "something-else");
     assert!(matches!(from_json(&foreign), Err(LtiError::Json { .. })));
     assert!(matches!(from_json("{"), Err(LtiError::Json { .. })));
+}
+
+#[test]
+fn units_travel_beside_the_names_in_json_and_csv() {
+    let sys = sample_system();
+    let units = SignalUnits {
+        states: vec!["m".into(), "m/s".into(), "m".into()],
+        inputs: vec!["rad".into(), "m/s".into()],
+        outputs: vec!["rad".into(), "rad/s".into()],
+    };
+    let text = to_json_with_units(&sys, &units).unwrap();
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(value["input_units"], serde_json::json!(["rad", "m/s"]));
+    assert_eq!(
+        from_json(&text).unwrap(),
+        sys,
+        "units do not change the system"
+    );
+    let short = text
+        .replacen("\"rad/s\"\n  ]", "\n  ]", 1)
+        .replacen(",\n    \n  ]", "\n  ]", 1);
+    assert_ne!(short, text);
+    assert!(
+        matches!(from_json(&short), Err(LtiError::Json { .. })),
+        "a unit list of the wrong length is refused"
+    );
+    let files = to_csv_files_with_units(&sys, &units).unwrap();
+    let outputs = &files.iter().find(|f| f.0 == "outputs.csv").unwrap().1;
+    assert_eq!(outputs, "pitch,rad\nrate gyro,rad/s\n");
 }
 
 #[test]
