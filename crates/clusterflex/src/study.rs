@@ -9,15 +9,16 @@
 use crate::frequency::margins_section;
 use crate::modes::{mode_shapes_figure, run_modes, ModesRequest, ModesRun};
 use crate::simulate::{
-    run_simulation, simulation_csv, JobError, SimulateRequest, SimulationRun, Solver,
+    run_simulation, scenario_of, simulation_csv, JobError, SimulateRequest, SimulationRun, Solver,
 };
+use crate::tanks::run_slosh;
 use clusterflex_dynamics::{cell, BeamModelKind, ConnectionKind, DynamicsOptions, TimeResponse};
 use clusterflex_model::{Gust, Vehicle};
 use clusterflex_report::document::{
     figure_files, report_html, report_markdown, Block, Report, Section,
 };
 use clusterflex_report::figure::{panel_figure_svg, Figure, PanelFigure, Series, Style};
-use clusterflex_report::metrics::{compare, signal_metrics};
+use clusterflex_report::metrics::{compare, signal_metrics, SignalMetrics};
 use clusterflex_report::schema::{
     output_record, ComparisonRecord, MetricsDocument, ModeRecord, OutputRecord,
 };
@@ -221,6 +222,8 @@ pub const STUDY_N_MODES: usize = clusterflex_dynamics::DEFAULT_N_MODES;
 /// Everything the study computed.
 #[derive(Debug, Clone)]
 pub struct StudyRun {
+    /// How long the simulations ran, and why.
+    pub duration: StudyDuration,
     /// Modes of the multi-beam model, rigid connections (Table 1, Fig. 4).
     pub modes_rigid: ModesRun,
     /// Modes of the multi-beam model, elastic connections.
@@ -264,6 +267,76 @@ fn variant_setup(vehicle: &Vehicle, v: &Variant) -> (Vehicle, DynamicsOptions) {
     (variant_vehicle, options)
 }
 
+/// Periods of the slowest slosh mode the study's record holds after the excitation ends: enough for a
+/// slosh response to reach and pass its peak. On RV-1 (slowest mode 0.39 Hz: 12.9 s after the gust's end
+/// at 1.5 s, so 15 s) every tank's largest slosh excursion of a 60 s run falls within the first 10 s, and
+/// the upper LH2 tank's, the latest, between 5 and 10 s; ten periods (28 s) leave the findings as they are
+/// and make the dominant frequencies of the mixed vertex signals not comparable.
+pub const SLOSH_PERIODS_AFTER_EXCITATION: f64 = 5.0;
+
+/// How long the study simulates, and why.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StudyDuration {
+    /// The simulated time, s: the longer of the file's scenario duration and the excitation's end plus
+    /// [`SLOSH_PERIODS_AFTER_EXCITATION`] periods of the slowest slosh mode, rounded up to a whole second.
+    pub duration: f64,
+    /// The file's `scenario.duration`, s.
+    pub file_duration: f64,
+    /// When the gust and the gimbal pulse are over, s.
+    pub excitation_end: f64,
+    /// The lowest first-mode slosh frequency of the vehicle's tanks, Hz (`None` without tanks).
+    pub slowest_slosh_hz: Option<f64>,
+}
+
+/// The study's duration for `vehicle` (see [`StudyDuration`]).
+pub fn study_duration(vehicle: &Vehicle) -> Result<StudyDuration, JobError> {
+    let scenario = scenario_of(vehicle, None)?;
+    let gust_end = match &scenario.gust {
+        Some(Gust::OneMinusCosine {
+            start, duration, ..
+        }) => start + duration,
+        Some(Gust::Step { start, .. }) => *start,
+        Some(Gust::Table(rows)) => rows.last().map_or(0.0, |r| r.0),
+        None => 0.0,
+    };
+    let pulse_end = scenario
+        .gimbal_pulse
+        .map_or(0.0, |(start, length, _)| start + length);
+    let excitation_end = gust_end.max(pulse_end);
+    // A tank whose slosh model fails is reported by the simulations themselves.
+    let slowest_slosh_hz = run_slosh(vehicle, None)
+        .ok()
+        .into_iter()
+        .flatten()
+        .filter_map(|t| {
+            t.model
+                .modes
+                .first()
+                .map(|m| m.angular_frequency / std::f64::consts::TAU)
+        })
+        .reduce(f64::min);
+    let slosh_duration = slowest_slosh_hz.map_or(0.0, |f| {
+        (excitation_end + SLOSH_PERIODS_AFTER_EXCITATION / f).ceil()
+    });
+    Ok(StudyDuration {
+        duration: scenario.duration.max(slosh_duration).min(1.0e4),
+        file_duration: scenario.duration,
+        excitation_end,
+        slowest_slosh_hz,
+    })
+}
+
+fn duration_words(d: &StudyDuration) -> String {
+    match d.slowest_slosh_hz {
+        Some(f) => format!(
+            "{} s: the longer of the file's {} s and the excitation's end ({} s) plus {} periods of the slowest slosh \
+             mode ({f:.3} Hz), rounded up to a whole second",
+            d.duration, d.file_duration, d.excitation_end, SLOSH_PERIODS_AFTER_EXCITATION
+        ),
+        None => format!("{} s, the file's scenario duration (the vehicle has no tanks)", d.duration),
+    }
+}
+
 /// Run the study: 3 modal analyses and 6 simulations, in parallel; `progress(done, total)` is called after
 /// each finished task (from worker threads).
 pub fn run_study(
@@ -271,6 +344,7 @@ pub fn run_study(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<StudyRun, JobError> {
     crate::use_sequential_kernels();
+    let duration = study_duration(vehicle)?;
     // Six simulations, three modal analyses, two margin analyses.
     let total = VARIANTS.len() + 3 + 2;
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -303,7 +377,7 @@ pub fn run_study(
                     let request = SimulateRequest {
                         options,
                         solver: Solver::Linear,
-                        duration: None,
+                        duration: Some(duration.duration),
                     };
                     let run = run_simulation(&variant_vehicle, &request);
                     tick();
@@ -342,6 +416,7 @@ pub fn run_study(
         .collect::<Result<Vec<_>, JobError>>()?;
     let metrics = metrics_document(vehicle, &runs, &modes_rigid);
     Ok(StudyRun {
+        duration,
         modes_rigid,
         modes_elastic,
         modes_single,
@@ -451,12 +526,16 @@ fn comparison_record(
             let mb = signal_metrics(&base.response.t, &yb).ok()?;
             let mv = signal_metrics(&var.response.t, &yv).ok()?;
             let mut record = output_record(name, &unit, &compare(&mb, &mv));
-            if base.response.channel(name).is_none() {
-                record.finding = format!(
-                    "{:.3e} {unit} peak-to-peak; the baseline's connection is rigid and does not deflect",
+            record.finding = if base.response.channel(name).is_none() {
+                format!(
+                    "peak absolute value {:.3e} {unit} ({:.3e} {unit} peak-to-peak); the baseline's connection \
+                     is rigid and does not deflect",
+                    peak_absolute(&mv),
                     mv.peak_to_peak
-                );
-            }
+                )
+            } else {
+                peak_first(&mb, &mv, &record.finding)
+            };
             Some(record)
         })
         .collect();
@@ -467,6 +546,28 @@ fn comparison_record(
         variant: label(spec.variant),
         outputs,
     }
+}
+
+/// The largest absolute value of a signal, in its unit.
+fn peak_absolute(m: &SignalMetrics) -> f64 {
+    m.max.abs().max(m.min.abs())
+}
+
+/// A finding led by the metric that matters for a load or a clearance, the change of the peak absolute
+/// value, then the detail of `finding` (maximum, minimum, amplitude, frequency).
+fn peak_first(baseline: &SignalMetrics, variant: &SignalMetrics, finding: &str) -> String {
+    let (b, v) = (peak_absolute(baseline), peak_absolute(variant));
+    if b == 0.0 || finding.starts_with("about the same") || finding.starts_with("not comparable") {
+        return finding.to_string();
+    }
+    let change = 100.0 * (v - b) / b;
+    let decimals = if change.abs() >= 9.95 { 0 } else { 1 };
+    let sign = if change < 0.0 { "−" } else { "+" };
+    format!(
+        "peak absolute value {sign}{:.*} %; {finding}",
+        decimals,
+        change.abs()
+    )
 }
 
 fn metrics_document(
@@ -609,13 +710,14 @@ fn comparison_section(
 ) -> Section {
     let header = [
         "output",
+        "unit",
         "baseline max",
         "variant max",
         "baseline min",
         "variant min",
         "peak-to-peak change",
-        "baseline Hz",
-        "variant Hz",
+        "baseline frequency (Hz)",
+        "variant frequency (Hz)",
         "finding",
     ];
     let rows = record
@@ -624,6 +726,7 @@ fn comparison_section(
         .map(|o| {
             vec![
                 o.output.clone(),
+                o.unit.clone(),
                 num(o.baseline.max),
                 num(o.variant.max),
                 num(o.baseline.min),
@@ -756,13 +859,13 @@ pub fn study_report(vehicle: &Vehicle, study: &StudyRun, provenance: &Provenance
         blocks: vec![Block::Paragraph(format!(
             "Every comparison of Xu et al. (2020) on {}: six model variants (single- or multi-beam, rigid or elastic \
              connections, slosh off or on), each the linear model of the time slice with {} elastic modes and PD attitude \
-             control, integrated exactly over {} s at a {} s step under the file's scenario ({}). Metrics: maximum, \
+             control, integrated exactly over {} at a {} s step under the file's scenario ({}). Metrics: maximum, \
              minimum, peak-to-peak and dominant frequency of each output, and their per-cent changes from the baseline \
              (docs/report.md). Vertex displacement is the elastic lateral displacement of a body's nose relative to the \
              rigid-body motion.",
             vehicle.name,
             STUDY_N_MODES,
-            scenario.duration,
+            duration_words(&study.duration),
             scenario.output_step,
             scenario.gust.as_ref().map_or("no gust".to_string(), gust_words)
         )), Block::Paragraph(connection_models_words(vehicle)), provenance_table(provenance)],

@@ -10,7 +10,7 @@ use clusterflex::report::schema::validate_metrics;
 use clusterflex::report::write::write_tree;
 use clusterflex::study::{
     run_study, study_files, study_report, Bodies, Outputs, Provenance, StudyRun, COMPARISONS,
-    VARIANTS,
+    SLOSH_PERIODS_AFTER_EXCITATION, VARIANTS,
 };
 use std::path::PathBuf;
 
@@ -22,7 +22,9 @@ fn temp_dir(name: &str) -> PathBuf {
 
 #[test]
 fn rv1_study_produces_every_figure_table_and_valid_metrics_and_renders() {
-    check_study(include_str!("../../../examples/rv1.toml"), "rv1.toml");
+    let study = check_study(include_str!("../../../examples/rv1.toml"), "rv1.toml");
+    // RV-1: slowest slosh mode 0.389 Hz (upper LOX), gust over at 1.5 s: 1.5 + 5 / 0.389 = 14.4, so 15 s.
+    assert_eq!(study.duration.duration, 15.0);
 }
 
 #[test]
@@ -109,6 +111,36 @@ fn check_names_and_tables(vehicle: &Vehicle, study: &StudyRun) {
     }
 }
 
+/// The record is long enough for the slowest slosh mode, and every finding leads with the peak absolute value.
+fn check_duration_and_findings(study: &StudyRun) {
+    let d = &study.duration;
+    let f = d.slowest_slosh_hz.expect("both vehicles have tanks");
+    assert!(d.duration >= d.file_duration);
+    assert!(d.duration >= d.excitation_end + SLOSH_PERIODS_AFTER_EXCITATION / f);
+    assert!(
+        d.duration < d.excitation_end + SLOSH_PERIODS_AFTER_EXCITATION / f + 1.0
+            || d.duration == d.file_duration
+    );
+    for run in &study.runs {
+        assert_eq!(run.scenario.duration, d.duration);
+        let t_end = *run.response.t.last().unwrap();
+        assert!((t_end - d.duration).abs() < 1e-9, "{t_end}");
+    }
+    for c in &study.metrics.comparisons {
+        for o in &c.outputs {
+            assert!(
+                ["peak absolute value", "about the same", "not comparable"]
+                    .iter()
+                    .any(|lead| o.finding.starts_with(lead)),
+                "{} {}: {}",
+                c.figure,
+                o.output,
+                o.finding
+            );
+        }
+    }
+}
+
 /// A stand-in for the provenance the CLI records (its own test checks the real one).
 fn provenance(vehicle: &Vehicle) -> Provenance {
     Provenance {
@@ -119,7 +151,7 @@ fn provenance(vehicle: &Vehicle) -> Provenance {
     }
 }
 
-fn check_study(text: &str, file: &str) {
+fn check_study(text: &str, file: &str) -> StudyRun {
     let vehicle = parse_vehicle(text, file).unwrap();
     let calls = std::sync::atomic::AtomicUsize::new(0);
     let study = run_study(&vehicle, &|_, _| {
@@ -151,6 +183,7 @@ fn check_study(text: &str, file: &str) {
         "Table 1 has at least four modes"
     );
     check_names_and_tables(&vehicle, &study);
+    check_duration_and_findings(&study);
 
     let json = serde_json::to_value(&study.metrics).unwrap();
     validate_metrics(&json).expect("metrics.json validates against its schema");
@@ -212,4 +245,5 @@ fn check_study(text: &str, file: &str) {
     // A blank page measures below 1e-4 (the report crate's test); text, tables and plots cover a few per cent.
     assert!(ink > 0.01, "screenshot is nearly blank: {ink}");
     let _ = std::fs::remove_dir_all(&dir);
+    study
 }

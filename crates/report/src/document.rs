@@ -56,7 +56,13 @@ padding-bottom:.2em;margin-top:2em}table{border-collapse:collapse;margin:1em 0;f
 th,td{border:1px solid #bbb;padding:.25em .6em;text-align:left}th{background:#f0f0f0}\
 tr:nth-child(even) td{background:#fafafa}figure{margin:1.5em 0}figure svg{max-width:100%;height:auto;\
 display:block}figcaption{font-size:.92em;color:#444;margin-top:.4em}pre{background:#f6f6f6;padding:.8em;\
-overflow-x:auto;border:1px solid #ddd}nav ol{columns:2}";
+overflow-x:auto;border:1px solid #ddd}nav ol{columns:2}td.token{white-space:nowrap}div.table{overflow-x:auto}";
+
+/// Whether a table cell is one token (a number such as `1.4670e-1`, a name such as `slosh_core_LOX_1`) or
+/// short (`+2.6 %`): the browser must not break it, so `1.4670e-` and `1` never land on two lines.
+fn is_token(cell: &str) -> bool {
+    cell.chars().count() <= 12 || !cell.contains(char::is_whitespace)
+}
 
 /// The report as one self-contained HTML5 document (UTF-8).
 pub fn report_html(report: &Report) -> String {
@@ -101,7 +107,7 @@ fn block_html(html: &mut String, block: &Block) {
             let _ = writeln!(html, "<p>{}</p>", escape(text));
         }
         Block::Table { header, rows } => {
-            html.push_str("<table>\n<thead><tr>");
+            html.push_str("<div class=\"table\"><table>\n<thead><tr>");
             for cell in header {
                 let _ = write!(html, "<th>{}</th>", escape(cell));
             }
@@ -109,11 +115,16 @@ fn block_html(html: &mut String, block: &Block) {
             for row in rows {
                 html.push_str("<tr>");
                 for cell in padded(row, header.len()) {
-                    let _ = write!(html, "<td>{}</td>", escape(cell));
+                    let class = if is_token(cell) {
+                        " class=\"token\""
+                    } else {
+                        ""
+                    };
+                    let _ = write!(html, "<td{class}>{}</td>", escape(cell));
                 }
                 html.push_str("</tr>\n");
             }
-            html.push_str("</tbody>\n</table>\n");
+            html.push_str("</tbody>\n</table></div>\n");
         }
         Block::Figure { svg, caption, .. } => {
             // In HTML the parser puts <svg> in the SVG namespace itself; dropping the namespace

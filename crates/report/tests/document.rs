@@ -113,7 +113,37 @@ fn html_is_self_contained_and_escaped() {
         assert!(html.contains(escaped), "missing escaped text {escaped:?}");
     }
     assert_eq!(html.matches("<svg").count(), 2);
-    assert_eq!(html.matches("<td>").count(), 4, "short rows are padded");
+    assert_eq!(html.matches("<td").count(), 4, "short rows are padded");
+}
+
+#[test]
+fn table_numbers_and_names_never_wrap_inside() {
+    let report = Report {
+        title: "t".into(),
+        sections: vec![Section {
+            heading: "s".into(),
+            blocks: vec![Block::Table {
+                header: vec!["output".into(), "max".into(), "finding".into()],
+                rows: vec![vec![
+                    "slosh_booster1_booster_RP-1_1".into(),
+                    "1.4670e-1".into(),
+                    "peak absolute value +2.5 %; amplitude +2.6 %".into(),
+                ]],
+            }],
+        }],
+    };
+    let html = report_html(&report);
+    // The browser may break a cell at its hyphen ("1.4670e-" / "1"); a one-token cell is kept whole.
+    assert!(
+        html.contains("<td class=\"token\">1.4670e-1</td>"),
+        "{html}"
+    );
+    assert!(html.contains("<td class=\"token\">slosh_booster1_booster_RP-1_1</td>"));
+    assert!(
+        html.contains("<td>peak absolute value +2.5 %; amplitude +2.6 %</td>"),
+        "prose wraps"
+    );
+    assert!(html.contains("td.token{white-space:nowrap}"));
 }
 
 #[test]
