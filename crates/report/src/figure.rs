@@ -132,7 +132,7 @@ pub fn panel_figure_svg(panels: &PanelFigure) -> String {
         &mut svg,
         (width / 2.0, 24.0),
         "middle",
-        16.0,
+        fitted_font_size(&panels.title, width - 2.0 * MARGIN_RIGHT, 16.0),
         true,
         &panels.title,
     );
@@ -238,11 +238,12 @@ fn draw_panel(svg: &mut String, figure: &Figure, origin: (f64, f64), width: f64,
         },
         y_axis: nice_axis(y_range, 6),
     };
+    // Centred over the plot area only, so it clears the y factor label in the left margin.
     text(
         svg,
         (frame.left + frame.width / 2.0, origin.1 + 22.0),
         "middle",
-        14.0,
+        fitted_font_size(&figure.title, frame.width, 14.0),
         true,
         &figure.title,
     );
@@ -457,6 +458,18 @@ fn draw_legend(svg: &mut String, frame: &Frame, figure: &Figure) {
             );
         }
     }
+}
+
+/// Estimated width of a bold character, in em: DejaVu Sans Bold averages about 0.65 em over
+/// lower-case text and digits (the regular face 0.6 em, as the legend estimate takes).
+const BOLD_EM_PER_CHAR: f64 = 0.65;
+
+/// The font size (px, at most `largest`, at least 8) at which `title` fits in `width` px, so that a long
+/// title is drawn smaller instead of clipped at the figure's edge.
+pub fn fitted_font_size(title: &str, width: f64, largest: f64) -> f64 {
+    let n_chars = title.chars().count().max(1) as f64;
+    let size = (width / (BOLD_EM_PER_CHAR * n_chars)).min(largest).max(8.0);
+    (size * 10.0).floor() / 10.0
 }
 
 fn text(svg: &mut String, (x, y): (f64, f64), anchor: &str, size: f64, bold: bool, content: &str) {

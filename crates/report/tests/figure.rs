@@ -282,3 +282,59 @@ fn panel_figure_holds_every_panel() {
         assert!(texts.iter().any(|t| t == expected), "missing {expected}");
     }
 }
+
+/// The `(x, font-size)` of the text element showing `content`.
+fn text_placement(doc: &roxmltree::Document, content: &str) -> (f64, f64) {
+    let node = doc
+        .descendants()
+        .find(|n| n.has_tag_name("text") && n.text() == Some(content))
+        .unwrap_or_else(|| panic!("no text {content:?}"));
+    let attribute = |name: &str| node.attribute(name).unwrap().parse::<f64>().unwrap();
+    (attribute("x"), attribute("font-size"))
+}
+
+#[test]
+fn a_long_title_is_fitted_between_the_factor_label_and_the_right_edge() {
+    let t: Vec<f64> = (0..=100).map(|i| i as f64 * 0.1).collect();
+    let title = "RV-1 fig11: core and booster vertex displacement with slosh, rigid vs elastic connections, \
+                 and a few more words to make it long";
+    let figure = Figure {
+        title: title.into(),
+        x_label: "time (s)".into(),
+        y_label: "displacement (m)".into(),
+        // Values near 1e-3 get a ×10⁻³ factor label at the top of the left margin, beside the title.
+        series: vec![series(
+            "a",
+            t.clone(),
+            t.iter().map(|t| 1e-3 * t.sin()).collect(),
+            Style::Solid,
+        )],
+        ..Default::default()
+    };
+    let svg = figure_svg(&figure);
+    let doc = check_well_formed(&svg);
+    let (centre, size) = text_placement(&doc, title);
+    // 760 px wide, plot area from 78 px to 742 px; the title's estimated width (0.65 em per bold character,
+    // the estimate the layout uses) must lie inside it, so it is neither clipped nor over the factor label.
+    let half_width = 0.5 * 0.65 * size * title.chars().count() as f64;
+    assert!(size < 14.0, "a long title is drawn smaller: {size}");
+    assert!(centre - half_width >= 78.0 - 1e-9, "{centre} {half_width}");
+    assert!(centre + half_width <= 742.0 + 1e-9, "{centre} {half_width}");
+    let factor = doc
+        .descendants()
+        .find(|n| n.has_tag_name("text") && n.text().is_some_and(|s| s.starts_with("×10")))
+        .expect("a factor label");
+    let factor_end: f64 = factor.attribute("x").unwrap().parse().unwrap();
+    assert_eq!(factor.attribute("text-anchor"), Some("end"));
+    assert!(
+        factor_end < centre - half_width,
+        "the factor label ends before the title begins"
+    );
+    // A short title keeps the full size.
+    let short = Figure {
+        title: "short".into(),
+        ..figure
+    };
+    let svg = figure_svg(&short);
+    assert_eq!(text_placement(&check_well_formed(&svg), "short").1, 14.0);
+}
