@@ -62,6 +62,13 @@ pub enum DynamicsError {
         /// Why.
         reason: &'static str,
     },
+    /// A booster's connections cannot carry its lateral force and moment (one lateral connection
+    /// and no rotational spring).
+    #[error("connection loads of booster `{booster}` are undetermined: it needs two connections at different stations or a rotational spring")]
+    ConnectionLoadsUndetermined {
+        /// Booster name.
+        booster: String,
+    },
     /// The ODE solver failed.
     #[error("nonlinear solver failed at t = {t} s: {cause}")]
     Solver {

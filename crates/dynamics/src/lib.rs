@@ -31,6 +31,7 @@
 mod control;
 mod error;
 mod linear;
+mod loads;
 mod model;
 mod nonlinear;
 mod response;
@@ -43,11 +44,16 @@ pub use control::{
 };
 pub use error::DynamicsError;
 pub use linear::{linear_model, INPUTS};
+pub use loads::{
+    line_load, load_model, ConnectionLoads, EnvelopeRow, Extremes, LoadHistory, LoadModel,
+    LoadStations, PlaneConnectionLoads, PlaneLoads, SectionLoads, DEFAULT_STATIONS_PER_BODY,
+    PLANES,
+};
 pub use model::{
     coupled_model, AeroPoint, ConnectionPoint, CoupledModel, DynamicsOptions, EngineMass,
     EnginePoint, FlightData, ModalPoint, SloshPoint, DEFAULT_N_MODES,
 };
 pub use response::{
-    simulate_linear, simulate_nonlinear, Channel, NonlinearMethod, NonlinearSettings, SolverStats,
-    TimeResponse,
+    simulate_linear, simulate_linear_with_loads, simulate_nonlinear, simulate_nonlinear_with_loads,
+    Channel, NonlinearMethod, NonlinearSettings, SolverStats, TimeResponse,
 };

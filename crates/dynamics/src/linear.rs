@@ -198,19 +198,19 @@ fn second_order(cm: &CoupledModel, lay: &Layout) -> SecondOrder {
 }
 
 /// Linear functionals of (x, u) that the controller and actuator produce.
-struct ActuatorRows {
+pub(crate) struct ActuatorRows {
     /// δ̇ = delta_rate_x · x + delta_rate_u · u.
     delta_rate_x: DVector<f64>,
     delta_rate_u: DVector<f64>,
     /// δ̈ = accel_x · x + accel_u · u + accel_qdd · q̈.
-    accel_x: DVector<f64>,
-    accel_u: DVector<f64>,
-    accel_qdd: DVector<f64>,
+    pub accel_x: DVector<f64>,
+    pub accel_u: DVector<f64>,
+    pub accel_qdd: DVector<f64>,
     /// Filter state rows: ẋ_f = filter_x · x (n_f × n_x).
     filter_x: DMatrix<f64>,
 }
 
-fn actuator_rows(cm: &CoupledModel, lay: &Layout) -> ActuatorRows {
+pub(crate) fn actuator_rows(cm: &CoupledModel, lay: &Layout) -> ActuatorRows {
     let (n_q, n_x, n_f) = (lay.n_q(), lay.n_x(), lay.n_filter);
     let law = &cm.control;
     let tau = law.time_constant;

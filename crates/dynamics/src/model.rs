@@ -15,7 +15,7 @@ pub const DEFAULT_N_MODES: usize = 20;
 
 /// Gauss–Legendre points per element for the aerodynamic integrals. Four points integrate a degree-7
 /// polynomial exactly; the linear integrand (constant dC_Nα/dx × cubic α × cubic φ) has degree 6.
-const GAUSS_4: [(f64, f64); 4] = [
+pub(crate) const GAUSS_4: [(f64, f64); 4] = [
     (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
     (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
     (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),

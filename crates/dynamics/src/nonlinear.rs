@@ -524,7 +524,7 @@ const SIN_COS_SERIES_LIMIT: f64 = 1e-3;
 
 /// (sin x, cos x); for |x| < 1e-3 (elastic slopes) by their Taylor series, whose truncation error
 /// x⁵/120 < 1e-17 is below round-off.
-fn small_sin_cos(x: f64) -> (f64, f64) {
+pub(crate) fn small_sin_cos(x: f64) -> (f64, f64) {
     if x.abs() < SIN_COS_SERIES_LIMIT {
         sin_cos_series(x)
     } else {
@@ -679,6 +679,19 @@ fn add_mass_point(k: &Kinematics, gravity: f64, p: &PointBody, ws: &mut Workspac
     }
 }
 
+/// Air-relative velocity of the structure CG in body axes (m/s), the along-path speed frozen at V.
+pub(crate) fn air_velocity(cm: &CoupledModel, k: &Kinematics, wind: f64) -> [f64; 2] {
+    let fl = &cm.flight;
+    let r = k.reference;
+    let (tr, nr) = (r.tangent(), r.normal());
+    let vc = k.cg_velocity();
+    let air = [
+        vc[0] + (fl.velocity - r.speed) * tr[0] - wind * nr[0],
+        vc[1] + (fl.velocity - r.speed) * tr[1] - wind * nr[1],
+    ];
+    [dot(&air, &k.e1), dot(&air, &k.e2)]
+}
+
 /// The aerodynamic normal force of docs/dynamics.md §4 at every quadrature point, added to f.
 fn aero_terms(
     cm: &CoupledModel,
@@ -687,17 +700,8 @@ fn aero_terms(
     wind: f64,
     ws: &mut Workspace,
 ) {
-    let fl = &cm.flight;
-    let r = k.reference;
-    let (tr, nr) = (r.tangent(), r.normal());
-    let vc = k.cg_velocity();
     let th_rate = k.pitch_rate();
-    // Air-relative velocity of the CG with the along-path speed frozen at V, in body axes.
-    let air = [
-        vc[0] + (fl.velocity - r.speed) * tr[0] - wind * nr[0],
-        vc[1] + (fl.velocity - r.speed) * tr[1] - wind * nr[1],
-    ];
-    let air_b = [dot(&air, &k.e1), dot(&air, &k.e2)];
+    let air_b = air_velocity(cm, k, wind);
     let Workspace {
         f,
         nodal,

@@ -2,6 +2,7 @@
 
 use crate::error::DynamicsError;
 use crate::linear::{cell, linear_model, slosh_names, Layout};
+use crate::loads::{linear_load_rows, nonlinear_sample_loads, LoadHistory, LoadModel, SampleLoads};
 use crate::model::CoupledModel;
 use crate::nonlinear::{
     actuator, angle_of, dot, point_bodies, rhs, Inputs, Kinematics, NlLayout, RhsTables, Workspace,
@@ -333,9 +334,70 @@ pub fn simulate_linear(
     cm: &CoupledModel,
     scenario: &Scenario,
 ) -> Result<TimeResponse, DynamicsError> {
+    let sys = linear_model(cm);
+    let (t, outputs) = linear_run(cm, scenario, &sys)?;
+    Ok(linear_response(cm, &sys, t, outputs))
+}
+
+/// [`simulate_linear`] with the structural loads of `loads` (docs/loads.md): the load rows are outputs
+/// of the same exact solution.
+pub fn simulate_linear_with_loads(
+    cm: &CoupledModel,
+    loads: &LoadModel,
+    scenario: &Scenario,
+) -> Result<(TimeResponse, LoadHistory), DynamicsError> {
+    let sys = linear_model(cm);
+    let rows = linear_load_rows(cm, loads, &sys);
+    let n_out = sys.n_outputs();
+    let mut with_loads = sys.clone();
+    let to_faer =
+        |m: &nalgebra::DMatrix<f64>| faer::Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
+    let (c, d) = (to_faer(&rows.c), to_faer(&rows.d));
+    with_loads.c = faer::Mat::from_fn(n_out + c.nrows(), sys.n_states(), |i, j| {
+        if i < n_out {
+            sys.c[(i, j)]
+        } else {
+            c[(i - n_out, j)]
+        }
+    });
+    with_loads.d = faer::Mat::from_fn(n_out + d.nrows(), 2, |i, j| {
+        if i < n_out {
+            sys.d[(i, j)]
+        } else {
+            d[(i - n_out, j)]
+        }
+    });
+    with_loads
+        .output_names
+        .extend((0..c.nrows()).map(|k| format!("load_row_{k}")));
+    let (t, mut outputs) = linear_run(cm, scenario, &with_loads)?;
+    let load_rows = outputs.split_off(n_out);
+    let samples: Vec<SampleLoads> = (0..t.len())
+        .map(|k| rows.sample(&load_rows.iter().map(|r| r[k]).collect::<Vec<f64>>()))
+        .collect();
+    let modal_rows: Vec<usize> = (1..=cm.n_modes)
+        .map(|k| {
+            sys.output_names
+                .iter()
+                .position(|n| *n == format!("modal_{k}"))
+                .expect("the linear model outputs every modal coordinate")
+        })
+        .collect();
+    let eta: Vec<Vec<f64>> = (0..t.len())
+        .map(|k| modal_rows.iter().map(|&r| outputs[r][k]).collect())
+        .collect();
+    let history = loads.history(t.clone(), &samples, &eta);
+    Ok((linear_response(cm, &sys, t, outputs), history))
+}
+
+/// Sample times and output histories of the linear system `sys` of `cm` over the scenario.
+fn linear_run(
+    cm: &CoupledModel,
+    scenario: &Scenario,
+    sys: &clusterflex_lti::StateSpace,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>), DynamicsError> {
     let t = sample_times(scenario)?;
     let ic = initial(cm, scenario)?;
-    let sys = linear_model(cm);
     let lay = Layout::of(cm);
     let n_q = lay.n_q();
     let mut x0 = vec![0.0; lay.n_x()];
@@ -350,7 +412,16 @@ pub fn simulate_linear(
         x0[n_q + lay.slosh(k)] = v;
     }
     let inputs = ScenarioInputs::of(scenario);
-    let mut outputs = linear_outputs(&sys, scenario, &inputs, &t, x0)?;
+    let outputs = linear_outputs(sys, scenario, &inputs, &t, x0)?;
+    Ok((t, outputs))
+}
+
+fn linear_response(
+    cm: &CoupledModel,
+    sys: &clusterflex_lti::StateSpace,
+    t: Vec<f64>,
+    mut outputs: Vec<Vec<f64>>,
+) -> TimeResponse {
     let channels = sys
         .output_names
         .iter()
@@ -361,7 +432,8 @@ pub fn simulate_linear(
             values: std::mem::take(&mut outputs[row]),
         })
         .collect();
-    Ok(TimeResponse {
+    debug_assert_eq!(Layout::of(cm).n_x(), sys.n_states());
+    TimeResponse {
         channels,
         stats: SolverStats {
             method: "matrix exponential (first-order hold)".into(),
@@ -370,7 +442,7 @@ pub fn simulate_linear(
             n_steps: t.len() - 1,
         },
         t,
-    })
+    }
 }
 
 /// SI unit of an output channel.
@@ -420,6 +492,72 @@ pub fn simulate_nonlinear(
     scenario: &Scenario,
     settings: &NonlinearSettings,
 ) -> Result<TimeResponse, DynamicsError> {
+    let run = nonlinear_run(cm, scenario, settings)?;
+    let inputs = ScenarioInputs::of(scenario);
+    Ok(nonlinear_response(cm, run, &inputs, settings))
+}
+
+/// [`simulate_nonlinear`] with the structural loads of `loads` (docs/loads.md), from every sample's
+/// state and its derivative by the right-hand side.
+pub fn simulate_nonlinear_with_loads(
+    cm: &CoupledModel,
+    loads: &LoadModel,
+    scenario: &Scenario,
+    settings: &NonlinearSettings,
+) -> Result<(TimeResponse, LoadHistory), DynamicsError> {
+    let run = nonlinear_run(cm, scenario, settings)?;
+    let inputs = ScenarioInputs::of(scenario);
+    let tables = RhsTables::of(cm);
+    let mut workspace = Workspace::new(cm, &tables);
+    let lay = NlLayout::of(cm);
+    let mut dy = vec![0.0; lay.n_y()];
+    let eta_of = |y: &[f64]| y[3..3 + lay.n_modes].to_vec();
+    let samples: Vec<SampleLoads> = run
+        .t
+        .iter()
+        .zip(&run.samples)
+        .map(|(&tk, y)| {
+            rhs(cm, &tables, &mut workspace, &inputs, tk, y, &mut dy);
+            nonlinear_sample_loads(cm, loads, y, &dy, inputs.command(tk), inputs.wind(tk))
+        })
+        .collect();
+    let eta: Vec<Vec<f64>> = run.samples.iter().map(|y| eta_of(y)).collect();
+    let history = loads.history(run.t.clone(), &samples, &eta);
+    Ok((nonlinear_response(cm, run, &inputs, settings), history))
+}
+
+/// Sample times, sampled states and solver statistics of a nonlinear run.
+struct NonlinearRun {
+    t: Vec<f64>,
+    samples: Vec<Vec<f64>>,
+    stats: SolverStats,
+}
+
+fn nonlinear_response(
+    cm: &CoupledModel,
+    run: NonlinearRun,
+    inputs: &ScenarioInputs,
+    settings: &NonlinearSettings,
+) -> TimeResponse {
+    let channels = nonlinear_channels(
+        cm,
+        &run.t,
+        &run.samples,
+        inputs,
+        settings.invariant_channels,
+    );
+    TimeResponse {
+        t: run.t,
+        channels,
+        stats: run.stats,
+    }
+}
+
+fn nonlinear_run(
+    cm: &CoupledModel,
+    scenario: &Scenario,
+    settings: &NonlinearSettings,
+) -> Result<NonlinearRun, DynamicsError> {
     let t_out = sample_times(scenario)?;
     let ic = initial(cm, scenario)?;
     for (quantity, value) in [
@@ -486,10 +624,9 @@ pub fn simulate_nonlinear(
     while samples.len() < t_out.len() {
         samples.push(y_start.clone());
     }
-    let channels = nonlinear_channels(cm, &t_out, &samples, &inputs, settings.invariant_channels);
-    Ok(TimeResponse {
+    Ok(NonlinearRun {
         t: t_out,
-        channels,
+        samples,
         stats: SolverStats {
             method: method.into(),
             n_states: n_y,

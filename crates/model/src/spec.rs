@@ -104,6 +104,10 @@ pub struct StationSpec {
     /// Bending stiffness, N m².
     #[serde(rename = "EI")]
     pub ei: f64,
+    /// Outer radius of the load-carrying shell, m (optional; given at every station of a body or at
+    /// none). Used only for the equivalent axial line load.
+    #[serde(default)]
+    pub radius: Option<f64>,
 }
 
 /// A concentrated mass.

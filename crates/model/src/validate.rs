@@ -449,6 +449,15 @@ fn check_stations(
         ck.station(&format!("{p}.x"), s.x, length, body);
         ck.positive(&format!("{p}.m"), s.m, limits::MASS_PER_LENGTH, "kg/m");
         ck.positive(&format!("{p}.EI"), s.ei, limits::BENDING_STIFFNESS, "N m²");
+        if let Some(r) = s.radius {
+            ck.positive(&format!("{p}.radius"), r, limits::RADIUS, "m");
+        }
+        if s.radius.is_some() != stations[0].radius.is_some() {
+            ck.fail(
+                format!("{p}.radius"),
+                "give radius at every station of the body or at none",
+            );
+        }
         if i > 0 && s.x < stations[i - 1].x {
             ck.fail(
                 format!("{p}.x"),
@@ -490,6 +499,7 @@ fn check_stations(
                 x: s.x,
                 mass_per_length: s.m,
                 bending_stiffness: s.ei,
+                radius: s.radius,
             })
             .collect()
     })

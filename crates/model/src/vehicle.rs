@@ -110,6 +110,20 @@ impl Body {
         let aft = segment_value(st, x, false);
         (fwd, aft)
     }
+
+    /// Shell radius at station `x` (m), linear between stations, the aft side at a step; `None` when
+    /// the body has none.
+    pub fn radius_at(&self, x: f64) -> Option<f64> {
+        let st = &self.stations;
+        let i = st.partition_point(|s| s.x <= x).clamp(1, st.len() - 1) - 1;
+        let (a, b) = (&st[i], &st[i + 1]);
+        let t = if b.x > a.x {
+            ((x - a.x) / (b.x - a.x)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        Some(a.radius? + t * (b.radius? - a.radius?))
+    }
 }
 
 /// Linear interpolation of the station table; `from_forward` picks the segment ending at `x` at a step.
@@ -161,6 +175,8 @@ pub struct Station {
     pub mass_per_length: f64,
     /// Bending stiffness EI, N m².
     pub bending_stiffness: f64,
+    /// Outer radius of the load-carrying shell, m (given at every station of a body or at none).
+    pub radius: Option<f64>,
 }
 
 /// A concentrated mass.

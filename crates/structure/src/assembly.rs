@@ -151,6 +151,22 @@ pub struct BodyMesh {
     pub dofs: Vec<[DofRow; 2]>,
     /// Whether the body bends (false: a rigid follower in the single-beam model).
     pub elastic: bool,
+    /// Per element, the mass per length (kg/m, dry structure and the liquid it carries) at its forward
+    /// and aft node; linear between them, as in the element mass matrix.
+    pub mass_per_length: Vec<[f64; 2]>,
+    /// Concentrated masses on the nodes (point masses and the fixed liquid's point parts).
+    pub concentrated: Vec<ConcentratedMass>,
+}
+
+/// A mass on a mesh node, as the mass matrix carries it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConcentratedMass {
+    /// Node index in its body's mesh.
+    pub node: usize,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Pitch inertia about its own centre, kg m².
+    pub pitch_inertia: f64,
 }
 
 /// A connection as built into the structure.
@@ -417,6 +433,8 @@ fn number_dofs(
             nodes: body_nodes.clone(),
             dofs,
             elastic: !single_follower,
+            mass_per_length: Vec::new(),
+            concentrated: Vec::new(),
         });
     }
     Ok((n_dof, meshes))
@@ -519,6 +537,8 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
     let mesh = &model.bodies[b];
     let mut mass = Vec::new();
     let mut stiffness = Vec::new();
+    let mut mass_per_length = Vec::new();
+    let mut concentrated = Vec::new();
     let merge_tol = merge_tolerance(body.length);
     for e in 0..mesh.nodes.len() - 1 {
         let (x1, x2) = (mesh.nodes[e], mesh.nodes[e + 1]);
@@ -527,6 +547,7 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
         let s2 = body.section_at(x2).0;
         let m1 = s1.mass_per_length + liquid_density(options, b, x1, false, merge_tol);
         let m2 = s2.mass_per_length + liquid_density(options, b, x2, true, merge_tol);
+        mass_per_length.push([m1, m2]);
         let rows = [
             &mesh.dofs[e][0],
             &mesh.dofs[e][1],
@@ -539,10 +560,15 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
             scatter(&mut stiffness, &rows, &k);
         }
     }
-    let point = |x: f64, m: f64, j: f64, mass: &mut Triplets| {
+    let mut point = |x: f64, m: f64, j: f64, mass: &mut Triplets| {
         let n = node_index(&mesh.nodes, x);
         add_outer(mass, &mesh.dofs[n][0], m);
         add_outer(mass, &mesh.dofs[n][1], j);
+        concentrated.push(ConcentratedMass {
+            node: n,
+            mass: m,
+            pitch_inertia: j,
+        });
     };
     for p in &body.point_masses {
         point(p.x, p.mass, p.pitch_inertia, &mut mass);
@@ -553,6 +579,8 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
         }
     }
     model.body_mass[b] = mass;
+    model.bodies[b].mass_per_length = mass_per_length;
+    model.bodies[b].concentrated = concentrated;
     model.stiffness.extend(stiffness);
 }
 

@@ -35,13 +35,23 @@ pub fn shape_slope(xi: f64, h: f64) -> [f64; 4] {
     ]
 }
 
-/// d²N/dx² at ξ = x/h.
-fn shape_curvature(xi: f64, h: f64) -> [f64; 4] {
+/// d²N/dx² at ξ = x/h, 1/m² for the w-entries and 1/m for the θ-entries.
+pub fn shape_curvature(xi: f64, h: f64) -> [f64; 4] {
     [
         (-6.0 + 12.0 * xi) / (h * h),
         (-4.0 + 6.0 * xi) / h,
         (6.0 - 12.0 * xi) / (h * h),
         (6.0 * xi - 2.0) / h,
+    ]
+}
+
+/// d³N/dx³ (constant over the element), 1/m³ for the w-entries and 1/m² for the θ-entries.
+pub fn shape_curvature_slope(h: f64) -> [f64; 4] {
+    [
+        12.0 / h.powi(3),
+        6.0 / (h * h),
+        -12.0 / h.powi(3),
+        6.0 / (h * h),
     ]
 }
 

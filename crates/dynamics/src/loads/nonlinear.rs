@@ -1,0 +1,157 @@
+//! Load items of the nonlinear equations (docs/dynamics.md §4): the exact body-frame accelerations of
+//! every mass and the forces the right-hand side applies, at one state and its derivative.
+
+use super::{Item, LoadModel, SampleLoads};
+use crate::model::CoupledModel;
+use crate::nonlinear::{
+    actuator, air_velocity, angle_of, dot, point_bodies, small_sin_cos, Kinematics,
+};
+
+/// The rigid motion at one sample: the structure CG's acceleration in body axes (R₁, R₂), pitch rate
+/// and acceleration, and gravity per unit mass in body axes.
+struct Rigid {
+    accel: [f64; 2],
+    rate: f64,
+    rate_accel: f64,
+    gravity: [f64; 2],
+}
+
+impl Rigid {
+    /// Body-frame force m (g − r̈) on a mass at (A, B) moving with (Ȧ, Ḃ) and (Ä, B̈) relative to the
+    /// body axes: r̈ = R + (Ä − 2ϑ̇Ḃ − ϑ̈B − ϑ̇²A) e₁ + (B̈ + 2ϑ̇Ȧ + ϑ̈A − ϑ̇²B) e₂.
+    fn force(&self, mass: f64, pos: [f64; 2], vel: [f64; 2], acc: [f64; 2]) -> [f64; 2] {
+        let (w, wd) = (self.rate, self.rate_accel);
+        let a1 = self.accel[0] + acc[0] - 2.0 * w * vel[1] - wd * pos[1] - w * w * pos[0];
+        let a2 = self.accel[1] + acc[1] + 2.0 * w * vel[0] + wd * pos[0] - w * w * pos[1];
+        [mass * (self.gravity[0] - a1), mass * (self.gravity[1] - a2)]
+    }
+}
+
+/// The loads at nonlinear state `y` with derivative `dy` (from the right-hand side at the same
+/// inputs), gimbal command `command` (rad) and wind `wind` (m/s).
+pub(crate) fn sample_loads(
+    cm: &CoupledModel,
+    lm: &LoadModel,
+    y: &[f64],
+    dy: &[f64],
+    command: f64,
+    wind: f64,
+) -> SampleLoads {
+    let k = Kinematics::new(cm, y);
+    let lay = k.lay;
+    let (n_q, n) = (lay.n_q(), lay.n_modes);
+    let qdd = &dy[n_q..2 * n_q];
+    let (eta, eta_rate, eta_accel) = (k.eta(), k.eta_rate(), &qdd[3..3 + n]);
+    let g = cm.flight.gravity;
+    let rigid = Rigid {
+        accel: [
+            qdd[0] * k.e1[0] + qdd[1] * k.e1[1],
+            qdd[0] * k.e2[0] + qdd[1] * k.e2[1],
+        ],
+        rate: k.pitch_rate(),
+        rate_accel: qdd[2],
+        gravity: [-g * k.e1[1], -g * k.e2[1]],
+    };
+    let mut items: Vec<Vec<Item>> = vec![Vec::new(); lm.masses.len()];
+    for (b, masses) in lm.masses.iter().enumerate() {
+        for p in masses {
+            let (w, w_rate) = (dot(&p.shape, eta), dot(&p.shape, eta_rate));
+            let w_accel = dot(&p.shape, eta_accel);
+            let [f1, f2] = rigid.force(p.mass, [p.arm, w], [0.0, w_rate], [0.0, w_accel]);
+            let c = if p.inertia == 0.0 {
+                0.0
+            } else {
+                -p.inertia * (rigid.rate_accel - dot(&p.slope, eta_accel))
+            };
+            items[b].push(Item {
+                station: p.station,
+                f1,
+                f2,
+                a: p.arm,
+                b: w,
+                c,
+            });
+        }
+    }
+    // Slosh and moving engine masses: Ä and B̈ from their coordinates' accelerations.
+    let act = actuator(cm, &k, command);
+    let delta_accel = if act.limited {
+        0.0
+    } else {
+        let gyro = rigid.rate_accel - dot(&cm.rate_gyro.slope, eta_accel);
+        (act.command_rate_known + act.command_rate_per_gyro_accel * gyro - act.rate)
+            / cm.control.time_constant
+    };
+    let attached = cm.slosh.iter().map(|s| &s.point).chain(
+        cm.engines
+            .iter()
+            .filter(|e| e.moving_mass.is_some())
+            .map(|e| &e.point),
+    );
+    for (p, at) in point_bodies(cm, &k, act.rate).zip(attached) {
+        let slope_accel = dot(p.slope, eta_accel);
+        let own = p
+            .own
+            .map_or([0.0; 2], |(is, da, db)| [da * qdd[is], db * qdd[is]]);
+        let acc = [
+            p.accel_velocity[0] + p.grad_a * slope_accel + own[0] + p.grad_delta[0] * delta_accel,
+            p.accel_velocity[1]
+                + dot(p.shape, eta_accel)
+                + p.grad_b * slope_accel
+                + own[1]
+                + p.grad_delta[1] * delta_accel,
+        ];
+        let [f1, f2] = rigid.force(p.mass, [p.a, p.b], [p.a_rate, p.b_rate], acc);
+        let c = p.rotary.map_or(0.0, |inertia| {
+            -inertia * (rigid.rate_accel - slope_accel + delta_accel)
+        });
+        items[at.body].push(Item {
+            station: lm.body_station(at.body, at.core_x),
+            f1,
+            f2,
+            a: p.a,
+            b: p.b,
+            c,
+        });
+    }
+    let delta = k.gimbal(cm);
+    for eng in &cm.engines {
+        let p = &eng.point;
+        let [w, wp, _, _] = k.deflection(p);
+        let angle = if eng.gimbaled { delta } else { 0.0 } - wp;
+        let (sa, ca) = small_sin_cos(angle);
+        items[p.body].push(Item {
+            station: lm.body_station(p.body, p.core_x),
+            f1: eng.thrust * ca,
+            f2: eng.thrust * sa,
+            a: p.arm,
+            b: w,
+            c: 0.0,
+        });
+    }
+    if !cm.aero.is_empty() {
+        let air = air_velocity(cm, &k, wind);
+        for ap in &cm.aero {
+            let p = &ap.point;
+            let [w, wp, w_rate, _] = k.deflection(p);
+            let v1 = air[0] - rigid.rate * w;
+            let v2 = air[1] + w_rate + rigid.rate * p.arm;
+            let normal = ap.normal_force_slope * (angle_of(-v2, v1) - wp);
+            let (s, c) = small_sin_cos(wp);
+            items[p.body].push(Item {
+                station: lm.body_station(p.body, p.core_x),
+                f1: normal * s,
+                f2: normal * c,
+                a: p.arm,
+                b: w,
+                c: 0.0,
+            });
+        }
+    }
+    items[0].push(Item {
+        station: lm.drag_station,
+        f1: -cm.flight.drag,
+        ..Item::default()
+    });
+    lm.finish(items, eta, eta_rate)
+}
