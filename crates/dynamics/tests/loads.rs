@@ -85,3 +85,271 @@ fn free_ends_carry_no_load_linear_and_nonlinear() {
         assert!((m_lin / m_nl - 1.0).abs() < 0.01, "{m_lin} {m_nl}");
     }
 }
+
+/// A uniform free–free beam with a gimballed engine at station `engine_x`, no aerodynamics, open
+/// loop, the gimbal commanded to `delta` from t = 0 (the actuator lag makes the tip force grow).
+fn tip_force_beam(engine_x: f64, thrust: f64, ei: f64, damping: f64) -> Vehicle {
+    let body = format!(
+        "engines = [{{ name = \"e\", x = {engine_x}, thrust = {thrust}, gimbaled = true }}]"
+    );
+    let mut v = beam_vehicle(&body, &flight(0.0, 500.0, thrust / (M * L), damping), "");
+    for s in &mut v.bodies[0].stations {
+        s.bending_stiffness = ei;
+    }
+    v
+}
+
+fn tip_scenario(duration: f64, step: f64, delta: f64) -> clusterflex_model::Scenario {
+    let mut sc = scenario(duration, step, None);
+    sc.gimbal_pulse = Some((0.0, 2.0 * duration, delta));
+    sc
+}
+
+fn open_loop(n_modes: usize) -> DynamicsOptions {
+    DynamicsOptions {
+        n_modes,
+        control: ControlKind::Off,
+        aero: false,
+        slosh: false,
+        ..DynamicsOptions::default()
+    }
+}
+
+/// Inertia relief of a uniform free–free beam (length L, mass M L) under a lateral force F at its
+/// tail: a₂(s) = (F/(M L)) (6 s/L − 2), so V = F (3ξ² − 2ξ) and M = F L (ξ³ − ξ²), ξ = x/L; the
+/// tail station's cut is aft of the force (V = 0 there).
+fn inertia_relief(force: f64, x: f64) -> (f64, f64) {
+    let xi = x / L;
+    let shear = if x < L {
+        force * (3.0 * xi * xi - 2.0 * xi)
+    } else {
+        0.0
+    };
+    (shear, force * L * (xi.powi(3) - xi * xi))
+}
+
+#[test]
+fn rigid_free_free_beam_under_a_tip_force_carries_the_inertia_relief_moment() {
+    let thrust = 2.0e5;
+    let vehicle = tip_force_beam(L, thrust, 1.0e13, 0.0);
+    let sc = tip_scenario(1.0, 0.01, 0.02);
+    let stations = LoadStations::Given(vec![(0..=16).map(|k| k as f64 * L / 16.0).collect()]);
+    for nonlinear in [false, true] {
+        let (r, h) = if nonlinear {
+            nonlinear_loads(&vehicle, &open_loop(0), &sc, &stations)
+        } else {
+            linear_loads(&vehicle, &open_loop(0), &sc, &stations)
+        };
+        let gimbal = values(&r, "gimbal");
+        // The tip force: T δ (linear), T sin δ (nonlinear, thrust along the turned nozzle).
+        let force: Vec<f64> = gimbal
+            .iter()
+            .map(|&d| thrust * if nonlinear { d.sin() } else { d })
+            .collect();
+        let (f_peak, mut worst_v, mut worst_m) = (peak(&force), 0.0_f64, 0.0_f64);
+        for s in &h.sections {
+            for (k, &f) in force.iter().enumerate() {
+                let (v, m) = inertia_relief(f, s.x);
+                worst_v = worst_v.max((s.planes[0].shear[k] - v).abs() / f_peak);
+                worst_m = worst_m.max((s.planes[0].moment[k] - m).abs() / (f_peak * L));
+            }
+        }
+        println!("nonlinear {nonlinear}: inertia relief error V {worst_v:.2e}, M {worst_m:.2e} (of F, F L)");
+        // Exact Gauss quadrature of a quadratic load: round-off of sums of ~100 terms.
+        assert!(worst_v < 1e-9 && worst_m < 1e-9, "{worst_v} {worst_m}");
+        assert!(peak(&h.sections[8].planes[0].moment) > 0.1 * f_peak * L / 8.0);
+    }
+}
+
+#[test]
+fn axial_load_is_zero_at_the_nose_and_thrust_minus_mass_ahead_times_acceleration_at_the_engine() {
+    let (thrust, engine_x) = (4.0e5, 30.0);
+    let vehicle = tip_force_beam(engine_x, thrust, 1.0e10, 0.02);
+    let sc = tip_scenario(0.5, 0.01, 0.01);
+    let stations = LoadStations::Given(vec![vec![0.0, 10.0, engine_x, 35.0, L]]);
+    let a = thrust / (M * L);
+    for nonlinear in [false, true] {
+        let (_, h) = if nonlinear {
+            nonlinear_loads(&vehicle, &open_loop(4), &sc, &stations)
+        } else {
+            linear_loads(&vehicle, &open_loop(4), &sc, &stations)
+        };
+        let n = |i: usize| &h.sections[i].axial;
+        // The station's cut is just forward of it: the engine plane's holds the mass ahead, M x_e.
+        let expected = [
+            0.0,
+            M * 10.0 * a,
+            M * engine_x * a,
+            M * 35.0 * a - thrust,
+            0.0,
+        ];
+        let mut worst = 0.0_f64;
+        for (i, e) in expected.iter().enumerate() {
+            for v in n(i) {
+                worst = worst.max((v - e).abs() / thrust);
+            }
+        }
+        // and at the engine plane that is T − (mass aft) a
+        assert!((expected[2] - (thrust - M * (L - engine_x) * a)).abs() < 1e-9 * thrust);
+        println!("nonlinear {nonlinear}: axial load error {worst:.2e} of T");
+        // Linear: exact (trim). Nonlinear: the thrust turns by δ − w′ ≤ 0.01 rad and the axial
+        // acceleration follows T cos(δ − w′): cos − 1 ≤ 5e-5, plus the inertia of the rotation.
+        let tol = if nonlinear { 1e-4 } else { 1e-12 };
+        assert!(worst < tol, "{worst}");
+    }
+}
+
+/// Max over the interior stations of |M − inertia relief| at the last sample, relative to F L.
+fn moment_error(h: &LoadHistory, force: f64, modal: bool) -> f64 {
+    let last = h.t.len() - 1;
+    h.sections
+        .iter()
+        .filter(|s| s.x > 0.0 && s.x < L)
+        .map(|s| {
+            let p = &s.planes[0];
+            let m = if modal {
+                p.moment_modal.as_ref().unwrap()[last]
+            } else {
+                p.moment[last]
+            };
+            (m - inertia_relief(force, s.x).1).abs() / (force * L)
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn force_summation_is_exact_with_few_modes_where_mode_displacement_converges() {
+    // Quasi-static: the lowest mode (1.4e4 rad/s) is 1400 times the actuator's 10 rad/s, so the elastic
+    // accelerations are (1/1400)² of the static deflection's; the axial load on that deflection
+    // (P-delta) is T L²/EI = 3e-7 of F L. Both bound the force summation's departure from the closed
+    // form; the mode-displacement form has in addition the static deflection of the dropped modes.
+    let thrust = 2.0e5;
+    let vehicle = tip_force_beam(L, thrust, 1.0e15, 0.05);
+    let sc = tip_scenario(1.0, 0.01, 0.02);
+    let stations = LoadStations::Given(vec![(0..=16).map(|k| k as f64 * L / 16.0).collect()]);
+    let mut rows = Vec::new();
+    for n_modes in [2, 4, 8, 16] {
+        let (r, h) = linear_loads(&vehicle, &open_loop(n_modes), &sc, &stations);
+        let force = thrust * values(&r, "gimbal").last().unwrap();
+        let (fs, md) = (
+            moment_error(&h, force, false),
+            moment_error(&h, force, true),
+        );
+        println!("{n_modes:>2} modes: |M_fs − exact| {fs:.2e}, |M_md − exact| {md:.2e} of F L");
+        rows.push((n_modes, fs, md));
+    }
+    for w in rows.windows(2) {
+        let rate = (w[0].2 / w[1].2).log2();
+        println!(
+            "mode displacement converges like n^-{rate:.2} from {} to {} modes",
+            w[0].0, w[1].0
+        );
+        assert!(w[1].2 < w[0].2, "mode displacement converges");
+    }
+    for &(_, fs, md) in &rows {
+        assert!(fs < 1e-6, "{fs}");
+        assert!(
+            md > 10.0 * fs,
+            "few modes: force summation is the more accurate ({fs} vs {md})"
+        );
+    }
+    assert!(
+        rows[0].2 > 1e-2,
+        "two modes miss a percent of the moment: {}",
+        rows[0].2
+    );
+}
+
+/// Largest relative difference of the force-summation connection forces of two runs.
+fn connection_gap(a: &LoadHistory, b: &LoadHistory) -> f64 {
+    a.connections
+        .iter()
+        .zip(&b.connections)
+        .map(|(x, y)| relative_difference(&x.planes[0].force, &y.planes[0].force))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn rigid_connection_forces_are_the_stiff_limit_of_elastic_ones() {
+    let vehicle = rv1();
+    let mut sc = vehicle.scenario.clone().unwrap();
+    sc.duration = 2.0;
+    sc.output_step = 5e-3;
+    let options = |connection| DynamicsOptions {
+        n_modes: 12,
+        connection: Some(connection),
+        ..DynamicsOptions::for_vehicle(&vehicle)
+    };
+    let stations = LoadStations::Nodes(4);
+    let (_, rigid) = linear_loads(&vehicle, &options(ConnectionKind::Rigid), &sc, &stations);
+    let mut gaps = Vec::new();
+    for scale in [1e2, 1e3, 1e4] {
+        let mut v = vehicle.clone();
+        for c in &mut v.connections {
+            c.lateral_stiffness = c.lateral_stiffness.map(|k| k * scale);
+        }
+        let (_, elastic) = linear_loads(&v, &options(ConnectionKind::Elastic), &sc, &stations);
+        let gap = connection_gap(&elastic, &rigid);
+        println!("k × {scale:.0e}: connection forces differ from the rigid ones by {gap:.2e}");
+        gaps.push(gap);
+    }
+    // Each tenfold stiffness takes the gap down tenfold (1/k), within 30 %.
+    for w in gaps.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!((ratio / 10.0 - 1.0).abs() < 0.3, "{ratio}");
+    }
+    assert!(gaps[2] < 1e-3, "{}", gaps[2]);
+}
+
+#[test]
+fn connection_spring_forces_balance_each_booster_as_the_modes_grow() {
+    // The mode-displacement forces k Δ + c Δ̇ of a booster's connections against the ones its balance
+    // (its inertia and applied forces) requires, which the force summation uses: lateral force sum.
+    let vehicle = rv1();
+    let mut sc = vehicle.scenario.clone().unwrap();
+    sc.duration = 2.0;
+    sc.output_step = 5e-3;
+    let mut mismatch = Vec::new();
+    for n_modes in [6, 12, 24] {
+        let options = DynamicsOptions {
+            n_modes,
+            connection: Some(ConnectionKind::Elastic),
+            ..DynamicsOptions::for_vehicle(&vehicle)
+        };
+        let (_, h) = linear_loads(&vehicle, &options, &sc, &LoadStations::Nodes(4));
+        let mut worst = 0.0_f64;
+        for booster in 1..3 {
+            let mine: Vec<&ConnectionLoads> = h
+                .connections
+                .iter()
+                .filter(|c| c.booster == booster)
+                .collect();
+            let sum = |f: &dyn Fn(&ConnectionLoads) -> &[f64]| -> Vec<f64> {
+                (0..h.t.len())
+                    .map(|k| mine.iter().map(|c| f(c)[k]).sum())
+                    .collect()
+            };
+            let balance = sum(&|c| &c.planes[0].force);
+            let springs = sum(&|c| c.planes[0].force_modal.as_ref().unwrap());
+            let scale = mine
+                .iter()
+                .map(|c| peak(&c.planes[0].force))
+                .fold(0.0, f64::max);
+            let diff = balance
+                .iter()
+                .zip(&springs)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            worst = worst.max(diff / scale);
+        }
+        println!(
+            "{n_modes} modes: Σ (k Δ + c Δ̇) − booster balance = {worst:.2e} of the peak force"
+        );
+        mismatch.push(worst);
+    }
+    assert!(
+        mismatch[1] < mismatch[0] && mismatch[2] < mismatch[1],
+        "{mismatch:?}"
+    );
+    assert!(mismatch[2] < 0.05, "{mismatch:?}");
+}
