@@ -3,6 +3,8 @@
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use clusterflex::dynamics::{ControlKind, DynamicsOptions, NonlinearMethod, NonlinearSettings};
+use clusterflex::dynamics::{LoadStations, DEFAULT_STATIONS_PER_BODY};
+use clusterflex::loads::{loads_files, loads_summary_json, loads_table, run_loads};
 use clusterflex::model::{parse_vehicle, ConnectionKind, Vehicle};
 use clusterflex::modes::{modes_files, modes_json, modes_table, run_modes, ModesRequest};
 use clusterflex::report::write::write_tree;
@@ -152,6 +154,14 @@ struct SimulateArgs {
     /// Simulated time, s (default: the file's scenario).
     #[arg(long)]
     duration: Option<f64>,
+    /// Recover the structural loads (docs/loads.md): the summary gains their extremes; with --out,
+    /// loads.csv, envelope.csv, load diagrams and connection-force histories.
+    #[arg(long)]
+    loads: bool,
+    /// Load stations per body with --loads: mesh nodes, evenly thinned, nose and tail included
+    /// (at least 2; default 20).
+    #[arg(long, requires = "loads")]
+    load_stations: Option<usize>,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -377,6 +387,17 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
         solver,
         duration: args.duration,
     };
+    if args.loads {
+        let stations = LoadStations::Nodes(args.load_stations.unwrap_or(DEFAULT_STATIONS_PER_BODY));
+        let run =
+            run_loads(&vehicle, &request, &stations).context("simulation with loads failed")?;
+        let table = simulation_table(&vehicle, &run.run) + &loads_table(&run.loads);
+        return args
+            .output
+            .emit(&loads_summary_json(&vehicle, &run), &table, || {
+                loads_files(&vehicle, &run)
+            });
+    }
     let run = run_simulation(&vehicle, &request).context("simulation failed")?;
     args.output.emit(
         &simulation_json(&vehicle, &run),
