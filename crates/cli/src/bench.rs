@@ -132,6 +132,43 @@ fn simulations(vehicle: &Vehicle) -> Result<()> {
             t_integrate,
             Duration::from_millis(target_ms),
         );
+        loads_overhead(&v, model, &run.scenario, solver, t_integrate)?;
     }
+    Ok(())
+}
+
+/// Issue 14's case: the same run with load recovery at 20 stations per body; the target is 1.5 times
+/// the linear run and 1.2 times the nonlinear one.
+fn loads_overhead(
+    vehicle: &Vehicle,
+    model: &clusterflex::dynamics::CoupledModel,
+    scenario: &clusterflex::model::Scenario,
+    solver: Solver,
+    without: Duration,
+) -> Result<()> {
+    use clusterflex::dynamics::{load_model, LoadStations};
+    let stations = LoadStations::Nodes(20);
+    let lm = load_model(vehicle, model, &stations)?;
+    let (name, factor) = match solver {
+        Solver::Linear => ("linear", 1.5),
+        Solver::Nonlinear(_) => ("nonlinear", 1.2),
+    };
+    let t = best_of(3, || match solver {
+        Solver::Linear => Ok(clusterflex::dynamics::simulate_linear_with_loads(
+            model, &lm, scenario,
+        )?),
+        Solver::Nonlinear(s) => Ok(clusterflex::dynamics::simulate_nonlinear_with_loads(
+            model, &lm, scenario, &s,
+        )?),
+    })?;
+    report(
+        &format!(
+            "simulate {name} with loads: {} stations, {:.0} % over the run alone",
+            lm.n_stations(),
+            (t.as_secs_f64() / without.as_secs_f64() - 1.0) * 100.0
+        ),
+        t,
+        without.mul_f64(factor),
+    );
     Ok(())
 }

@@ -20,9 +20,9 @@ mod nonlinear;
 use crate::error::DynamicsError;
 use crate::model::{CoupledModel, GAUSS_4};
 use clusterflex_model::{ConnectionKind, Vehicle};
-use clusterflex_structure::{element, eval_row, BeamModelKind, DofRow};
+use clusterflex_structure::{difference, element, eval_row, BeamModelKind, DofRow};
 
-pub(crate) use linear::linear_load_rows;
+pub(crate) use linear::linear_loads;
 pub(crate) use nonlinear::sample_loads as nonlinear_sample_loads;
 
 /// Default number of load stations per body (nose and tail included).
@@ -47,11 +47,9 @@ impl Default for LoadStations {
 }
 
 /// A body-frame force on a body: F₁ along e₁ (toward the nose), F₂ along e₂, N, applied at (A, B),
-/// m, from the structure CG along (e₁, e₂), with a pure moment C about e₃ = e₁ × e₂, N m, at body
-/// station `station` (m).
+/// m, from the structure CG along (e₁, e₂), with a pure moment C about e₃ = e₁ × e₂, N m.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct Item {
-    pub station: f64,
     pub f1: f64,
     pub f2: f64,
     pub a: f64,
@@ -59,21 +57,26 @@ pub(crate) struct Item {
     pub c: f64,
 }
 
+/// A structure point: its body, the load station bucket its forces fall into, its arm d = X_cg − X
+/// (m) and the rows of its deflection w and slope w′ over the global DOFs.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct PointRows {
+    pub body: usize,
+    pub bucket: usize,
+    pub arm: f64,
+    pub w: DofRow,
+    pub slope: DofRow,
+}
+
 /// A mass of the structure as the load recovery integrates it: a Gauss point of the distributed
 /// mass, or a concentrated mass on a node.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct MassItem {
-    /// Body station, m.
-    pub station: f64,
-    /// Arm d = X_cg − X, m.
-    pub arm: f64,
+    pub point: PointRows,
     /// Mass, kg (Gauss weight × length × mass per length for a Gauss point).
     pub mass: f64,
     /// Pitch inertia about its own centre, kg m².
     pub inertia: f64,
-    /// φᵢ, m/√kg, and dφᵢ/dX, rad/√kg, of the kept modes.
-    pub shape: Vec<f64>,
-    pub slope: Vec<f64>,
 }
 
 /// A load station with the rows its loads need.
@@ -83,10 +86,10 @@ pub(crate) struct StationData {
     /// Body station, m.
     pub x: f64,
     pub arm: f64,
-    /// φᵢ at the station (its deflection w = φ·η).
-    pub shape: Vec<f64>,
-    /// Mode-displacement rows: −EI φᵢ″ (N m per √kg m) and −(EI φᵢ″)′ (N per √kg m); `None` on a
-    /// body that does not bend.
+    /// Row of its deflection w over the global DOFs.
+    pub w: DofRow,
+    /// Mode-displacement rows over η: −EI φᵢ″ (N m per √kg m) and −(EI φᵢ″)′ (N per √kg m); `None`
+    /// on a body that does not bend.
     pub moment_modal: Option<Vec<f64>>,
     pub shear_modal: Option<Vec<f64>>,
     /// Shell radius, m.
@@ -99,15 +102,16 @@ pub(crate) struct LinkData {
     pub name: String,
     pub kind: ConnectionKind,
     pub booster: usize,
-    pub booster_x: f64,
-    pub core_x: f64,
+    /// Buckets of its booster point and its core point.
+    pub booster_bucket: usize,
+    pub core_bucket: usize,
     /// Arm of the core point, m; the pair of connection forces acts at the core point.
     pub arm: f64,
-    /// φ at the core point (its deflection B = w_c).
-    pub core_shape: Vec<f64>,
-    /// Δφ = φ_booster − φ_core and Δφ′.
-    pub relative_shape: Vec<f64>,
-    pub relative_slope: Vec<f64>,
+    /// Row of the core point's deflection (B = w_c).
+    pub core_w: DofRow,
+    /// Rows of Δ = w_booster − w_core and Δ′.
+    pub relative_w: DofRow,
+    pub relative_slope: DofRow,
     /// Lateral stiffness and damping of an elastic connection of the multi-beam model (0 otherwise).
     pub stiffness: f64,
     pub damping: f64,
@@ -134,17 +138,20 @@ pub(crate) struct BoosterBalance {
 /// Everything the load recovery precomputes from the vehicle and the coupled model.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoadModel {
-    pub(crate) masses: Vec<Vec<MassItem>>,
+    pub(crate) masses: Vec<MassItem>,
     pub(crate) stations: Vec<StationData>,
+    /// Index of every body's first station in `stations`, and one past the last body's.
+    pub(crate) first_station: Vec<usize>,
     pub(crate) links: Vec<LinkData>,
     pub(crate) balances: Vec<BoosterBalance>,
-    /// Core station of every body's nose, m.
-    pub(crate) nose_core_x: Vec<f64>,
+    /// Rows of the slosh masses' and engines' structure points and of every aerodynamic point, in
+    /// the model's order.
+    pub(crate) slosh: Vec<PointRows>,
+    pub(crate) engines: Vec<PointRows>,
+    pub(crate) aero: Vec<PointRows>,
     pub(crate) body_names: Vec<String>,
-    /// Body station where the drag acts (the structure CG on the core), m.
-    pub(crate) drag_station: f64,
-    /// Tolerance of "at the station", m.
-    pub(crate) station_tolerance: Vec<f64>,
+    /// Bucket of the drag (the structure CG on the core).
+    pub(crate) drag_bucket: usize,
 }
 
 /// Loads of one sample, flat in station and link order.
@@ -158,6 +165,65 @@ pub(crate) struct SampleLoads {
     pub link_axial: Vec<f64>,
     /// k Δ + c Δ̇ of every connection (0 for a rigid one), N.
     pub link_lateral_modal: Vec<f64>,
+}
+
+/// The histories of every quantity of [`SampleLoads`] (outer index: station or link; inner: sample),
+/// with the mode-displacement shear and moment of every station (`None` on a body that does not bend).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct LoadSeries {
+    pub axial: Vec<Vec<f64>>,
+    pub shear: Vec<Vec<f64>>,
+    pub moment: Vec<Vec<f64>>,
+    pub shear_modal: Vec<Option<Vec<f64>>>,
+    pub moment_modal: Vec<Option<Vec<f64>>>,
+    pub link_lateral: Vec<Vec<f64>>,
+    pub link_moment: Vec<Vec<f64>>,
+    pub link_axial: Vec<Vec<f64>>,
+    pub link_lateral_modal: Vec<Vec<f64>>,
+}
+
+/// Σ F₁, Σ F₂ and Σ (A F₂ − B F₁ + C) (the moment about the structure CG) of a set of items.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Totals {
+    f1: f64,
+    f2: f64,
+    moment: f64,
+}
+
+impl Totals {
+    fn add(&mut self, i: &Item) {
+        self.f1 += i.f1;
+        self.f2 += i.f2;
+        self.moment += i.a * i.f2 - i.b * i.f1 + i.c;
+    }
+    fn merge(&mut self, o: &Totals) {
+        self.f1 += o.f1;
+        self.f2 += o.f2;
+        self.moment += o.moment;
+    }
+}
+
+/// The items of one sample, summed per bucket: a bucket is a load station, and holds the forces on
+/// the part of its body between the station before it and itself (the tail's holds the rest).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Buckets(Vec<Totals>);
+
+impl Buckets {
+    pub fn new(lm: &LoadModel) -> Buckets {
+        Buckets(vec![Totals::default(); lm.stations.len()])
+    }
+    pub fn add(&mut self, bucket: usize, item: &Item) {
+        self.0[bucket].add(item);
+    }
+}
+
+/// Global DOF values u = Σ φᵢ ηᵢ of the kept modes (m or rad).
+pub(crate) fn dof_values(cm: &CoupledModel, eta: &[f64]) -> Vec<f64> {
+    let mut u = vec![0.0; cm.beam.n_dof];
+    for (mode, &x) in cm.basis.modes.iter().zip(eta) {
+        u.iter_mut().zip(&mode.shape).for_each(|(u, p)| *u += x * p);
+    }
+    u
 }
 
 /// Bending loads of one plane at one station.
@@ -353,36 +419,42 @@ pub fn load_model(
     stations: &LoadStations,
 ) -> Result<LoadModel, DynamicsError> {
     let station_lists = station_lists(cm, stations)?;
-    let nose_core_x: Vec<f64> = cm.noses.iter().map(|p| p.core_x).collect();
-    let masses = station_lists
-        .iter()
-        .enumerate()
-        .map(|(b, list)| mass_items(cm, b, list))
-        .collect();
-    let stations = station_lists
+    let mut first_station = vec![0];
+    for list in &station_lists {
+        first_station.push(first_station.last().expect("starts at 0") + list.len());
+    }
+    let stations: Vec<StationData> = station_lists
         .iter()
         .enumerate()
         .flat_map(|(b, list)| list.iter().map(move |&x| (b, x)))
         .map(|(b, x)| station_data(vehicle, cm, b, x))
         .collect();
-    let links = link_data(cm);
-    let balances = booster_balances(vehicle, cm, &links)?;
-    let core_length = *cm.beam.bodies[0].nodes.last().expect("a mesh has nodes");
-    Ok(LoadModel {
-        masses,
+    let mut lm = LoadModel {
+        masses: Vec::new(),
         stations,
-        links,
-        balances,
+        first_station,
+        links: Vec::new(),
+        balances: Vec::new(),
+        slosh: Vec::new(),
+        engines: Vec::new(),
+        aero: Vec::new(),
         body_names: cm.body_names.clone(),
-        drag_station: (cm.structure_cg_x - nose_core_x[0]).clamp(0.0, core_length),
-        nose_core_x,
-        station_tolerance: cm
-            .beam
-            .bodies
-            .iter()
-            .map(|m| 1e-9 * m.nodes.last().expect("a mesh has nodes"))
-            .collect(),
-    })
+        drag_bucket: 0,
+    };
+    lm.masses = (0..station_lists.len())
+        .flat_map(|b| mass_items(cm, &lm, b, &station_lists[b]))
+        .collect();
+    let at = |p: &crate::model::ModalPoint| {
+        lm.point_rows(cm, p.body, p.core_x - cm.noses[p.body].core_x)
+    };
+    let slosh = cm.slosh.iter().map(|s| at(&s.point)).collect();
+    let engines = cm.engines.iter().map(|e| at(&e.point)).collect();
+    let aero = cm.aero.iter().map(|a| at(&a.point)).collect();
+    (lm.slosh, lm.engines, lm.aero) = (slosh, engines, aero);
+    lm.drag_bucket = lm.bucket(0, cm.structure_cg_x - cm.noses[0].core_x);
+    lm.links = link_data(cm, &lm);
+    lm.balances = booster_balances(vehicle, cm, &lm.links)?;
+    Ok(lm)
 }
 
 fn station_lists(
@@ -436,6 +508,13 @@ fn station_lists(
                     }
                     list.sort_by(f64::total_cmp);
                     list.dedup();
+                    if list.is_empty() {
+                        return Err(DynamicsError::OptionOutOfRange {
+                            quantity: "load stations of a body",
+                            value: 0.0,
+                            allowed: "at least one".into(),
+                        });
+                    }
                     Ok(list)
                 })
                 .collect()
@@ -460,20 +539,9 @@ fn thinned(nodes: &[f64], n: usize) -> Vec<f64> {
 /// split at the load stations, so each station cuts between points), which integrate the inertia of
 /// the linear mass per length times the cubic deflection (and its square, degree 7) exactly; and
 /// the concentrated masses on the nodes.
-fn mass_items(cm: &CoupledModel, b: usize, stations: &[f64]) -> Vec<MassItem> {
+fn mass_items(cm: &CoupledModel, lm: &LoadModel, b: usize, stations: &[f64]) -> Vec<MassItem> {
     let mesh = &cm.beam.bodies[b];
     let mut items = Vec::new();
-    let mut item = |x: f64, mass: f64, inertia: f64| {
-        let (shape, slope) = cm.mode_shape(b, x);
-        items.push(MassItem {
-            station: x,
-            arm: cm.structure_cg_x - (cm.noses[b].core_x + x),
-            mass,
-            inertia,
-            shape,
-            slope,
-        });
-    };
     for (e, &[m1, m2]) in mesh.mass_per_length.iter().enumerate() {
         let (x1, x2) = (mesh.nodes[e], mesh.nodes[e + 1]);
         let mut cuts = vec![x1];
@@ -484,12 +552,20 @@ fn mass_items(cm: &CoupledModel, b: usize, stations: &[f64]) -> Vec<MassItem> {
             for &(xi, weight) in &GAUSS_4 {
                 let x = mid + half * xi;
                 let m = m1 + (m2 - m1) * (x - x1) / (x2 - x1);
-                item(x, weight * half * m, 0.0);
+                items.push(MassItem {
+                    point: lm.point_rows(cm, b, x),
+                    mass: weight * half * m,
+                    inertia: 0.0,
+                });
             }
         }
     }
     for c in &mesh.concentrated {
-        item(mesh.nodes[c.node], c.mass, c.pitch_inertia);
+        items.push(MassItem {
+            point: lm.point_rows(cm, b, mesh.nodes[c.node]),
+            mass: c.mass,
+            inertia: c.pitch_inertia,
+        });
     }
     items
 }
@@ -526,7 +602,6 @@ fn element_row(
 
 fn station_data(vehicle: &Vehicle, cm: &CoupledModel, b: usize, x: f64) -> StationData {
     let body = &vehicle.bodies[b];
-    let (shape, _) = cm.mode_shape(b, x);
     let modal = cm.beam.bodies[b].elastic.then(|| {
         let mesh = &cm.beam.bodies[b];
         let n = mesh.nodes.len();
@@ -554,21 +629,21 @@ fn station_data(vehicle: &Vehicle, cm: &CoupledModel, b: usize, x: f64) -> Stati
         body: b,
         x,
         arm: cm.structure_cg_x - (cm.noses[b].core_x + x),
-        shape,
+        w: cm.beam.point_rows(b, x).0,
         moment_modal,
         shear_modal,
         radius: body.radius_at(x),
     }
 }
 
-fn link_data(cm: &CoupledModel) -> Vec<LinkData> {
+fn link_data(cm: &CoupledModel, lm: &LoadModel) -> Vec<LinkData> {
     let multi = cm.beam.kind == BeamModelKind::Multi;
     let links = &cm.beam.connections;
     links
         .iter()
         .map(|l| {
-            let (core_shape, core_slope) = cm.mode_shape(0, l.core_x);
-            let (booster_shape, booster_slope) = cm.mode_shape(l.booster, l.booster_x);
+            let (core_w, core_slope) = cm.beam.point_rows(0, l.core_x);
+            let (booster_w, booster_slope) = cm.beam.point_rows(l.booster, l.booster_x);
             let forward_most = links
                 .iter()
                 .filter(|o| o.booster == l.booster)
@@ -584,20 +659,12 @@ fn link_data(cm: &CoupledModel) -> Vec<LinkData> {
                 name: l.name.clone(),
                 kind: l.kind,
                 booster: l.booster,
-                booster_x: l.booster_x,
-                core_x: l.core_x,
+                booster_bucket: lm.bucket(l.booster, l.booster_x),
+                core_bucket: lm.bucket(0, l.core_x - cm.noses[0].core_x),
                 arm: cm.structure_cg_x - l.core_x,
-                relative_shape: booster_shape
-                    .iter()
-                    .zip(&core_shape)
-                    .map(|(b, c)| b - c)
-                    .collect(),
-                relative_slope: booster_slope
-                    .iter()
-                    .zip(&core_slope)
-                    .map(|(b, c)| b - c)
-                    .collect(),
-                core_shape,
+                relative_w: difference(&booster_w, &core_w),
+                relative_slope: difference(&booster_slope, &core_slope),
+                core_w,
                 stiffness: if elastic { l.lateral_stiffness } else { 0.0 },
                 damping: if elastic { damping } else { 0.0 },
                 rotational_stiffness: if multi { l.rotational_stiffness } else { 0.0 },
@@ -608,9 +675,9 @@ fn link_data(cm: &CoupledModel) -> Vec<LinkData> {
 }
 
 /// Per booster: its two balance equations (lateral force, moment about the structure CG) over the
-/// unknown connection forces, and the gain of the smallest correction (lengths weighted by the booster
-/// length, so forces and moments compare) that makes the mode-displacement estimates balance. With two
-/// lateral connections at different stations the balance alone decides the forces.
+/// unknown connection forces, and the gain of the smallest correction (moments weighted by the
+/// booster length squared, so forces and moments compare) that makes the mode-displacement estimates
+/// balance. With two lateral connections at different stations the balance alone decides the forces.
 fn booster_balances(
     vehicle: &Vehicle,
     cm: &CoupledModel,
@@ -647,7 +714,7 @@ fn booster_balances(
             };
             let (s00, s01, s11) = (s(0, 0), s(0, 1), s(1, 1));
             let det = s00 * s11 - s01 * s01;
-            if !(det.abs() > 1e-12 * (s00 * s11).abs()) || n == 0 {
+            if n == 0 || det.abs() <= 1e-12 * (s00 * s11).abs() {
                 return Err(DynamicsError::ConnectionLoadsUndetermined {
                     booster: cm.body_names[b].clone(),
                 });
@@ -686,201 +753,192 @@ impl LoadModel {
         self.stations.iter().map(|s| (s.body, s.x))
     }
 
-    /// The body station of a structure point at core station `core_x` on body `b`.
-    pub(crate) fn body_station(&self, b: usize, core_x: f64) -> f64 {
-        core_x - self.nose_core_x[b]
+    /// The bucket of a force at body station `x` of body `b`: the first station aft of it (a force
+    /// at a station is just aft of the station's cut), or the tail's.
+    pub(crate) fn bucket(&self, b: usize, x: f64) -> usize {
+        let (first, end) = (self.first_station[b], self.first_station[b + 1]);
+        let stations = &self.stations[first..end];
+        let tol = 1e-9 * stations.last().map_or(1.0, |s| s.x.abs().max(1.0));
+        first
+            + stations
+                .partition_point(|st| st.x <= x + tol)
+                .min(end - first - 1)
     }
 
-    /// Adds the connection forces to the items of the boosters and the core and returns them: every
-    /// booster's balance decides its connection forces from the mode-displacement estimates
-    /// (`lateral_estimate`: k Δ + c Δ̇ on the core, N; `moment_estimate`: k_r Δw′ on the booster, N m).
-    pub(crate) fn add_connections(
-        &self,
-        items: &mut [Vec<Item>],
-        eta: &[f64],
-        lateral_estimate: &[f64],
-        moment_estimate: &[f64],
-        out: &mut SampleLoads,
-    ) {
-        let n_links = self.links.len();
-        out.link_lateral = vec![0.0; n_links];
-        out.link_moment = vec![0.0; n_links];
-        out.link_axial = vec![0.0; n_links];
+    /// The rows of a structure point at body station `x` of body `b`.
+    pub(crate) fn point_rows(&self, cm: &CoupledModel, b: usize, x: f64) -> PointRows {
+        let (w, slope) = cm.beam.point_rows(b, x);
+        PointRows {
+            body: b,
+            bucket: self.bucket(b, x),
+            arm: cm.structure_cg_x - (cm.noses[b].core_x + x),
+            w,
+            slope,
+        }
+    }
+
+    /// Every booster's connection forces from its balance and the mode-displacement estimates
+    /// (k Δ + c Δ̇ on the core, N; the rotational spring's k_r Δw′ on the booster, N m), added to the
+    /// buckets of the booster and of the core.
+    fn add_connections(&self, buckets: &mut Buckets, u: &[f64], out: &mut SampleLoads) {
         for bal in &self.balances {
-            let totals = Totals::of(&items[bal.body]);
+            let mut totals = Totals::default();
+            let (first, end) = (
+                self.first_station[bal.body],
+                self.first_station[bal.body + 1],
+            );
+            buckets.0[first..end].iter().for_each(|t| totals.merge(t));
             let axial_on_booster = -totals.f1;
             let fwd = bal
                 .links
                 .iter()
                 .copied()
                 .find(|&j| self.links[j].carries_axial);
-            let axial_offset = fwd.map_or(0.0, |j| {
-                crate::nonlinear::dot(&self.links[j].core_shape, eta)
-            });
-            let mut u: Vec<f64> = bal
+            let axial_offset = fwd.map_or(0.0, |j| eval_row(&self.links[j].core_w, u));
+            let mut unknowns: Vec<f64> = bal
                 .links
                 .iter()
-                .map(|&j| -lateral_estimate[j])
-                .chain(bal.moment_links.iter().map(|&j| moment_estimate[j]))
+                .map(|&j| -out.link_lateral_modal[j])
+                .chain(bal.moment_links.iter().map(|&j| out.link_moment[j]))
                 .collect();
-            let n = u.len();
+            let n = unknowns.len();
             let b_rhs = [-totals.f2, -totals.moment + axial_offset * axial_on_booster];
             let residual: Vec<f64> = (0..2)
-                .map(|r| b_rhs[r] - (0..n).map(|k| bal.rows[r * n + k] * u[k]).sum::<f64>())
+                .map(|r| {
+                    b_rhs[r]
+                        - (0..n)
+                            .map(|k| bal.rows[r * n + k] * unknowns[k])
+                            .sum::<f64>()
+                })
                 .collect();
-            for (k, uk) in u.iter_mut().enumerate() {
-                *uk += bal.gain[2 * k] * residual[0] + bal.gain[2 * k + 1] * residual[1];
+            for (k, x) in unknowns.iter_mut().enumerate() {
+                *x += bal.gain[2 * k] * residual[0] + bal.gain[2 * k + 1] * residual[1];
             }
             for (k, &j) in bal.links.iter().enumerate() {
                 let link = &self.links[j];
-                let axial = if Some(j) == fwd {
-                    axial_on_booster
-                } else {
-                    0.0
-                };
                 let moment = bal
                     .moment_links
                     .iter()
                     .position(|&m| m == j)
-                    .map_or(0.0, |m| u[bal.links.len() + m]);
-                let at = Item {
-                    station: link.booster_x,
-                    f1: axial,
-                    f2: u[k],
+                    .map_or(0.0, |m| unknowns[bal.links.len() + m]);
+                let on_booster = Item {
+                    f1: if Some(j) == fwd {
+                        axial_on_booster
+                    } else {
+                        0.0
+                    },
+                    f2: unknowns[k],
                     a: link.arm,
-                    b: crate::nonlinear::dot(&link.core_shape, eta),
+                    b: eval_row(&link.core_w, u),
                     c: moment,
                 };
-                items[bal.body].push(at);
-                items[0].push(Item {
-                    station: link.core_x,
-                    f1: -at.f1,
-                    f2: -at.f2,
-                    c: -at.c,
-                    ..at
-                });
-                out.link_lateral[j] = -at.f2;
-                out.link_moment[j] = -at.c;
-                out.link_axial[j] = -at.f1;
+                buckets.add(link.booster_bucket, &on_booster);
+                buckets.add(
+                    link.core_bucket,
+                    &Item {
+                        f1: -on_booster.f1,
+                        f2: -on_booster.f2,
+                        c: -on_booster.c,
+                        ..on_booster
+                    },
+                );
+                out.link_lateral[j] = -on_booster.f2;
+                out.link_moment[j] = -on_booster.c;
+                out.link_axial[j] = -on_booster.f1;
             }
         }
     }
 
-    /// Axial load, shear and moment at every station from every body's items (connections included).
-    pub(crate) fn sum_stations(&self, items: &[Vec<Item>], eta: &[f64], out: &mut SampleLoads) {
+    /// The loads of one sample from the buckets of every body's items (connections excluded), the
+    /// DOF values u and rates u̇.
+    pub(crate) fn finish(&self, mut buckets: Buckets, u: &[f64], u_rate: &[f64]) -> SampleLoads {
+        let n_links = self.links.len();
+        let mut out = SampleLoads {
+            link_lateral: vec![0.0; n_links],
+            link_axial: vec![0.0; n_links],
+            ..SampleLoads::default()
+        };
+        // Mode-displacement estimates: k Δ + c Δ̇ on the core, k_r Δw′ on the booster.
+        (out.link_lateral_modal, out.link_moment) = self
+            .links
+            .iter()
+            .map(|l| {
+                (
+                    l.stiffness * eval_row(&l.relative_w, u)
+                        + l.damping * eval_row(&l.relative_w, u_rate),
+                    l.rotational_stiffness * eval_row(&l.relative_slope, u),
+                )
+            })
+            .unzip();
+        self.add_connections(&mut buckets, u, &mut out);
         let n = self.stations.len();
         out.axial = vec![0.0; n];
         out.shear = vec![0.0; n];
         out.moment = vec![0.0; n];
-        let mut first = 0;
-        for (b, body_items) in items.iter().enumerate() {
-            let count = self.stations[first..]
-                .iter()
-                .take_while(|s| s.body == b)
-                .count();
-            let stations = &self.stations[first..first + count];
-            let tol = self.station_tolerance[b];
-            // Each item into the first station whose forward part holds it (the tail's holds all).
-            let mut buckets = vec![Totals::default(); count];
-            for item in body_items {
-                let s = stations
-                    .partition_point(|st| st.x <= item.station + tol)
-                    .min(count - 1);
-                buckets[s].add(item);
-            }
+        for b in 0..self.first_station.len() - 1 {
             let mut running = Totals::default();
-            for (k, (st, bucket)) in stations.iter().zip(&buckets).enumerate() {
-                running.f1 += bucket.f1;
-                running.f2 += bucket.f2;
-                running.moment += bucket.moment;
-                let w = crate::nonlinear::dot(&st.shape, eta);
-                out.axial[first + k] = -running.f1;
-                out.shear[first + k] = -running.f2;
-                out.moment[first + k] = -(running.moment - st.arm * running.f2 + w * running.f1);
+            for i in self.first_station[b]..self.first_station[b + 1] {
+                let st = &self.stations[i];
+                running.merge(&buckets.0[i]);
+                let w = eval_row(&st.w, u);
+                out.axial[i] = -running.f1;
+                out.shear[i] = -running.f2;
+                out.moment[i] = -(running.moment - st.arm * running.f2 + w * running.f1);
             }
-            first += count;
         }
-    }
-
-    /// The mode-displacement estimates of every connection: k Δ + c Δ̇ on the core (N) and the
-    /// rotational spring's moment k_r Δw′ on the booster (N m).
-    pub(crate) fn connection_estimates(
-        &self,
-        eta: &[f64],
-        eta_rate: &[f64],
-    ) -> (Vec<f64>, Vec<f64>) {
-        use crate::nonlinear::dot;
-        self.links
-            .iter()
-            .map(|l| {
-                (
-                    l.stiffness * dot(&l.relative_shape, eta)
-                        + l.damping * dot(&l.relative_shape, eta_rate),
-                    l.rotational_stiffness * dot(&l.relative_slope, eta),
-                )
-            })
-            .unzip()
-    }
-
-    /// The loads of one sample from the items of every body (without connections).
-    pub(crate) fn finish(
-        &self,
-        mut items: Vec<Vec<Item>>,
-        eta: &[f64],
-        eta_rate: &[f64],
-    ) -> SampleLoads {
-        let mut out = SampleLoads::default();
-        let (lateral, moment) = self.connection_estimates(eta, eta_rate);
-        self.add_connections(&mut items, eta, &lateral, &moment, &mut out);
-        out.link_lateral_modal = lateral;
-        self.sum_stations(&items, eta, &mut out);
         out
     }
 
-    /// Assembles a history from per-sample loads and the modal coordinates η of every sample.
-    pub(crate) fn history(
-        &self,
-        t: Vec<f64>,
-        samples: &[SampleLoads],
-        eta: &[Vec<f64>],
-    ) -> LoadHistory {
-        use crate::nonlinear::dot;
-        let column = |f: &dyn Fn(&SampleLoads) -> f64| samples.iter().map(f).collect::<Vec<f64>>();
-        let modal = |row: &Option<Vec<f64>>| {
-            row.as_ref()
-                .map(|r| eta.iter().map(|e| dot(r, e)).collect::<Vec<f64>>())
-        };
+    /// Assembles a history from load series.
+    pub(crate) fn history(&self, t: Vec<f64>, series: LoadSeries) -> LoadHistory {
+        let LoadSeries {
+            axial,
+            shear,
+            moment,
+            shear_modal,
+            moment_modal,
+            link_lateral,
+            link_moment,
+            link_axial,
+            link_lateral_modal,
+        } = series;
         let sections = self
             .stations
             .iter()
-            .enumerate()
-            .map(|(i, st)| SectionLoads {
-                body: st.body,
-                body_name: self.body_names[st.body].clone(),
-                x: st.x,
-                radius: st.radius,
-                axial: column(&|s| s.axial[i]),
-                planes: vec![PlaneLoads {
-                    shear: column(&|s| s.shear[i]),
-                    moment: column(&|s| s.moment[i]),
-                    shear_modal: modal(&st.shear_modal),
-                    moment_modal: modal(&st.moment_modal),
-                }],
-            })
+            .zip(axial)
+            .zip(shear.into_iter().zip(moment))
+            .zip(shear_modal.into_iter().zip(moment_modal))
+            .map(
+                |(((st, axial), (shear, moment)), (shear_modal, moment_modal))| SectionLoads {
+                    body: st.body,
+                    body_name: self.body_names[st.body].clone(),
+                    x: st.x,
+                    radius: st.radius,
+                    axial,
+                    planes: vec![PlaneLoads {
+                        shear,
+                        moment,
+                        shear_modal,
+                        moment_modal,
+                    }],
+                },
+            )
             .collect();
         let connections = self
             .links
             .iter()
-            .enumerate()
-            .map(|(j, l)| ConnectionLoads {
+            .zip(link_axial)
+            .zip(link_lateral.into_iter().zip(link_moment))
+            .zip(link_lateral_modal)
+            .map(|(((l, axial), (force, moment)), modal)| ConnectionLoads {
                 name: l.name.clone(),
                 kind: l.kind,
                 booster: l.booster,
-                axial: column(&|s| s.link_axial[j]),
+                axial,
                 planes: vec![PlaneConnectionLoads {
-                    force: column(&|s| s.link_lateral[j]),
-                    force_modal: (l.stiffness > 0.0).then(|| column(&|s| s.link_lateral_modal[j])),
-                    moment: column(&|s| s.link_moment[j]),
+                    force,
+                    force_modal: (l.stiffness > 0.0).then_some(modal),
+                    moment,
                 }],
             })
             .collect();
@@ -890,25 +948,57 @@ impl LoadModel {
             connections,
         }
     }
-}
 
-/// Σ F₁, Σ F₂ and Σ (A F₂ − B F₁ + C) (the moment about the structure CG) of a set of items.
-#[derive(Debug, Clone, Copy, Default)]
-struct Totals {
-    f1: f64,
-    f2: f64,
-    moment: f64,
-}
-
-impl Totals {
-    fn add(&mut self, i: &Item) {
-        self.f1 += i.f1;
-        self.f2 += i.f2;
-        self.moment += i.a * i.f2 - i.b * i.f1 + i.c;
-    }
-    fn of(items: &[Item]) -> Totals {
-        let mut t = Totals::default();
-        items.iter().for_each(|i| t.add(i));
-        t
+    /// Collects per-sample loads (and the modal coordinates η of each sample, for the
+    /// mode-displacement form) into series.
+    pub(crate) fn series(
+        &self,
+        samples: impl Iterator<Item = (SampleLoads, Vec<f64>)>,
+    ) -> LoadSeries {
+        let (n_s, n_l) = (self.stations.len(), self.links.len());
+        let mut s = LoadSeries {
+            axial: vec![Vec::new(); n_s],
+            shear: vec![Vec::new(); n_s],
+            moment: vec![Vec::new(); n_s],
+            shear_modal: self
+                .stations
+                .iter()
+                .map(|st| st.shear_modal.as_ref().map(|_| Vec::new()))
+                .collect(),
+            moment_modal: self
+                .stations
+                .iter()
+                .map(|st| st.moment_modal.as_ref().map(|_| Vec::new()))
+                .collect(),
+            link_lateral: vec![Vec::new(); n_l],
+            link_moment: vec![Vec::new(); n_l],
+            link_axial: vec![Vec::new(); n_l],
+            link_lateral_modal: vec![Vec::new(); n_l],
+        };
+        let push = |to: &mut [Vec<f64>], from: &[f64]| {
+            to.iter_mut().zip(from).for_each(|(t, &v)| t.push(v))
+        };
+        for (sample, eta) in samples {
+            push(&mut s.axial, &sample.axial);
+            push(&mut s.shear, &sample.shear);
+            push(&mut s.moment, &sample.moment);
+            push(&mut s.link_lateral, &sample.link_lateral);
+            push(&mut s.link_moment, &sample.link_moment);
+            push(&mut s.link_axial, &sample.link_axial);
+            push(&mut s.link_lateral_modal, &sample.link_lateral_modal);
+            for (st, (v, m)) in self
+                .stations
+                .iter()
+                .zip(s.shear_modal.iter_mut().zip(s.moment_modal.iter_mut()))
+            {
+                if let (Some(rv), Some(v), Some(rm), Some(m)) =
+                    (&st.shear_modal, v, &st.moment_modal, m)
+                {
+                    v.push(crate::nonlinear::dot(rv, &eta));
+                    m.push(crate::nonlinear::dot(rm, &eta));
+                }
+            }
+        }
+        s
     }
 }

@@ -2,7 +2,7 @@
 
 use crate::error::DynamicsError;
 use crate::linear::{cell, linear_model, slosh_names, Layout};
-use crate::loads::{linear_load_rows, nonlinear_sample_loads, LoadHistory, LoadModel, SampleLoads};
+use crate::loads::{linear_loads, nonlinear_sample_loads, LoadHistory, LoadModel};
 use crate::model::CoupledModel;
 use crate::nonlinear::{
     actuator, angle_of, dot, point_bodies, rhs, Inputs, Kinematics, NlLayout, RhsTables, Workspace,
@@ -347,7 +347,7 @@ pub fn simulate_linear_with_loads(
     scenario: &Scenario,
 ) -> Result<(TimeResponse, LoadHistory), DynamicsError> {
     let sys = linear_model(cm);
-    let rows = linear_load_rows(cm, loads, &sys);
+    let rows = linear_loads(cm, loads, &sys);
     let n_out = sys.n_outputs();
     let mut with_loads = sys.clone();
     let to_faer =
@@ -372,21 +372,7 @@ pub fn simulate_linear_with_loads(
         .extend((0..c.nrows()).map(|k| format!("load_row_{k}")));
     let (t, mut outputs) = linear_run(cm, scenario, &with_loads)?;
     let load_rows = outputs.split_off(n_out);
-    let samples: Vec<SampleLoads> = (0..t.len())
-        .map(|k| rows.sample(&load_rows.iter().map(|r| r[k]).collect::<Vec<f64>>()))
-        .collect();
-    let modal_rows: Vec<usize> = (1..=cm.n_modes)
-        .map(|k| {
-            sys.output_names
-                .iter()
-                .position(|n| *n == format!("modal_{k}"))
-                .expect("the linear model outputs every modal coordinate")
-        })
-        .collect();
-    let eta: Vec<Vec<f64>> = (0..t.len())
-        .map(|k| modal_rows.iter().map(|&r| outputs[r][k]).collect())
-        .collect();
-    let history = loads.history(t.clone(), &samples, &eta);
+    let history = loads.history(t.clone(), rows.series(loads, load_rows));
     Ok((linear_response(cm, &sys, t, outputs), history))
 }
 
@@ -511,18 +497,13 @@ pub fn simulate_nonlinear_with_loads(
     let mut workspace = Workspace::new(cm, &tables);
     let lay = NlLayout::of(cm);
     let mut dy = vec![0.0; lay.n_y()];
-    let eta_of = |y: &[f64]| y[3..3 + lay.n_modes].to_vec();
-    let samples: Vec<SampleLoads> = run
-        .t
-        .iter()
-        .zip(&run.samples)
-        .map(|(&tk, y)| {
-            rhs(cm, &tables, &mut workspace, &inputs, tk, y, &mut dy);
-            nonlinear_sample_loads(cm, loads, y, &dy, inputs.command(tk), inputs.wind(tk))
-        })
-        .collect();
-    let eta: Vec<Vec<f64>> = run.samples.iter().map(|y| eta_of(y)).collect();
-    let history = loads.history(run.t.clone(), &samples, &eta);
+    let samples = run.t.iter().zip(&run.samples).map(|(&tk, y)| {
+        rhs(cm, &tables, &mut workspace, &inputs, tk, y, &mut dy);
+        let sample = nonlinear_sample_loads(cm, loads, y, &dy, inputs.command(tk), inputs.wind(tk));
+        (sample, y[3..3 + lay.n_modes].to_vec())
+    });
+    let series = loads.series(samples);
+    let history = loads.history(run.t.clone(), series);
     Ok((nonlinear_response(cm, run, &inputs, settings), history))
 }
 

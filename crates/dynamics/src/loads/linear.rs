@@ -5,15 +5,15 @@
 //! body axis is turned by θ from the path); the axial one is a. Forces along e₁ keep their trim value
 //! (the axial perturbation is dropped, as in the model), their moment arms B the first-order offsets.
 
-use super::{Item, LoadModel, SampleLoads};
+use super::{dof_values, Buckets, Item, LoadModel, LoadSeries, PointRows, SampleLoads};
 use crate::linear::{actuator_rows, Layout};
 use crate::model::CoupledModel;
-use crate::nonlinear::dot;
 use clusterflex_lti::StateSpace;
+use clusterflex_structure::eval_row;
 use nalgebra::{DMatrix, DVector};
 
 /// One sample of the linear model: coordinates, rates, accelerations, gimbal and its acceleration,
-/// wind (m/s).
+/// wind (m/s), and the DOF values of the elastic displacement, its rate and acceleration.
 struct Motion<'a> {
     lay: Layout,
     q: &'a [f64],
@@ -22,107 +22,121 @@ struct Motion<'a> {
     delta: f64,
     delta_accel: f64,
     wind: f64,
+    u: Vec<f64>,
+    u_rate: Vec<f64>,
+    u_accel: Vec<f64>,
 }
 
 impl Motion<'_> {
-    fn eta<'b>(&self, v: &'b [f64]) -> &'b [f64] {
-        &v[2..2 + self.lay.n_modes]
-    }
     /// z̈ + d θ̈ − a θ: the body-axis lateral acceleration of the rigid motion at arm d.
     fn rigid_lateral(&self, arm: f64, a: f64) -> f64 {
         self.accel[0] + arm * self.accel[1] - a * self.q[1]
     }
+    /// (w, w′, ẅ, ẅ′) of a structure point.
+    fn at(&self, p: &PointRows) -> [f64; 4] {
+        [
+            eval_row(&p.w, &self.u),
+            eval_row(&p.slope, &self.u),
+            eval_row(&p.w, &self.u_accel),
+            eval_row(&p.slope, &self.u_accel),
+        ]
+    }
 }
 
-/// The items of every body (connections excluded).
-fn items(cm: &CoupledModel, lm: &LoadModel, m: &Motion) -> Vec<Vec<Item>> {
+/// The items of every body (connections excluded), summed into buckets.
+fn items(cm: &CoupledModel, lm: &LoadModel, m: &Motion) -> Buckets {
     let a = cm.flight.axial_acceleration;
-    let (eta, eta_accel) = (m.eta(m.q), m.eta(m.accel));
     let theta_accel = m.accel[1];
-    let mut items: Vec<Vec<Item>> = vec![Vec::new(); lm.masses.len()];
-    for (b, masses) in lm.masses.iter().enumerate() {
-        for p in masses {
-            let w = dot(&p.shape, eta);
-            let lateral = m.rigid_lateral(p.arm, a) + dot(&p.shape, eta_accel);
-            items[b].push(Item {
-                station: p.station,
-                f1: -p.mass * a,
-                f2: -p.mass * lateral,
+    let mut buckets = Buckets::new(lm);
+    for item in &lm.masses {
+        let p = &item.point;
+        let [w, _, w_accel, slope_accel] = m.at(p);
+        let lateral = m.rigid_lateral(p.arm, a) + w_accel;
+        buckets.add(
+            p.bucket,
+            &Item {
+                f1: -item.mass * a,
+                f2: -item.mass * lateral,
                 a: p.arm,
                 b: w,
-                c: -p.inertia * (theta_accel - dot(&p.slope, eta_accel)),
-            });
-        }
+                c: -item.inertia * (theta_accel - slope_accel),
+            },
+        );
     }
-    for (k, sp) in cm.slosh.iter().enumerate() {
-        let p = &sp.point;
+    for (k, (sp, p)) in cm.slosh.iter().zip(&lm.slosh).enumerate() {
         let is = m.lay.slosh(k);
-        let lateral = m.rigid_lateral(p.arm, a) + dot(&p.shape, eta_accel) + m.accel[is];
-        items[p.body].push(Item {
-            station: lm.body_station(p.body, p.core_x),
-            f1: -sp.mass * a,
-            f2: -sp.mass * lateral,
-            a: p.arm,
-            b: dot(&p.shape, eta) + m.q[is],
-            c: 0.0,
-        });
+        let [w, _, w_accel, _] = m.at(p);
+        let lateral = m.rigid_lateral(p.arm, a) + w_accel + m.accel[is];
+        buckets.add(
+            p.bucket,
+            &Item {
+                f1: -sp.mass * a,
+                f2: -sp.mass * lateral,
+                a: p.arm,
+                b: w + m.q[is],
+                c: 0.0,
+            },
+        );
     }
-    for eng in &cm.engines {
-        let p = &eng.point;
-        let station = lm.body_station(p.body, p.core_x);
-        let (w, slope) = (dot(&p.shape, eta), dot(&p.slope, eta));
+    for (eng, p) in cm.engines.iter().zip(&lm.engines) {
+        let [w, slope, w_accel, slope_accel] = m.at(p);
         let delta = if eng.gimbaled { m.delta } else { 0.0 };
-        items[p.body].push(Item {
-            station,
-            f1: eng.thrust,
-            f2: eng.thrust * (delta - slope),
-            a: p.arm,
-            b: w,
-            c: 0.0,
-        });
+        buckets.add(
+            p.bucket,
+            &Item {
+                f1: eng.thrust,
+                f2: eng.thrust * (delta - slope),
+                a: p.arm,
+                b: w,
+                c: 0.0,
+            },
+        );
         if let Some(mm) = eng.moving_mass {
             let l = mm.cg_offset;
-            let slope_accel = dot(&p.slope, eta_accel);
             let lateral =
-                m.rigid_lateral(p.arm - l, a) + dot(&p.shape, eta_accel) + l * slope_accel
-                    - l * m.delta_accel;
-            items[p.body].push(Item {
-                station,
-                f1: -mm.mass * a,
-                f2: -mm.mass * lateral,
-                a: p.arm - l,
-                b: w + l * slope - l * m.delta,
-                c: -mm.inertia_about_cg * (theta_accel + m.delta_accel - slope_accel),
-            });
+                m.rigid_lateral(p.arm - l, a) + w_accel + l * slope_accel - l * m.delta_accel;
+            buckets.add(
+                p.bucket,
+                &Item {
+                    f1: -mm.mass * a,
+                    f2: -mm.mass * lateral,
+                    a: p.arm - l,
+                    b: w + l * slope - l * m.delta,
+                    c: -mm.inertia_about_cg * (theta_accel + m.delta_accel - slope_accel),
+                },
+            );
         }
     }
     let v = cm.flight.velocity;
-    let eta_rate = m.eta(m.rate);
-    for ap in &cm.aero {
-        let p = &ap.point;
-        let w_rate = dot(&p.shape, eta_rate);
-        let alpha =
-            m.q[1] - dot(&p.slope, eta) - (m.rate[0] + p.arm * m.rate[1] + w_rate) / v + m.wind / v;
-        items[p.body].push(Item {
-            station: lm.body_station(p.body, p.core_x),
-            f1: 0.0,
-            f2: ap.normal_force_slope * alpha,
-            a: p.arm,
-            b: dot(&p.shape, eta),
-            c: 0.0,
-        });
+    for (ap, p) in cm.aero.iter().zip(&lm.aero) {
+        let (w, slope) = (eval_row(&p.w, &m.u), eval_row(&p.slope, &m.u));
+        let w_rate = eval_row(&p.w, &m.u_rate);
+        let alpha = m.q[1] - slope - (m.rate[0] + p.arm * m.rate[1] + w_rate) / v + m.wind / v;
+        buckets.add(
+            p.bucket,
+            &Item {
+                f1: 0.0,
+                f2: ap.normal_force_slope * alpha,
+                a: p.arm,
+                b: w,
+                c: 0.0,
+            },
+        );
     }
-    items[0].push(Item {
-        station: lm.drag_station,
-        f1: -cm.flight.drag,
-        ..Item::default()
-    });
-    items
+    buckets.add(
+        lm.drag_bucket,
+        &Item {
+            f1: -cm.flight.drag,
+            ..Item::default()
+        },
+    );
+    buckets
 }
 
-/// Loads as linear functions of the state x and inputs u: rows over (x, u) of the shear and moment
-/// at every station and of every connection's lateral force, moment and k Δ + c Δ̇ (in that order),
-/// and the constant axial loads of the trimmed flight.
+/// Loads as linear functions of the state x and inputs u: rows over (x, u) of, in order, the shear
+/// and moment at every station, every connection's lateral force, moment and k Δ + c Δ̇, and the
+/// mode-displacement shear and moment at every station (zero rows on a body that does not bend); and
+/// the constant axial loads of the trimmed flight.
 #[derive(Debug, Clone)]
 pub(crate) struct LinearLoadRows {
     /// n_rows × n_x and n_rows × 2.
@@ -133,18 +147,32 @@ pub(crate) struct LinearLoadRows {
 }
 
 impl LinearLoadRows {
-    /// The loads of one sample from the values of the rows.
-    pub fn sample(&self, values: &[f64]) -> SampleLoads {
-        let (n_s, n_l) = (self.trim.axial.len(), self.trim.link_axial.len());
-        let part = |first: usize, n: usize| values[first..first + n].to_vec();
-        SampleLoads {
-            axial: self.trim.axial.clone(),
-            shear: part(0, n_s),
-            moment: part(n_s, n_s),
-            link_lateral: part(2 * n_s, n_l),
-            link_moment: part(2 * n_s + n_l, n_l),
-            link_lateral_modal: part(2 * n_s + 2 * n_l, n_l),
-            link_axial: self.trim.link_axial.clone(),
+    /// The series of a run from the histories of the rows (`rows`, one per row of `c`).
+    pub fn series(&self, lm: &LoadModel, mut rows: Vec<Vec<f64>>) -> LoadSeries {
+        let n_samples = rows.first().map_or(0, |r| r.len());
+        let (n_s, n_l) = (lm.stations.len(), lm.links.len());
+        let mut take = |n: usize| rows.drain(..n).collect::<Vec<_>>();
+        let (shear, moment) = (take(n_s), take(n_s));
+        let (link_lateral, link_moment, link_lateral_modal) = (take(n_l), take(n_l), take(n_l));
+        let elastic = |k: usize| lm.stations[k].moment_modal.is_some();
+        let modal = |rows: Vec<Vec<f64>>| {
+            rows.into_iter()
+                .enumerate()
+                .map(|(k, r)| elastic(k).then_some(r))
+                .collect()
+        };
+        let (shear_modal, moment_modal) = (modal(take(n_s)), modal(take(n_s)));
+        let constant = |values: &[f64]| values.iter().map(|&v| vec![v; n_samples]).collect();
+        LoadSeries {
+            axial: constant(&self.trim.axial),
+            shear,
+            moment,
+            shear_modal,
+            moment_modal,
+            link_lateral,
+            link_moment,
+            link_axial: constant(&self.trim.link_axial),
+            link_lateral_modal,
         }
     }
 }
@@ -166,13 +194,9 @@ fn flat(s: &SampleLoads) -> Vec<f64> {
 /// The load rows of the linear model `sys` of `cm`: the loads are linear and homogeneous in (x, u)
 /// (their trim values are zero), so each column is the loads of a unit state or input, with q̈ from
 /// the model's rows and δ̈ from the actuator law.
-pub(crate) fn linear_load_rows(
-    cm: &CoupledModel,
-    lm: &LoadModel,
-    sys: &StateSpace,
-) -> LinearLoadRows {
+pub(crate) fn linear_loads(cm: &CoupledModel, lm: &LoadModel, sys: &StateSpace) -> LinearLoadRows {
     let lay = Layout::of(cm);
-    let (n_q, n_x) = (lay.n_q(), lay.n_x());
+    let (n_q, n_x, n) = (lay.n_q(), lay.n_x(), lay.n_modes);
     let act = actuator_rows(cm, &lay);
     let loads_of = |x: &DVector<f64>, u: &DVector<f64>| {
         let accel: Vec<f64> = (0..n_q)
@@ -189,18 +213,20 @@ pub(crate) fn linear_load_rows(
                 .zip(&accel)
                 .map(|(a, b)| a * b)
                 .sum::<f64>();
+        let (q, rate) = (&x.as_slice()[..n_q], &x.as_slice()[n_q..2 * n_q]);
         let motion = Motion {
             lay,
-            q: &x.as_slice()[..n_q],
-            rate: &x.as_slice()[n_q..2 * n_q],
+            q,
+            rate,
             accel: &accel,
             delta: x[lay.delta()],
             delta_accel,
             wind: u[0],
+            u: dof_values(cm, &q[2..2 + n]),
+            u_rate: dof_values(cm, &rate[2..2 + n]),
+            u_accel: dof_values(cm, &accel[2..2 + n]),
         };
-        let eta = motion.eta(motion.q).to_vec();
-        let eta_rate = motion.eta(motion.rate).to_vec();
-        lm.finish(items(cm, lm, &motion), &eta, &eta_rate)
+        lm.finish(items(cm, lm, &motion), &motion.u, &motion.u_rate)
     };
     let trim = loads_of(&DVector::zeros(n_x), &DVector::zeros(2));
     let unit = |n: usize, j: usize| DVector::from_fn(n, |i, _| if i == j { 1.0 } else { 0.0 });
@@ -211,9 +237,28 @@ pub(crate) fn linear_load_rows(
         .map(|j| flat(&loads_of(&DVector::zeros(n_x), &unit(2, j))))
         .collect();
     let n_rows = columns_u[0].len();
-    LinearLoadRows {
-        c: DMatrix::from_fn(n_rows, n_x, |i, j| columns_x[j][i]),
-        d: DMatrix::from_fn(n_rows, 2, |i, j| columns_u[j][i]),
-        trim,
+    let n_s = lm.stations.len();
+    let mut c = DMatrix::from_fn(n_rows + 2 * n_s, n_x, |i, j| {
+        if i < n_rows {
+            columns_x[j][i]
+        } else {
+            0.0
+        }
+    });
+    for (k, st) in lm.stations.iter().enumerate() {
+        if let (Some(v), Some(m)) = (&st.shear_modal, &st.moment_modal) {
+            for i in 0..n {
+                c[(n_rows + k, lay.eta(i))] = v[i];
+                c[(n_rows + n_s + k, lay.eta(i))] = m[i];
+            }
+        }
     }
+    let d = DMatrix::from_fn(n_rows + 2 * n_s, 2, |i, j| {
+        if i < n_rows {
+            columns_u[j][i]
+        } else {
+            0.0
+        }
+    });
+    LinearLoadRows { c, d, trim }
 }

@@ -1,11 +1,12 @@
 //! Load items of the nonlinear equations (docs/dynamics.md §4): the exact body-frame accelerations of
 //! every mass and the forces the right-hand side applies, at one state and its derivative.
 
-use super::{Item, LoadModel, SampleLoads};
+use super::{dof_values, Buckets, Item, LoadModel, SampleLoads};
 use crate::model::CoupledModel;
 use crate::nonlinear::{
     actuator, air_velocity, angle_of, dot, point_bodies, small_sin_cos, Kinematics,
 };
+use clusterflex_structure::eval_row;
 
 /// The rigid motion at one sample: the structure CG's acceleration in body axes (R₁, R₂), pitch rate
 /// and acceleration, and gravity per unit mass in body axes.
@@ -52,26 +53,32 @@ pub(crate) fn sample_loads(
         rate_accel: qdd[2],
         gravity: [-g * k.e1[1], -g * k.e2[1]],
     };
-    let mut items: Vec<Vec<Item>> = vec![Vec::new(); lm.masses.len()];
-    for (b, masses) in lm.masses.iter().enumerate() {
-        for p in masses {
-            let (w, w_rate) = (dot(&p.shape, eta), dot(&p.shape, eta_rate));
-            let w_accel = dot(&p.shape, eta_accel);
-            let [f1, f2] = rigid.force(p.mass, [p.arm, w], [0.0, w_rate], [0.0, w_accel]);
-            let c = if p.inertia == 0.0 {
-                0.0
-            } else {
-                -p.inertia * (rigid.rate_accel - dot(&p.slope, eta_accel))
-            };
-            items[b].push(Item {
-                station: p.station,
+    let (u, u_rate, u_accel) = (
+        dof_values(cm, eta),
+        dof_values(cm, eta_rate),
+        dof_values(cm, eta_accel),
+    );
+    let mut buckets = Buckets::new(lm);
+    for item in &lm.masses {
+        let p = &item.point;
+        let w = eval_row(&p.w, &u);
+        let (w_rate, w_accel) = (eval_row(&p.w, &u_rate), eval_row(&p.w, &u_accel));
+        let [f1, f2] = rigid.force(item.mass, [p.arm, w], [0.0, w_rate], [0.0, w_accel]);
+        let c = if item.inertia == 0.0 {
+            0.0
+        } else {
+            -item.inertia * (rigid.rate_accel - eval_row(&p.slope, &u_accel))
+        };
+        buckets.add(
+            p.bucket,
+            &Item {
                 f1,
                 f2,
                 a: p.arm,
                 b: w,
                 c,
-            });
-        }
+            },
+        );
     }
     // Slosh and moving engine masses: Ä and B̈ from their coordinates' accelerations.
     let act = actuator(cm, &k, command);
@@ -82,11 +89,12 @@ pub(crate) fn sample_loads(
         (act.command_rate_known + act.command_rate_per_gyro_accel * gyro - act.rate)
             / cm.control.time_constant
     };
-    let attached = cm.slosh.iter().map(|s| &s.point).chain(
+    let attached = lm.slosh.iter().chain(
         cm.engines
             .iter()
-            .filter(|e| e.moving_mass.is_some())
-            .map(|e| &e.point),
+            .zip(&lm.engines)
+            .filter(|(e, _)| e.moving_mass.is_some())
+            .map(|(_, p)| p),
     );
     for (p, at) in point_bodies(cm, &k, act.rate).zip(attached) {
         let slope_accel = dot(p.slope, eta_accel);
@@ -105,53 +113,60 @@ pub(crate) fn sample_loads(
         let c = p.rotary.map_or(0.0, |inertia| {
             -inertia * (rigid.rate_accel - slope_accel + delta_accel)
         });
-        items[at.body].push(Item {
-            station: lm.body_station(at.body, at.core_x),
-            f1,
-            f2,
-            a: p.a,
-            b: p.b,
-            c,
-        });
+        buckets.add(
+            at.bucket,
+            &Item {
+                f1,
+                f2,
+                a: p.a,
+                b: p.b,
+                c,
+            },
+        );
     }
     let delta = k.gimbal(cm);
-    for eng in &cm.engines {
-        let p = &eng.point;
-        let [w, wp, _, _] = k.deflection(p);
+    for (eng, p) in cm.engines.iter().zip(&lm.engines) {
+        let (w, wp) = (eval_row(&p.w, &u), eval_row(&p.slope, &u));
         let angle = if eng.gimbaled { delta } else { 0.0 } - wp;
         let (sa, ca) = small_sin_cos(angle);
-        items[p.body].push(Item {
-            station: lm.body_station(p.body, p.core_x),
-            f1: eng.thrust * ca,
-            f2: eng.thrust * sa,
-            a: p.arm,
-            b: w,
-            c: 0.0,
-        });
+        buckets.add(
+            p.bucket,
+            &Item {
+                f1: eng.thrust * ca,
+                f2: eng.thrust * sa,
+                a: p.arm,
+                b: w,
+                c: 0.0,
+            },
+        );
     }
     if !cm.aero.is_empty() {
         let air = air_velocity(cm, &k, wind);
-        for ap in &cm.aero {
-            let p = &ap.point;
-            let [w, wp, w_rate, _] = k.deflection(p);
+        for (ap, p) in cm.aero.iter().zip(&lm.aero) {
+            let (w, wp) = (eval_row(&p.w, &u), eval_row(&p.slope, &u));
+            let w_rate = eval_row(&p.w, &u_rate);
             let v1 = air[0] - rigid.rate * w;
             let v2 = air[1] + w_rate + rigid.rate * p.arm;
             let normal = ap.normal_force_slope * (angle_of(-v2, v1) - wp);
             let (s, c) = small_sin_cos(wp);
-            items[p.body].push(Item {
-                station: lm.body_station(p.body, p.core_x),
-                f1: normal * s,
-                f2: normal * c,
-                a: p.arm,
-                b: w,
-                c: 0.0,
-            });
+            buckets.add(
+                p.bucket,
+                &Item {
+                    f1: normal * s,
+                    f2: normal * c,
+                    a: p.arm,
+                    b: w,
+                    c: 0.0,
+                },
+            );
         }
     }
-    items[0].push(Item {
-        station: lm.drag_station,
-        f1: -cm.flight.drag,
-        ..Item::default()
-    });
-    lm.finish(items, eta, eta_rate)
+    buckets.add(
+        lm.drag_bucket,
+        &Item {
+            f1: -cm.flight.drag,
+            ..Item::default()
+        },
+    );
+    lm.finish(buckets, &u, &u_rate)
 }
