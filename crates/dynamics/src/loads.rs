@@ -949,27 +949,40 @@ impl LoadModel {
         }
     }
 
-    /// Collects per-sample loads (and the modal coordinates η of each sample, for the
-    /// mode-displacement form) into series.
+    /// The mode-displacement shear and moment of every station over the samples of η (`None` on a
+    /// body that does not bend).
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn modal_series(
+        &self,
+        eta: &[Vec<f64>],
+    ) -> (Vec<Option<Vec<f64>>>, Vec<Option<Vec<f64>>>) {
+        let over = |row: &Option<Vec<f64>>| {
+            row.as_ref()
+                .map(|r| eta.iter().map(|e| crate::nonlinear::dot(r, e)).collect())
+        };
+        (
+            self.stations.iter().map(|s| over(&s.shear_modal)).collect(),
+            self.stations
+                .iter()
+                .map(|s| over(&s.moment_modal))
+                .collect(),
+        )
+    }
+
+    /// Collects per-sample loads and the modal coordinates η of every sample into series.
     pub(crate) fn series(
         &self,
-        samples: impl Iterator<Item = (SampleLoads, Vec<f64>)>,
+        samples: impl Iterator<Item = SampleLoads>,
+        eta: &[Vec<f64>],
     ) -> LoadSeries {
         let (n_s, n_l) = (self.stations.len(), self.links.len());
+        let (shear_modal, moment_modal) = self.modal_series(eta);
         let mut s = LoadSeries {
             axial: vec![Vec::new(); n_s],
             shear: vec![Vec::new(); n_s],
             moment: vec![Vec::new(); n_s],
-            shear_modal: self
-                .stations
-                .iter()
-                .map(|st| st.shear_modal.as_ref().map(|_| Vec::new()))
-                .collect(),
-            moment_modal: self
-                .stations
-                .iter()
-                .map(|st| st.moment_modal.as_ref().map(|_| Vec::new()))
-                .collect(),
+            shear_modal,
+            moment_modal,
             link_lateral: vec![Vec::new(); n_l],
             link_moment: vec![Vec::new(); n_l],
             link_axial: vec![Vec::new(); n_l],
@@ -978,7 +991,7 @@ impl LoadModel {
         let push = |to: &mut [Vec<f64>], from: &[f64]| {
             to.iter_mut().zip(from).for_each(|(t, &v)| t.push(v))
         };
-        for (sample, eta) in samples {
+        for sample in samples {
             push(&mut s.axial, &sample.axial);
             push(&mut s.shear, &sample.shear);
             push(&mut s.moment, &sample.moment);
@@ -986,18 +999,6 @@ impl LoadModel {
             push(&mut s.link_moment, &sample.link_moment);
             push(&mut s.link_axial, &sample.link_axial);
             push(&mut s.link_lateral_modal, &sample.link_lateral_modal);
-            for (st, (v, m)) in self
-                .stations
-                .iter()
-                .zip(s.shear_modal.iter_mut().zip(s.moment_modal.iter_mut()))
-            {
-                if let (Some(rv), Some(v), Some(rm), Some(m)) =
-                    (&st.shear_modal, v, &st.moment_modal, m)
-                {
-                    v.push(crate::nonlinear::dot(rv, &eta));
-                    m.push(crate::nonlinear::dot(rm, &eta));
-                }
-            }
         }
         s
     }

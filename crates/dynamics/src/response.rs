@@ -372,7 +372,18 @@ pub fn simulate_linear_with_loads(
         .extend((0..c.nrows()).map(|k| format!("load_row_{k}")));
     let (t, mut outputs) = linear_run(cm, scenario, &with_loads)?;
     let load_rows = outputs.split_off(n_out);
-    let history = loads.history(t.clone(), rows.series(loads, load_rows));
+    let modal_rows: Vec<usize> = (1..=cm.n_modes)
+        .map(|k| {
+            sys.output_names
+                .iter()
+                .position(|n| *n == format!("modal_{k}"))
+                .expect("the linear model outputs every modal coordinate")
+        })
+        .collect();
+    let eta: Vec<Vec<f64>> = (0..t.len())
+        .map(|k| modal_rows.iter().map(|&r| outputs[r][k]).collect())
+        .collect();
+    let history = loads.history(t.clone(), rows.series(loads, load_rows, &eta));
     Ok((linear_response(cm, &sys, t, outputs), history))
 }
 
@@ -499,10 +510,14 @@ pub fn simulate_nonlinear_with_loads(
     let mut dy = vec![0.0; lay.n_y()];
     let samples = run.t.iter().zip(&run.samples).map(|(&tk, y)| {
         rhs(cm, &tables, &mut workspace, &inputs, tk, y, &mut dy);
-        let sample = nonlinear_sample_loads(cm, loads, y, &dy, inputs.command(tk), inputs.wind(tk));
-        (sample, y[3..3 + lay.n_modes].to_vec())
+        nonlinear_sample_loads(cm, loads, y, &dy, inputs.command(tk), inputs.wind(tk))
     });
-    let series = loads.series(samples);
+    let eta: Vec<Vec<f64>> = run
+        .samples
+        .iter()
+        .map(|y| y[3..3 + lay.n_modes].to_vec())
+        .collect();
+    let series = loads.series(samples, &eta);
     let history = loads.history(run.t.clone(), series);
     Ok((nonlinear_response(cm, run, &inputs, settings), history))
 }

@@ -134,9 +134,8 @@ fn items(cm: &CoupledModel, lm: &LoadModel, m: &Motion) -> Buckets {
 }
 
 /// Loads as linear functions of the state x and inputs u: rows over (x, u) of, in order, the shear
-/// and moment at every station, every connection's lateral force, moment and k Δ + c Δ̇, and the
-/// mode-displacement shear and moment at every station (zero rows on a body that does not bend); and
-/// the constant axial loads of the trimmed flight.
+/// and moment at every station and every connection's lateral force, moment and k Δ + c Δ̇; and the
+/// constant axial loads of the trimmed flight.
 #[derive(Debug, Clone)]
 pub(crate) struct LinearLoadRows {
     /// n_rows × n_x and n_rows × 2.
@@ -147,22 +146,16 @@ pub(crate) struct LinearLoadRows {
 }
 
 impl LinearLoadRows {
-    /// The series of a run from the histories of the rows (`rows`, one per row of `c`).
-    pub fn series(&self, lm: &LoadModel, mut rows: Vec<Vec<f64>>) -> LoadSeries {
+    /// The series of a run from the histories of the rows (`rows`, one per row of `c`) and of the
+    /// modal coordinates (`eta[k]`: η at sample k).
+    pub fn series(&self, lm: &LoadModel, mut rows: Vec<Vec<f64>>, eta: &[Vec<f64>]) -> LoadSeries {
         let n_samples = rows.first().map_or(0, |r| r.len());
         let (n_s, n_l) = (lm.stations.len(), lm.links.len());
         let mut take = |n: usize| rows.drain(..n).collect::<Vec<_>>();
         let (shear, moment) = (take(n_s), take(n_s));
         let (link_lateral, link_moment, link_lateral_modal) = (take(n_l), take(n_l), take(n_l));
-        let elastic = |k: usize| lm.stations[k].moment_modal.is_some();
-        let modal = |rows: Vec<Vec<f64>>| {
-            rows.into_iter()
-                .enumerate()
-                .map(|(k, r)| elastic(k).then_some(r))
-                .collect()
-        };
-        let (shear_modal, moment_modal) = (modal(take(n_s)), modal(take(n_s)));
         let constant = |values: &[f64]| values.iter().map(|&v| vec![v; n_samples]).collect();
+        let (shear_modal, moment_modal) = lm.modal_series(eta);
         LoadSeries {
             axial: constant(&self.trim.axial),
             shear,
@@ -237,28 +230,7 @@ pub(crate) fn linear_loads(cm: &CoupledModel, lm: &LoadModel, sys: &StateSpace) 
         .map(|j| flat(&loads_of(&DVector::zeros(n_x), &unit(2, j))))
         .collect();
     let n_rows = columns_u[0].len();
-    let n_s = lm.stations.len();
-    let mut c = DMatrix::from_fn(n_rows + 2 * n_s, n_x, |i, j| {
-        if i < n_rows {
-            columns_x[j][i]
-        } else {
-            0.0
-        }
-    });
-    for (k, st) in lm.stations.iter().enumerate() {
-        if let (Some(v), Some(m)) = (&st.shear_modal, &st.moment_modal) {
-            for i in 0..n {
-                c[(n_rows + k, lay.eta(i))] = v[i];
-                c[(n_rows + n_s + k, lay.eta(i))] = m[i];
-            }
-        }
-    }
-    let d = DMatrix::from_fn(n_rows + 2 * n_s, 2, |i, j| {
-        if i < n_rows {
-            columns_u[j][i]
-        } else {
-            0.0
-        }
-    });
+    let c = DMatrix::from_fn(n_rows, n_x, |i, j| columns_x[j][i]);
+    let d = DMatrix::from_fn(n_rows, 2, |i, j| columns_u[j][i]);
     LinearLoadRows { c, d, trim }
 }
