@@ -95,6 +95,7 @@ fn tip_force_beam(engine_x: f64, thrust: f64, ei: f64, damping: f64) -> Vehicle 
     let mut v = beam_vehicle(&body, &flight(0.0, 500.0, thrust / (M * L), damping), "");
     for s in &mut v.bodies[0].stations {
         s.bending_stiffness = ei;
+        s.radius = Some(2.0);
     }
     v
 }
@@ -155,6 +156,22 @@ fn rigid_free_free_beam_under_a_tip_force_carries_the_inertia_relief_moment() {
             }
         }
         println!("nonlinear {nonlinear}: inertia relief error V {worst_v:.2e}, M {worst_m:.2e} (of F, F L)");
+        if !nonlinear {
+            // Line load of the 2 m shell: N/(2πR) + |M|/(πR²) with N = M x a ahead of the engine.
+            let a = thrust / (M * L);
+            let mut worst_n = 0.0_f64;
+            for s in &h.sections {
+                let n_eq = s.line_load().expect("the beam has a radius");
+                for (k, &f) in force.iter().enumerate() {
+                    let axial = if s.x < L { M * s.x * a } else { 0.0 };
+                    let m = inertia_relief(f, s.x).1;
+                    let expected = axial / (2.0 * std::f64::consts::PI * 2.0)
+                        + m.abs() / (std::f64::consts::PI * 4.0);
+                    worst_n = worst_n.max((n_eq[k] - expected).abs() / (thrust / 2.0));
+                }
+            }
+            assert!(worst_n < 1e-12, "{worst_n}");
+        }
         // Exact Gauss quadrature of a quadratic load: round-off of sums of ~100 terms.
         assert!(worst_v < 1e-9 && worst_m < 1e-9, "{worst_v} {worst_m}");
         assert!(peak(&h.sections[8].planes[0].moment) > 0.1 * f_peak * L / 8.0);
@@ -352,4 +369,22 @@ fn connection_spring_forces_balance_each_booster_as_the_modes_grow() {
         "{mismatch:?}"
     );
     assert!(mismatch[2] < 0.05, "{mismatch:?}");
+}
+
+#[test]
+fn a_radius_is_given_at_every_station_of_a_body_or_at_none() {
+    let text = format!(
+        "name = \"beam\"\n[[bodies]]\nname = \"core\"\nlength = {L}\n\
+         stations = [{{ x = 0.0, m = {M}, EI = 1.0e13, radius = 1.5 }}, {{ x = {L}, m = {M}, EI = 1.0e13 }}]\n\
+         [flight]\n{}",
+        flight(0.0, 500.0, 1.0, 0.0)
+    );
+    let err = clusterflex_model::parse_vehicle(&text, "beam.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("bodies[0].stations[1].radius"), "{err}");
+    let good = text.replace(&format!("EI = 1.0e13 }}]"), "EI = 1.0e13, radius = 2.5 }]");
+    let v = clusterflex_model::parse_vehicle(&good, "beam.toml").unwrap();
+    // linear between the stations
+    assert!((v.bodies[0].radius_at(L / 2.0).unwrap() - 2.0).abs() < 1e-12);
 }
