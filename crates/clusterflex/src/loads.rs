@@ -7,7 +7,7 @@ use crate::simulate::{
 };
 use clusterflex_dynamics::{
     coupled_model, load_model, simulate_linear_with_loads, simulate_nonlinear_with_loads,
-    EnvelopeRow, Extremes, LoadHistory, LoadStations, PLANES,
+    EnvelopeRow, Extremes, LoadHistory, LoadStations, SectionLoads, PLANES,
 };
 use clusterflex_model::Vehicle;
 use clusterflex_report::figure::{figure_svg, Figure, Series, Style};
@@ -335,4 +335,220 @@ pub fn loads_files(vehicle: &Vehicle, run: &LoadsRun) -> Vec<(String, Vec<u8>)> 
             .map(|(n, s)| (n, s.into_bytes())),
     );
     files
+}
+
+/// Peak |value| over a set of sections and samples: (value, station m, time s).
+fn peak_of<'a>(
+    t: &[f64],
+    sections: impl Iterator<Item = &'a SectionLoads>,
+    pick: impl Fn(&SectionLoads) -> &[f64],
+) -> (f64, f64, f64) {
+    let mut best = (0.0, f64::NAN, f64::NAN);
+    for s in sections {
+        for (&tk, v) in t.iter().zip(pick(s)) {
+            if v.abs() > best.0 {
+                best = (v.abs(), s.x, tk);
+            }
+        }
+    }
+    best
+}
+
+/// One variant's loads in the study: label and history.
+struct VariantLoads<'a> {
+    label: &'a str,
+    key: &'a str,
+    loads: LoadHistory,
+}
+
+impl VariantLoads<'_> {
+    fn core_moment(&self) -> (f64, f64, f64) {
+        peak_of(&self.loads.t, self.loads.body_sections(0), |s| {
+            &s.planes[0].moment
+        })
+    }
+    fn booster_moment(&self) -> (f64, f64, f64) {
+        peak_of(
+            &self.loads.t,
+            self.loads.sections.iter().filter(|s| s.body > 0),
+            |s| &s.planes[0].moment,
+        )
+    }
+    fn core_shear(&self) -> (f64, f64, f64) {
+        peak_of(&self.loads.t, self.loads.body_sections(0), |s| {
+            &s.planes[0].shear
+        })
+    }
+    /// Largest |lateral force| over the connections: (value N, connection name).
+    fn connection_force(&self) -> (f64, String) {
+        self.loads
+            .connections
+            .iter()
+            .map(|c| {
+                let p = c.planes[0]
+                    .force
+                    .iter()
+                    .fold(0.0_f64, |m, v| m.max(v.abs()));
+                (p, c.name.clone())
+            })
+            .fold((0.0, String::new()), |a, b| if b.0 > a.0 { b } else { a })
+    }
+}
+
+/// The comparisons of the study's loads section: (question, baseline key, variant key).
+const LOAD_QUESTIONS: [(&str, &str, &str); 4] = [
+    (
+        "multi-beam instead of single-beam",
+        "single_rigid",
+        "multi_rigid",
+    ),
+    ("slosh on", "multi_rigid", "multi_rigid_slosh"),
+    ("elastic connections", "multi_rigid", "multi_elastic"),
+    (
+        "elastic connections, with slosh",
+        "multi_rigid_slosh",
+        "multi_elastic_slosh",
+    ),
+];
+
+/// The study's loads section: every variant (label, key, options) simulated by the linear model with
+/// loads at 20 stations per body; a table of the peak loads, the changes the paper's modelling
+/// choices make to the peak bending moments and connection forces, and the moment envelope of the
+/// core per variant.
+pub fn study_loads_section(
+    vehicle: &Vehicle,
+    variants: &[(&str, &str, clusterflex_dynamics::DynamicsOptions)],
+) -> Result<clusterflex_report::document::Section, JobError> {
+    use clusterflex_report::document::{Block, Section};
+    use rayon::prelude::*;
+    let runs = variants
+        .par_iter()
+        .map(|(label, key, options)| {
+            let request = SimulateRequest {
+                options: options.clone(),
+                solver: Solver::Linear,
+                duration: None,
+            };
+            let run = run_loads(vehicle, &request, &LoadStations::default())?;
+            Ok(VariantLoads {
+                label,
+                key,
+                loads: run.loads,
+            })
+        })
+        .collect::<Result<Vec<_>, JobError>>()?;
+    let at = |(v, x, t): (f64, f64, f64)| format!("{v:.4e} at {x:.2} m, {t:.3} s");
+    let rows = runs
+        .iter()
+        .map(|r| {
+            let (force, name) = r.connection_force();
+            vec![
+                r.label.to_string(),
+                at(r.core_moment()),
+                at(r.booster_moment()),
+                at(r.core_shear()),
+                format!("{force:.4e} ({name})"),
+            ]
+        })
+        .collect();
+    let find = |key: &str| runs.iter().find(|r| r.key == key);
+    let change = |a: f64, b: f64| {
+        if a > 0.0 {
+            format!("{:+.1} %", (b / a - 1.0) * 100.0)
+        } else {
+            "–".into()
+        }
+    };
+    let changes = LOAD_QUESTIONS
+        .iter()
+        .filter_map(|&(question, base, variant)| {
+            let (b, v) = (find(base)?, find(variant)?);
+            Some(vec![
+                question.to_string(),
+                b.label.to_string(),
+                v.label.to_string(),
+                change(b.core_moment().0, v.core_moment().0),
+                change(b.booster_moment().0, v.booster_moment().0),
+                change(b.connection_force().0, v.connection_force().0),
+            ])
+        })
+        .collect();
+    let series = runs
+        .iter()
+        .enumerate()
+        .map(|(k, r)| {
+            let env = r.loads.envelope();
+            let core: Vec<&EnvelopeRow> = env.iter().filter(|e| e.body == 0).collect();
+            Series {
+                label: r.label.to_string(),
+                x: core.iter().map(|e| e.x).collect(),
+                y: core
+                    .iter()
+                    .map(|e| e.moment[0].max.abs().max(e.moment[0].min.abs()))
+                    .collect(),
+                style: if k % 2 == 0 {
+                    Style::Solid
+                } else {
+                    Style::Dashed
+                },
+            }
+        })
+        .collect();
+    let figure = Figure {
+        title: format!(
+            "{}: peak |bending moment| along the core per variant",
+            vehicle.name
+        ),
+        x_label: "core station (m)".into(),
+        y_label: "peak |M| (N m)".into(),
+        series,
+        ..Default::default()
+    };
+    Ok(Section {
+        heading: "Loads: bending moment, shear and connection forces".to_string(),
+        blocks: vec![
+            Block::Paragraph(
+                "The paper's question in loads terms: how much do the multi-beam model, slosh and elastic connections \
+                 change the peak bending moment and the connection forces? Every variant is the linear model with the \
+                 study's modes and scenario, its loads recovered by force summation at 20 stations per body \
+                 (docs/loads.md): the pitch-plane bending moment and shear the aft part exerts on the part forward of \
+                 a station, and the lateral force each booster exerts on the core through each connection, from the \
+                 booster's balance."
+                    .to_string(),
+            ),
+            Block::Table {
+                header: [
+                    "variant",
+                    "peak |M| core (N m)",
+                    "peak |M| boosters (N m)",
+                    "peak |V| core (N)",
+                    "peak |connection force| (N)",
+                ]
+                .iter()
+                .map(|h| h.to_string())
+                .collect(),
+                rows,
+            },
+            Block::Table {
+                header: [
+                    "modelling choice",
+                    "baseline",
+                    "variant",
+                    "core moment change",
+                    "booster moment change",
+                    "connection force change",
+                ]
+                .iter()
+                .map(|h| h.to_string())
+                .collect(),
+                rows: changes,
+            },
+            Block::Figure {
+                name: "loads_core_moment".to_string(),
+                svg: figure_svg(&figure),
+                caption: "Peak |bending moment| over the run at every load station of the core, per variant."
+                    .to_string(),
+            },
+        ],
+    })
 }

@@ -224,6 +224,8 @@ pub struct StudyRun {
     pub metrics: MetricsDocument,
     /// The attitude-loop margins of the full model (multi-beam, slosh), rigid and elastic connections.
     pub margins: Vec<Section>,
+    /// The loads of every variant compared (docs/loads.md).
+    pub loads: Section,
 }
 
 fn options_of(vehicle: &Vehicle, v: &Variant) -> DynamicsOptions {
@@ -309,6 +311,11 @@ pub fn run_study(
         })
         .collect::<Result<Vec<_>, JobError>>()?;
     let metrics = metrics_document(vehicle, &runs, &modes_rigid);
+    let load_variants: Vec<_> = VARIANTS
+        .iter()
+        .map(|v| (v.label, v.key, options_of(vehicle, v)))
+        .collect();
+    let loads = crate::loads::study_loads_section(vehicle, &load_variants)?;
     Ok(StudyRun {
         modes_rigid,
         modes_elastic,
@@ -316,6 +323,7 @@ pub fn run_study(
         runs,
         metrics,
         margins,
+        loads,
     })
 }
 
@@ -620,6 +628,7 @@ pub fn study_report(vehicle: &Vehicle, study: &StudyRun) -> Report {
         sections.push(comparison_section(vehicle, spec, record, &study.runs));
     }
     sections.extend(study.margins.iter().cloned());
+    sections.push(study.loads.clone());
     Report {
         title: format!("clusterflex study: {}", vehicle.name),
         sections,
