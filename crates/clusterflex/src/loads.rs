@@ -209,6 +209,15 @@ pub fn loads_json(h: &LoadHistory) -> Value {
     json!({ "bodies": bodies, "connections": connections })
 }
 
+/// Solid and dashed lines in turn.
+fn alternate(k: usize) -> Style {
+    if k % 2 == 0 {
+        Style::Solid
+    } else {
+        Style::Dashed
+    }
+}
+
 /// The classic load diagrams, per body: moment and shear envelopes (max and min over the run) against
 /// the station; and the connection-force histories. (file name, SVG).
 pub fn load_figures(vehicle: &Vehicle, h: &LoadHistory) -> Vec<(String, String)> {
@@ -265,11 +274,7 @@ pub fn load_figures(vehicle: &Vehicle, h: &LoadHistory) -> Vec<(String, String)>
                 label: c.name.clone(),
                 x: h.t.clone(),
                 y: c.planes[0].force.clone(),
-                style: if k % 2 == 0 {
-                    Style::Solid
-                } else {
-                    Style::Dashed
-                },
+                style: alternate(k),
             })
             .collect();
         let figure = Figure {
@@ -486,11 +491,7 @@ pub fn study_loads_section(
                     .iter()
                     .map(|e| e.moment[0].max.abs().max(e.moment[0].min.abs()))
                     .collect(),
-                style: if k % 2 == 0 {
-                    Style::Solid
-                } else {
-                    Style::Dashed
-                },
+                style: alternate(k),
             }
         })
         .collect();

@@ -152,6 +152,8 @@ pub struct LoadModel {
     pub(crate) body_names: Vec<String>,
     /// Bucket of the drag (the structure CG on the core).
     pub(crate) drag_bucket: usize,
+    /// Body lengths, m.
+    pub(crate) lengths: Vec<f64>,
 }
 
 /// Loads of one sample, flat in station and link order.
@@ -209,11 +211,26 @@ impl Totals {
 pub(crate) struct Buckets(Vec<Totals>);
 
 impl Buckets {
+    /// One bucket per station, then one per body for the forces aft of its last station when that
+    /// is not the tail (they count in the body's balance, in no station's loads).
     pub fn new(lm: &LoadModel) -> Buckets {
-        Buckets(vec![Totals::default(); lm.stations.len()])
+        Buckets(vec![
+            Totals::default();
+            lm.stations.len() + lm.lengths.len()
+        ])
     }
     pub fn add(&mut self, bucket: usize, item: &Item) {
         self.0[bucket].add(item);
+    }
+    /// The axial drag −D e₁ at the structure CG, where the equations apply it.
+    pub fn add_drag(&mut self, lm: &LoadModel, drag: f64) {
+        self.add(
+            lm.drag_bucket,
+            &Item {
+                f1: -drag,
+                ..Item::default()
+            },
+        );
     }
 }
 
@@ -440,6 +457,12 @@ pub fn load_model(
         aero: Vec::new(),
         body_names: cm.body_names.clone(),
         drag_bucket: 0,
+        lengths: cm
+            .beam
+            .bodies
+            .iter()
+            .map(|m| *m.nodes.last().expect("a mesh has nodes"))
+            .collect(),
     };
     lm.masses = (0..station_lists.len())
         .flat_map(|b| mass_items(cm, &lm, b, &station_lists[b]))
@@ -754,15 +777,20 @@ impl LoadModel {
     }
 
     /// The bucket of a force at body station `x` of body `b`: the first station aft of it (a force
-    /// at a station is just aft of the station's cut), or the tail's.
+    /// at a station is just aft of the station's cut); aft of the last station, the tail's if that is
+    /// the last station, else the body's overflow bucket.
     pub(crate) fn bucket(&self, b: usize, x: f64) -> usize {
         let (first, end) = (self.first_station[b], self.first_station[b + 1]);
         let stations = &self.stations[first..end];
-        let tol = 1e-9 * stations.last().map_or(1.0, |s| s.x.abs().max(1.0));
-        first
-            + stations
-                .partition_point(|st| st.x <= x + tol)
-                .min(end - first - 1)
+        let tol = 1e-9 * self.lengths[b].max(1.0);
+        let k = stations.partition_point(|st| st.x <= x + tol);
+        if k < stations.len() {
+            first + k
+        } else if stations[stations.len() - 1].x >= self.lengths[b] - tol {
+            end - 1
+        } else {
+            self.stations.len() + b
+        }
     }
 
     /// The rows of a structure point at body station `x` of body `b`.
@@ -782,7 +810,7 @@ impl LoadModel {
     /// buckets of the booster and of the core.
     fn add_connections(&self, buckets: &mut Buckets, u: &[f64], out: &mut SampleLoads) {
         for bal in &self.balances {
-            let mut totals = Totals::default();
+            let mut totals = buckets.0[self.stations.len() + bal.body];
             let (first, end) = (
                 self.first_station[bal.body],
                 self.first_station[bal.body + 1],

@@ -6,26 +6,30 @@ use clusterflex_dynamics::*;
 use clusterflex_model::{ConnectionKind, Vehicle};
 use common::*;
 
+/// The run and its loads at `stations`, by the linear model or the nonlinear equations.
+fn loads_of(
+    nonlinear: bool,
+    vehicle: &Vehicle,
+    options: &DynamicsOptions,
+    scenario: &clusterflex_model::Scenario,
+    stations: &LoadStations,
+) -> (TimeResponse, LoadHistory) {
+    let cm = coupled_model(vehicle, options).unwrap();
+    let lm = load_model(vehicle, &cm, stations).unwrap();
+    if nonlinear {
+        simulate_nonlinear_with_loads(&cm, &lm, scenario, &NonlinearSettings::default()).unwrap()
+    } else {
+        simulate_linear_with_loads(&cm, &lm, scenario).unwrap()
+    }
+}
+
 fn linear_loads(
     vehicle: &Vehicle,
     options: &DynamicsOptions,
     scenario: &clusterflex_model::Scenario,
     stations: &LoadStations,
 ) -> (TimeResponse, LoadHistory) {
-    let cm = coupled_model(vehicle, options).unwrap();
-    let lm = load_model(vehicle, &cm, stations).unwrap();
-    simulate_linear_with_loads(&cm, &lm, scenario).unwrap()
-}
-
-fn nonlinear_loads(
-    vehicle: &Vehicle,
-    options: &DynamicsOptions,
-    scenario: &clusterflex_model::Scenario,
-    stations: &LoadStations,
-) -> (TimeResponse, LoadHistory) {
-    let cm = coupled_model(vehicle, options).unwrap();
-    let lm = load_model(vehicle, &cm, stations).unwrap();
-    simulate_nonlinear_with_loads(&cm, &lm, scenario, &NonlinearSettings::default()).unwrap()
+    loads_of(false, vehicle, options, scenario, stations)
 }
 
 /// Largest |value| over a body's stations and all samples.
@@ -68,7 +72,7 @@ fn free_ends_carry_no_load_linear_and_nonlinear() {
         };
         let stations = LoadStations::default();
         let (_, lin) = linear_loads(&vehicle, &options, &sc, &stations);
-        let (_, nl) = nonlinear_loads(&vehicle, &options, &sc, &stations);
+        let (_, nl) = loads_of(true, &vehicle, &options, &sc, &stations);
         let (r_lin, r_nl) = (free_end_residual(&lin, 3), free_end_residual(&nl, 3));
         println!("{connection:?}: free-end residual linear {r_lin:.2e}, nonlinear {r_nl:.2e}");
         // Sums of ~10³ items whose moments about the CG reach 10⁶ × the residual's scale: round-off
@@ -136,11 +140,7 @@ fn rigid_free_free_beam_under_a_tip_force_carries_the_inertia_relief_moment() {
     let sc = tip_scenario(1.0, 0.01, 0.02);
     let stations = LoadStations::Given(vec![(0..=16).map(|k| k as f64 * L / 16.0).collect()]);
     for nonlinear in [false, true] {
-        let (r, h) = if nonlinear {
-            nonlinear_loads(&vehicle, &open_loop(0), &sc, &stations)
-        } else {
-            linear_loads(&vehicle, &open_loop(0), &sc, &stations)
-        };
+        let (r, h) = loads_of(nonlinear, &vehicle, &open_loop(0), &sc, &stations);
         let gimbal = values(&r, "gimbal");
         // The tip force: T δ (linear), T sin δ (nonlinear, thrust along the turned nozzle).
         let force: Vec<f64> = gimbal
@@ -186,11 +186,7 @@ fn axial_load_is_zero_at_the_nose_and_thrust_minus_mass_ahead_times_acceleration
     let stations = LoadStations::Given(vec![vec![0.0, 10.0, engine_x, 35.0, L]]);
     let a = thrust / (M * L);
     for nonlinear in [false, true] {
-        let (_, h) = if nonlinear {
-            nonlinear_loads(&vehicle, &open_loop(4), &sc, &stations)
-        } else {
-            linear_loads(&vehicle, &open_loop(4), &sc, &stations)
-        };
+        let (_, h) = loads_of(nonlinear, &vehicle, &open_loop(4), &sc, &stations);
         let n = |i: usize| &h.sections[i].axial;
         // The station's cut is just forward of it: the engine plane's holds the mass ahead, M x_e.
         let expected = [
@@ -213,6 +209,12 @@ fn axial_load_is_zero_at_the_nose_and_thrust_minus_mass_ahead_times_acceleration
         // acceleration follows T cos(δ − w′): cos − 1 ≤ 5e-5, plus the inertia of the rotation.
         let tol = if nonlinear { 1e-4 } else { 1e-12 };
         assert!(worst < tol, "{worst}");
+        // Stations that leave out the nose and the tail cut the same way.
+        let some = LoadStations::Given(vec![vec![35.0, 10.0]]);
+        let (_, h2) = loads_of(nonlinear, &vehicle, &open_loop(4), &sc, &some);
+        for (s, e) in h2.sections.iter().zip([expected[1], expected[3]]) {
+            assert!((s.axial[0] - e).abs() < 1e-9 * thrust, "{} {e}", s.axial[0]);
+        }
     }
 }
 
@@ -383,7 +385,7 @@ fn a_radius_is_given_at_every_station_of_a_body_or_at_none() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("bodies[0].stations[1].radius"), "{err}");
-    let good = text.replace(&format!("EI = 1.0e13 }}]"), "EI = 1.0e13, radius = 2.5 }]");
+    let good = text.replace("EI = 1.0e13 }]", "EI = 1.0e13, radius = 2.5 }]");
     let v = clusterflex_model::parse_vehicle(&good, "beam.toml").unwrap();
     // linear between the stations
     assert!((v.bodies[0].radius_at(L / 2.0).unwrap() - 2.0).abs() < 1e-12);

@@ -123,13 +123,7 @@ fn items(cm: &CoupledModel, lm: &LoadModel, m: &Motion) -> Buckets {
             },
         );
     }
-    buckets.add(
-        lm.drag_bucket,
-        &Item {
-            f1: -cm.flight.drag,
-            ..Item::default()
-        },
-    );
+    buckets.add_drag(lm, cm.flight.drag);
     buckets
 }
 

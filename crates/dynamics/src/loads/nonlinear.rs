@@ -1,12 +1,39 @@
 //! Load items of the nonlinear equations (docs/dynamics.md §4): the exact body-frame accelerations of
 //! every mass and the forces the right-hand side applies, at one state and its derivative.
 
-use super::{dof_values, Buckets, Item, LoadModel, SampleLoads};
+use super::{Buckets, Item, LoadModel, SampleLoads};
 use crate::model::CoupledModel;
 use crate::nonlinear::{
     actuator, air_velocity, angle_of, dot, point_bodies, small_sin_cos, Kinematics,
 };
-use clusterflex_structure::eval_row;
+use clusterflex_structure::DofRow;
+
+/// (u, u̇, ü) of every global DOF from (η, η̇, η̈) of the kept modes.
+fn dof_motion(cm: &CoupledModel, modal: [&[f64]; 3]) -> Vec<[f64; 3]> {
+    let mut m = vec![[0.0; 3]; cm.beam.n_dof];
+    for (i, mode) in cm.basis.modes[..cm.n_modes].iter().enumerate() {
+        let c = [modal[0][i], modal[1][i], modal[2][i]];
+        for (m, &p) in m.iter_mut().zip(&mode.shape) {
+            for k in 0..3 {
+                m[k] += c[k] * p;
+            }
+        }
+    }
+    m
+}
+
+/// A row over the global DOFs applied to (u, u̇, ü) at once.
+#[inline]
+fn row_motion(row: &DofRow, motion: &[[f64; 3]]) -> [f64; 3] {
+    let mut out = [0.0; 3];
+    for &(d, c) in row {
+        let m = &motion[d];
+        for k in 0..3 {
+            out[k] += c * m[k];
+        }
+    }
+    out
+}
 
 /// The rigid motion at one sample: the structure CG's acceleration in body axes (R₁, R₂), pitch rate
 /// and acceleration, and gravity per unit mass in body axes.
@@ -53,21 +80,16 @@ pub(crate) fn sample_loads(
         rate_accel: qdd[2],
         gravity: [-g * k.e1[1], -g * k.e2[1]],
     };
-    let (u, u_rate, u_accel) = (
-        dof_values(cm, eta),
-        dof_values(cm, eta_rate),
-        dof_values(cm, eta_accel),
-    );
+    let motion = dof_motion(cm, [eta, eta_rate, eta_accel]);
     let mut buckets = Buckets::new(lm);
     for item in &lm.masses {
         let p = &item.point;
-        let w = eval_row(&p.w, &u);
-        let (w_rate, w_accel) = (eval_row(&p.w, &u_rate), eval_row(&p.w, &u_accel));
+        let [w, w_rate, w_accel] = row_motion(&p.w, &motion);
         let [f1, f2] = rigid.force(item.mass, [p.arm, w], [0.0, w_rate], [0.0, w_accel]);
         let c = if item.inertia == 0.0 {
             0.0
         } else {
-            -item.inertia * (rigid.rate_accel - eval_row(&p.slope, &u_accel))
+            -item.inertia * (rigid.rate_accel - row_motion(&p.slope, &motion)[2])
         };
         buckets.add(
             p.bucket,
@@ -126,7 +148,10 @@ pub(crate) fn sample_loads(
     }
     let delta = k.gimbal(cm);
     for (eng, p) in cm.engines.iter().zip(&lm.engines) {
-        let (w, wp) = (eval_row(&p.w, &u), eval_row(&p.slope, &u));
+        let (w, wp) = (
+            row_motion(&p.w, &motion)[0],
+            row_motion(&p.slope, &motion)[0],
+        );
         let angle = if eng.gimbaled { delta } else { 0.0 } - wp;
         let (sa, ca) = small_sin_cos(angle);
         buckets.add(
@@ -143,8 +168,8 @@ pub(crate) fn sample_loads(
     if !cm.aero.is_empty() {
         let air = air_velocity(cm, &k, wind);
         for (ap, p) in cm.aero.iter().zip(&lm.aero) {
-            let (w, wp) = (eval_row(&p.w, &u), eval_row(&p.slope, &u));
-            let w_rate = eval_row(&p.w, &u_rate);
+            let [w, w_rate, _] = row_motion(&p.w, &motion);
+            let wp = row_motion(&p.slope, &motion)[0];
             let v1 = air[0] - rigid.rate * w;
             let v2 = air[1] + w_rate + rigid.rate * p.arm;
             let normal = ap.normal_force_slope * (angle_of(-v2, v1) - wp);
@@ -161,12 +186,8 @@ pub(crate) fn sample_loads(
             );
         }
     }
-    buckets.add(
-        lm.drag_bucket,
-        &Item {
-            f1: -cm.flight.drag,
-            ..Item::default()
-        },
-    );
+    buckets.add_drag(lm, cm.flight.drag);
+    let u: Vec<f64> = motion.iter().map(|m| m[0]).collect();
+    let u_rate: Vec<f64> = motion.iter().map(|m| m[1]).collect();
     lm.finish(buckets, &u, &u_rate)
 }
