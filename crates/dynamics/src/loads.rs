@@ -977,24 +977,36 @@ impl LoadModel {
         }
     }
 
-    /// The mode-displacement shear and moment of every station over the samples of η (`None` on a
-    /// body that does not bend).
+    /// The mode-displacement shear and moment of every station over the samples of η (`eta[k]`: η at
+    /// sample k; `None` on a body that does not bend), as one matrix product.
     #[allow(clippy::type_complexity)]
     pub(crate) fn modal_series(
         &self,
         eta: &[Vec<f64>],
     ) -> (Vec<Option<Vec<f64>>>, Vec<Option<Vec<f64>>>) {
-        let over = |row: &Option<Vec<f64>>| {
-            row.as_ref()
-                .map(|r| eta.iter().map(|e| crate::nonlinear::dot(r, e)).collect())
+        let rows: Vec<&Vec<f64>> = self
+            .stations
+            .iter()
+            .flat_map(|s| s.shear_modal.iter().chain(&s.moment_modal))
+            .collect();
+        let n_modes = eta.first().map_or(0, |e| e.len());
+        let r = faer::Mat::from_fn(rows.len(), n_modes, |i, j| rows[i][j]);
+        let e = faer::Mat::from_fn(n_modes, eta.len(), |i, k| eta[k][i]);
+        let product = &r * &e;
+        let mut next = 0;
+        let mut take = |present: bool| {
+            present.then(|| {
+                next += 1;
+                (0..eta.len()).map(|k| product[(next - 1, k)]).collect()
+            })
         };
-        (
-            self.stations.iter().map(|s| over(&s.shear_modal)).collect(),
-            self.stations
-                .iter()
-                .map(|s| over(&s.moment_modal))
-                .collect(),
-        )
+        let mut shear = Vec::new();
+        let mut moment = Vec::new();
+        for s in &self.stations {
+            shear.push(take(s.shear_modal.is_some()));
+            moment.push(take(s.moment_modal.is_some()));
+        }
+        (shear, moment)
     }
 
     /// Collects per-sample loads and the modal coordinates η of every sample into series.
