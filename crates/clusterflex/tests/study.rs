@@ -80,8 +80,10 @@ fn rv1_study_produces_every_figure_table_and_valid_metrics_and_renders() {
             .clone(),
     )
     .unwrap();
-    // One inline SVG per comparison, the two mode-shape figures, and Bode and Nichols charts of two loops.
-    assert_eq!(html.matches("<svg").count(), COMPARISONS.len() + 2 + 4);
+    // One inline SVG per comparison, the two mode-shape figures, Bode and Nichols charts of two loops,
+    // and the loads section's core moment envelopes.
+    assert_eq!(html.matches("<svg").count(), COMPARISONS.len() + 2 + 4 + 1);
+    assert!(names.contains(&"figures/loads_core_moment.svg"));
     assert_eq!(study.margins.len(), 2);
     for name in [
         "margins_bode_multi_rigid_slosh",
