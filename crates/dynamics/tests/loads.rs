@@ -390,3 +390,41 @@ fn a_radius_is_given_at_every_station_of_a_body_or_at_none() {
     // linear between the stations
     assert!((v.bodies[0].radius_at(L / 2.0).unwrap() - 2.0).abs() < 1e-12);
 }
+
+#[test]
+fn free_ends_carry_no_load_with_a_moving_engine_gravity_a_filter_and_rotational_springs() {
+    // Every item the simpler runs leave out: the moving engine mass (its δ̈ and rotation), gravity
+    // (nonlinear model), a bending filter in the loop, a gimbal pulse, and rotational connection
+    // springs, whose moments are unknowns of the booster balance.
+    let mut vehicle = rv1();
+    vehicle.control.filter = Some((vec![400.0], vec![1.0, 28.0, 400.0]));
+    vehicle.bodies[0].engines[0].gimballed_mass = Some(clusterflex_model::GimballedMass {
+        mass: 2000.0,
+        inertia_about_gimbal: 3000.0,
+        cg_offset: 1.0,
+    });
+    for c in &mut vehicle.connections {
+        c.rotational_stiffness = 5.0e8;
+    }
+    let options = DynamicsOptions {
+        n_modes: 8,
+        gravity: true,
+        connection: Some(ConnectionKind::Elastic),
+        ..DynamicsOptions::for_vehicle(&vehicle)
+    };
+    let mut sc = scenario(2.0, 0.005, gust(5.0, 0.2, 1.0));
+    sc.gimbal_pulse = Some((1.0, 0.2, 1e-3));
+    for nonlinear in [false, true] {
+        let (_, h) = loads_of(nonlinear, &vehicle, &options, &sc, &LoadStations::Nodes(8));
+        let r = free_end_residual(&h, 3);
+        println!("nonlinear {nonlinear}: free-end residual {r:.2e}");
+        // As in the plain runs: round-off of the item sums.
+        assert!(r < 1e-10, "{r}");
+        let moment = h
+            .connections
+            .iter()
+            .map(|c| peak(&c.planes[0].moment))
+            .fold(0.0, f64::max);
+        assert!(moment > 0.0, "the rotational springs carry moment");
+    }
+}
