@@ -105,13 +105,7 @@ fn actuator_limits_hold_in_the_nonlinear_model() {
 #[test]
 fn bending_filter_and_tail_wags_dog_are_the_same_in_both_models() {
     // A second-order low-pass bending filter and a moving engine mass on the core engine.
-    let mut vehicle = rv1();
-    vehicle.control.filter = Some((vec![400.0], vec![1.0, 28.0, 400.0]));
-    vehicle.bodies[0].engines[0].gimballed_mass = Some(clusterflex_model::GimballedMass {
-        mass: 2000.0,
-        inertia_about_gimbal: 3000.0,
-        cg_offset: 1.0,
-    });
+    let vehicle = rv1_filtered_with_engine_mass();
     let options = DynamicsOptions {
         n_modes: 4,
         ..DynamicsOptions::for_vehicle(&vehicle)

@@ -396,13 +396,7 @@ fn free_ends_carry_no_load_with_a_moving_engine_gravity_a_filter_and_rotational_
     // Every item the simpler runs leave out: the moving engine mass (its δ̈ and rotation), gravity
     // (nonlinear model), a bending filter in the loop, a gimbal pulse, and rotational connection
     // springs, whose moments are unknowns of the booster balance.
-    let mut vehicle = rv1();
-    vehicle.control.filter = Some((vec![400.0], vec![1.0, 28.0, 400.0]));
-    vehicle.bodies[0].engines[0].gimballed_mass = Some(clusterflex_model::GimballedMass {
-        mass: 2000.0,
-        inertia_about_gimbal: 3000.0,
-        cg_offset: 1.0,
-    });
+    let mut vehicle = rv1_filtered_with_engine_mass();
     for c in &mut vehicle.connections {
         c.rotational_stiffness = 5.0e8;
     }

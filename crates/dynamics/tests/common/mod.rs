@@ -68,6 +68,19 @@ pub fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
     diff / peak(b)
 }
 
+/// RV-1 with a second-order low-pass bending filter in the loop and a moving engine mass on the core
+/// engine (tail-wags-dog).
+pub fn rv1_filtered_with_engine_mass() -> Vehicle {
+    let mut vehicle = rv1();
+    vehicle.control.filter = Some((vec![400.0], vec![1.0, 28.0, 400.0]));
+    vehicle.bodies[0].engines[0].gimballed_mass = Some(clusterflex_model::GimballedMass {
+        mass: 2000.0,
+        inertia_about_gimbal: 3000.0,
+        cg_offset: 1.0,
+    });
+    vehicle
+}
+
 /// Complex poles of a linear model, (re, im), sorted by imaginary part then real part.
 pub fn sorted_poles(sys: &clusterflex_lti::StateSpace) -> Vec<(f64, f64)> {
     let mut p: Vec<(f64, f64)> = clusterflex_lti::poles(sys)
