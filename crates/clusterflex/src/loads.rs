@@ -400,6 +400,67 @@ impl VariantLoads<'_> {
     }
 }
 
+/// The envelope over the variants: per body the largest |M| and |V|, per connection the largest
+/// |lateral force|, with the variant that gives it (table rows).
+fn variant_envelope(vehicle: &Vehicle, runs: &[VariantLoads]) -> Vec<Vec<String>> {
+    let mut rows = Vec::new();
+    let largest = |f: &dyn Fn(&VariantLoads) -> (f64, String)| {
+        runs.iter()
+            .map(|r| (f(r), r.label))
+            .fold(((0.0, String::new()), ""), |a, b| {
+                if b.0 .0 > a.0 .0 {
+                    b
+                } else {
+                    a
+                }
+            })
+    };
+    for (b, body) in vehicle.bodies.iter().enumerate() {
+        for (what, unit, pick) in [
+            (
+                "|M|",
+                "N m",
+                (|s: &SectionLoads| s.planes[0].moment.as_slice()) as fn(&SectionLoads) -> &[f64],
+            ),
+            ("|V|", "N", |s: &SectionLoads| s.planes[0].shear.as_slice()),
+        ] {
+            let ((value, at), label) = largest(&|r| {
+                let (v, x, t) = peak_of(&r.loads.t, r.loads.body_sections(b), pick);
+                (v, format!("at {x:.2} m, {t:.3} s"))
+            });
+            rows.push(vec![
+                body.name.clone(),
+                format!("{what} ({unit})"),
+                format!("{value:.4e} {at}"),
+                label.to_string(),
+            ]);
+        }
+    }
+    let names: Vec<String> = runs
+        .first()
+        .map(|r| r.loads.connections.iter().map(|c| c.name.clone()).collect())
+        .unwrap_or_default();
+    for (j, name) in names.iter().enumerate() {
+        let ((value, _), label) = largest(&|r| {
+            let c = &r.loads.connections[j];
+            (
+                c.planes[0]
+                    .force
+                    .iter()
+                    .fold(0.0_f64, |m, v| m.max(v.abs())),
+                String::new(),
+            )
+        });
+        rows.push(vec![
+            format!("connection {name}"),
+            "|lateral force| (N)".to_string(),
+            format!("{value:.4e}"),
+            label.to_string(),
+        ]);
+    }
+    rows
+}
+
 /// The comparisons of the study's loads section: (question, baseline key, variant key).
 const LOAD_QUESTIONS: [(&str, &str, &str); 4] = [
     (
@@ -495,6 +556,7 @@ pub fn study_loads_section(
             }
         })
         .collect();
+    let envelope_rows = variant_envelope(vehicle, &runs);
     let figure = Figure {
         title: format!(
             "{}: peak |bending moment| along the core per variant",
@@ -543,6 +605,18 @@ pub fn study_loads_section(
                 .map(|h| h.to_string())
                 .collect(),
                 rows: changes,
+            },
+            Block::Paragraph(
+                "The envelope over the variants: the largest load of each kind on each body (or in each \
+                 connection) over every variant, where and when, and the variant that gives it."
+                    .to_string(),
+            ),
+            Block::Table {
+                header: ["body or connection", "load", "envelope", "driven by"]
+                    .iter()
+                    .map(|h| h.to_string())
+                    .collect(),
+                rows: envelope_rows,
             },
             Block::Figure {
                 name: "loads_core_moment".to_string(),
