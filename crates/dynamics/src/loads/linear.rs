@@ -1,0 +1,230 @@
+//! Load items of the linear model (docs/dynamics.md §5, first order about the trimmed flight), and the
+//! load rows over the state and inputs (the load transformation matrix).
+//!
+//! In body axes the lateral acceleration of a point whose n-displacement is g·q is g·q̈ − a θ (the
+//! body axis is turned by θ from the path); the axial one is a. Forces along e₁ keep their trim value
+//! (the axial perturbation is dropped, as in the model), their moment arms B the first-order offsets.
+
+use super::{dof_values, Buckets, Item, LoadModel, LoadSeries, PointRows, SampleLoads};
+use crate::linear::{actuator_rows, Layout};
+use crate::model::CoupledModel;
+use clusterflex_lti::StateSpace;
+use clusterflex_structure::eval_row;
+use nalgebra::{DMatrix, DVector};
+
+/// One sample of the linear model: coordinates, rates, accelerations, gimbal and its acceleration,
+/// wind (m/s), and the DOF values of the elastic displacement, its rate and acceleration.
+struct Motion<'a> {
+    lay: Layout,
+    q: &'a [f64],
+    rate: &'a [f64],
+    accel: &'a [f64],
+    delta: f64,
+    delta_accel: f64,
+    wind: f64,
+    u: Vec<f64>,
+    u_rate: Vec<f64>,
+    u_accel: Vec<f64>,
+}
+
+impl Motion<'_> {
+    /// z̈ + d θ̈ − a θ: the body-axis lateral acceleration of the rigid motion at arm d.
+    fn rigid_lateral(&self, arm: f64, a: f64) -> f64 {
+        self.accel[0] + arm * self.accel[1] - a * self.q[1]
+    }
+    /// (w, w′, ẅ, ẅ′) of a structure point.
+    fn at(&self, p: &PointRows) -> [f64; 4] {
+        [
+            eval_row(&p.w, &self.u),
+            eval_row(&p.slope, &self.u),
+            eval_row(&p.w, &self.u_accel),
+            eval_row(&p.slope, &self.u_accel),
+        ]
+    }
+}
+
+/// The items of every body (connections excluded), summed into buckets.
+fn items(cm: &CoupledModel, lm: &LoadModel, m: &Motion) -> Buckets {
+    let a = cm.flight.axial_acceleration;
+    let theta_accel = m.accel[1];
+    let mut buckets = Buckets::new(lm);
+    for item in &lm.masses {
+        let p = &item.point;
+        let [w, _, w_accel, slope_accel] = m.at(p);
+        let lateral = m.rigid_lateral(p.arm, a) + w_accel;
+        buckets.add(
+            p.bucket,
+            &Item {
+                f1: -item.mass * a,
+                f2: -item.mass * lateral,
+                a: p.arm,
+                b: w,
+                c: -item.inertia * (theta_accel - slope_accel),
+            },
+        );
+    }
+    for (k, (sp, p)) in cm.slosh.iter().zip(&lm.slosh).enumerate() {
+        let is = m.lay.slosh(k);
+        let [w, _, w_accel, _] = m.at(p);
+        let lateral = m.rigid_lateral(p.arm, a) + w_accel + m.accel[is];
+        buckets.add(
+            p.bucket,
+            &Item {
+                f1: -sp.mass * a,
+                f2: -sp.mass * lateral,
+                a: p.arm,
+                b: w + m.q[is],
+                c: 0.0,
+            },
+        );
+    }
+    for (eng, p) in cm.engines.iter().zip(&lm.engines) {
+        let [w, slope, w_accel, slope_accel] = m.at(p);
+        let delta = if eng.gimbaled { m.delta } else { 0.0 };
+        buckets.add(
+            p.bucket,
+            &Item {
+                f1: eng.thrust,
+                f2: eng.thrust * (delta - slope),
+                a: p.arm,
+                b: w,
+                c: 0.0,
+            },
+        );
+        if let Some(mm) = eng.moving_mass {
+            let l = mm.cg_offset;
+            let lateral =
+                m.rigid_lateral(p.arm - l, a) + w_accel + l * slope_accel - l * m.delta_accel;
+            buckets.add(
+                p.bucket,
+                &Item {
+                    f1: -mm.mass * a,
+                    f2: -mm.mass * lateral,
+                    a: p.arm - l,
+                    b: w + l * slope - l * m.delta,
+                    c: -mm.inertia_about_cg * (theta_accel + m.delta_accel - slope_accel),
+                },
+            );
+        }
+    }
+    let v = cm.flight.velocity;
+    for (ap, p) in cm.aero.iter().zip(&lm.aero) {
+        let (w, slope) = (eval_row(&p.w, &m.u), eval_row(&p.slope, &m.u));
+        let w_rate = eval_row(&p.w, &m.u_rate);
+        let alpha = m.q[1] - slope - (m.rate[0] + p.arm * m.rate[1] + w_rate) / v + m.wind / v;
+        buckets.add(
+            p.bucket,
+            &Item {
+                f1: 0.0,
+                f2: ap.normal_force_slope * alpha,
+                a: p.arm,
+                b: w,
+                c: 0.0,
+            },
+        );
+    }
+    buckets.add_drag(lm, cm.flight.drag);
+    buckets
+}
+
+/// Loads as linear functions of the state x and inputs u: rows over (x, u) of, in order, the shear
+/// and moment at every station and every connection's lateral force, moment and k Δ + c Δ̇; and the
+/// constant axial loads of the trimmed flight.
+#[derive(Debug, Clone)]
+pub(crate) struct LinearLoadRows {
+    /// n_rows × n_x and n_rows × 2.
+    pub c: DMatrix<f64>,
+    pub d: DMatrix<f64>,
+    /// Axial load at every station and axial connection force, N (constant in the linear model).
+    pub trim: SampleLoads,
+}
+
+impl LinearLoadRows {
+    /// The series of a run from the histories of the rows (`rows`, one per row of `c`) and of the
+    /// modal coordinates (`eta[k]`: η at sample k).
+    pub fn series(&self, lm: &LoadModel, mut rows: Vec<Vec<f64>>, eta: &[Vec<f64>]) -> LoadSeries {
+        let n_samples = rows.first().map_or(0, |r| r.len());
+        let (n_s, n_l) = (lm.stations.len(), lm.links.len());
+        let mut take = |n: usize| rows.drain(..n).collect::<Vec<_>>();
+        let (shear, moment) = (take(n_s), take(n_s));
+        let (link_lateral, link_moment, link_lateral_modal) = (take(n_l), take(n_l), take(n_l));
+        let constant = |values: &[f64]| values.iter().map(|&v| vec![v; n_samples]).collect();
+        let (shear_modal, moment_modal) = lm.modal_series(eta);
+        LoadSeries {
+            axial: constant(&self.trim.axial),
+            shear,
+            moment,
+            shear_modal,
+            moment_modal,
+            link_lateral,
+            link_moment,
+            link_axial: constant(&self.trim.link_axial),
+            link_lateral_modal,
+        }
+    }
+}
+
+fn flat(s: &SampleLoads) -> Vec<f64> {
+    [
+        &s.shear,
+        &s.moment,
+        &s.link_lateral,
+        &s.link_moment,
+        &s.link_lateral_modal,
+    ]
+    .into_iter()
+    .flatten()
+    .copied()
+    .collect()
+}
+
+/// The load rows of the linear model `sys` of `cm`: the loads are linear and homogeneous in (x, u)
+/// (their trim values are zero), so each column is the loads of a unit state or input, with q̈ from
+/// the model's rows and δ̈ from the actuator law.
+pub(crate) fn linear_loads(cm: &CoupledModel, lm: &LoadModel, sys: &StateSpace) -> LinearLoadRows {
+    let lay = Layout::of(cm);
+    let (n_q, n_x, n) = (lay.n_q(), lay.n_x(), lay.n_modes);
+    let act = actuator_rows(cm, &lay);
+    let loads_of = |x: &DVector<f64>, u: &DVector<f64>| {
+        let accel: Vec<f64> = (0..n_q)
+            .map(|i| {
+                (0..n_x).map(|j| sys.a[(n_q + i, j)] * x[j]).sum::<f64>()
+                    + (0..2).map(|j| sys.b[(n_q + i, j)] * u[j]).sum::<f64>()
+            })
+            .collect();
+        let delta_accel = act.accel_x.dot(x)
+            + act.accel_u.dot(u)
+            + act
+                .accel_qdd
+                .iter()
+                .zip(&accel)
+                .map(|(a, b)| a * b)
+                .sum::<f64>();
+        let (q, rate) = (&x.as_slice()[..n_q], &x.as_slice()[n_q..2 * n_q]);
+        let motion = Motion {
+            lay,
+            q,
+            rate,
+            accel: &accel,
+            delta: x[lay.delta()],
+            delta_accel,
+            wind: u[0],
+            u: dof_values(cm, &q[2..2 + n]),
+            u_rate: dof_values(cm, &rate[2..2 + n]),
+            u_accel: dof_values(cm, &accel[2..2 + n]),
+        };
+        lm.finish(items(cm, lm, &motion), &motion.u, &motion.u_rate)
+    };
+    let trim = loads_of(&DVector::zeros(n_x), &DVector::zeros(2));
+    let unit = |n: usize, j: usize| DVector::from_fn(n, |i, _| if i == j { 1.0 } else { 0.0 });
+    let columns_x: Vec<Vec<f64>> = (0..n_x)
+        .map(|j| flat(&loads_of(&unit(n_x, j), &DVector::zeros(2))))
+        .collect();
+    let columns_u: Vec<Vec<f64>> = (0..2)
+        .map(|j| flat(&loads_of(&DVector::zeros(n_x), &unit(2, j))))
+        .collect();
+    let n_rows = columns_u[0].len();
+    let c = DMatrix::from_fn(n_rows, n_x, |i, j| columns_x[j][i]);
+    let d = DMatrix::from_fn(n_rows, 2, |i, j| columns_u[j][i]);
+    LinearLoadRows { c, d, trim }
+}
