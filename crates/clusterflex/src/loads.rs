@@ -477,25 +477,26 @@ const LOAD_QUESTIONS: [(&str, &str, &str); 4] = [
     ),
 ];
 
-/// The study's loads section: every variant (label, key, options) simulated by the linear model with
-/// loads at 20 stations per body; a table of the peak loads, the changes the paper's modelling
-/// choices make to the peak bending moments and connection forces, and the moment envelope of the
-/// core per variant.
+/// The study's loads section: every variant (label, key, its vehicle, options) simulated by the
+/// linear model over the study's `duration` (s) with loads at 20 stations per body; a table of the
+/// peak loads, the changes the paper's modelling choices make to the peak bending moments and
+/// connection forces, and the moment envelope of the core per variant.
 pub fn study_loads_section(
     vehicle: &Vehicle,
-    variants: &[(&str, &str, clusterflex_dynamics::DynamicsOptions)],
+    variants: &[(&str, &str, Vehicle, clusterflex_dynamics::DynamicsOptions)],
+    duration: f64,
 ) -> Result<clusterflex_report::document::Section, JobError> {
     use clusterflex_report::document::{Block, Section};
     use rayon::prelude::*;
     let runs = variants
         .par_iter()
-        .map(|(label, key, options)| {
+        .map(|(label, key, variant_vehicle, options)| {
             let request = SimulateRequest {
                 options: options.clone(),
                 solver: Solver::Linear,
-                duration: None,
+                duration: Some(duration),
             };
-            let run = run_loads(vehicle, &request, &LoadStations::default())?;
+            let run = run_loads(variant_vehicle, &request, &LoadStations::default())?;
             Ok(VariantLoads {
                 label,
                 key,

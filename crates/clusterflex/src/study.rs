@@ -419,9 +419,12 @@ pub fn run_study(
     let metrics = metrics_document(vehicle, &runs, &modes_rigid);
     let load_variants: Vec<_> = VARIANTS
         .iter()
-        .map(|v| (v.label, v.key, options_of(vehicle, v)))
+        .map(|v| {
+            let (variant_vehicle, options) = variant_setup(vehicle, v);
+            (v.label, v.key, variant_vehicle, options)
+        })
         .collect();
-    let loads = crate::loads::study_loads_section(vehicle, &load_variants)?;
+    let loads = crate::loads::study_loads_section(vehicle, &load_variants, duration.duration)?;
     Ok(StudyRun {
         duration,
         modes_rigid,
