@@ -6,9 +6,11 @@ use clusterflex_dynamics::{
 };
 use clusterflex_model::{Scenario, Vehicle};
 use clusterflex_report::figure::{figure_svg, Figure, Series, Style};
-use clusterflex_report::metrics::{signal_metrics, SignalMetrics};
+use clusterflex_report::metrics::{signal_metrics_above, SignalMetrics, NEGLIGIBLE_FRACTION};
 use clusterflex_report::table::csv_table;
+use rayon::prelude::*;
 use serde_json::{json, Value};
+use std::sync::OnceLock;
 
 /// Which solver integrates the coupled equations.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,6 +74,30 @@ pub struct SimulationRun {
     pub scenario: Scenario,
     /// The response.
     pub response: TimeResponse,
+    /// [`SimulationRun::channel_metrics`], computed on first use.
+    metrics: OnceLock<Vec<ChannelMetrics>>,
+}
+
+/// An output's name, unit and metrics.
+pub type ChannelMetrics = (String, String, SignalMetrics);
+
+impl SimulationRun {
+    /// A finished simulation of `model` over `scenario`.
+    pub fn new(model: CoupledModel, scenario: Scenario, response: TimeResponse) -> Self {
+        SimulationRun {
+            model,
+            scenario,
+            response,
+            metrics: OnceLock::new(),
+        }
+    }
+
+    /// Metrics of every channel, in channel order, computed once (in parallel over the channels)
+    /// however many summaries ask. A channel whose peak-to-peak is below [`NEGLIGIBLE_FRACTION`]
+    /// of the largest among the channels of its unit is rounding noise: no dominant frequency.
+    pub fn channel_metrics(&self) -> &[ChannelMetrics] {
+        self.metrics.get_or_init(|| channel_metrics(&self.response))
+    }
 }
 
 /// The vehicle's scenario with the request's duration, checked.
@@ -102,20 +128,35 @@ pub fn run_simulation(
         Solver::Linear => simulate_linear(&model, &scenario)?,
         Solver::Nonlinear(settings) => simulate_nonlinear(&model, &scenario, &settings)?,
     };
-    Ok(SimulationRun {
-        model,
-        scenario,
-        response,
-    })
+    Ok(SimulationRun::new(model, scenario, response))
 }
 
-/// Metrics of every channel, in channel order: (name, unit, metrics).
-pub fn channel_metrics(response: &TimeResponse) -> Vec<(String, String, SignalMetrics)> {
-    response
+/// Metrics of every channel, in channel order, with the negligible floor of its unit.
+fn channel_metrics(response: &TimeResponse) -> Vec<ChannelMetrics> {
+    let peak_to_peak = |values: &[f64]| {
+        let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+        max - min
+    };
+    let ranges: Vec<f64> = response
         .channels
         .iter()
+        .map(|c| peak_to_peak(&c.values))
+        .collect();
+    let floor = |unit: &str| {
+        let largest = response
+            .channels
+            .iter()
+            .zip(&ranges)
+            .filter(|(c, _)| c.unit == unit)
+            .fold(0.0, |m: f64, (_, r)| m.max(*r));
+        NEGLIGIBLE_FRACTION * largest
+    };
+    response
+        .channels
+        .par_iter()
         .filter_map(|c| {
-            signal_metrics(&response.t, &c.values)
+            signal_metrics_above(&response.t, &c.values, floor(&c.unit))
                 .ok()
                 .map(|m| (c.name.clone(), c.unit.clone(), m))
         })
@@ -124,8 +165,9 @@ pub fn channel_metrics(response: &TimeResponse) -> Vec<(String, String, SignalMe
 
 /// The `--json` summary: solver statistics and max, min, peak-to-peak and dominant frequency per output.
 pub fn simulation_json(vehicle: &Vehicle, run: &SimulationRun) -> Value {
-    let outputs: Vec<Value> = channel_metrics(&run.response)
-        .into_iter()
+    let outputs: Vec<Value> = run
+        .channel_metrics()
+        .iter()
         .map(|(name, unit, m)| {
             json!({
                 "output": name,
@@ -134,6 +176,7 @@ pub fn simulation_json(vehicle: &Vehicle, run: &SimulationRun) -> Value {
                 "min": m.min,
                 "peak_to_peak": m.peak_to_peak,
                 "dominant_frequency_hz": m.dominant_frequency_hz,
+                "envelope_growing": m.envelope_growing,
             })
         })
         .collect();
@@ -257,11 +300,12 @@ pub fn simulation_files(vehicle: &Vehicle, run: &SimulationRun) -> Vec<(String, 
     files
 }
 
-/// A plain-text summary: solver statistics and one row of metrics per output.
+/// A plain-text summary: solver statistics and one row of metrics per output (`growing`: the
+/// envelope is still growing at the end of the record; `–`: no oscillation or under two periods).
 pub fn simulation_table(vehicle: &Vehicle, run: &SimulationRun) -> String {
     let stats = &run.response.stats;
     let mut out = format!(
-        "{}: {} s at {} s, {} ({} states, {} right-hand-side evaluations, {} steps)\n\n{:<32} {:>6} {:>12} {:>12} {:>12} {:>9}\n",
+        "{}: {} s at {} s, {} ({} states, {} right-hand-side evaluations, {} steps)\n\n{:<32} {:>6} {:>12} {:>12} {:>12} {:>9} {:>8}\n",
         vehicle.name,
         run.scenario.duration,
         run.scenario.output_step,
@@ -274,14 +318,20 @@ pub fn simulation_table(vehicle: &Vehicle, run: &SimulationRun) -> String {
         "max",
         "min",
         "peak-to-peak",
-        "Hz"
+        "Hz",
+        "growing"
     );
-    for (name, unit, m) in channel_metrics(&run.response) {
+    for (name, unit, m) in run.channel_metrics() {
         let f = m
             .dominant_frequency_hz
             .map_or("–".to_string(), |f| format!("{f:.3}"));
+        let growing = match m.envelope_growing {
+            Some(true) => "yes",
+            Some(false) => "no",
+            None => "–",
+        };
         out += &format!(
-            "{name:<32} {unit:>6} {:>12.4e} {:>12.4e} {:>12.4e} {f:>9}\n",
+            "{name:<32} {unit:>6} {:>12.4e} {:>12.4e} {:>12.4e} {f:>9} {growing:>8}\n",
             m.max, m.min, m.peak_to_peak
         );
     }

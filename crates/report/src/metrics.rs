@@ -10,7 +10,10 @@
 //!    The fit is kept only if it stays within 1.5 spectral bins of the spectral estimate;
 //!    otherwise the spectral estimate is returned.
 
+use realfft::num_complex::Complex64;
+use realfft::RealFftPlanner;
 use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
 use std::f64::consts::PI;
 use thiserror::Error;
 
@@ -26,12 +29,30 @@ pub struct SignalMetrics {
     /// Frequency of the strongest oscillation (Hz, > 0); for a decaying oscillation the damped
     /// frequency. `None` for a constant signal, fewer than [`MIN_SAMPLES_FOR_FREQUENCY`] samples,
     /// a straight line, no spectral peak above zero frequency, fewer than [`MIN_CYCLES`] cycles in
-    /// the record, or
-    /// an oscillation explaining less than [`MIN_EXPLAINED`] of the variance.
+    /// the record, an oscillation explaining less than [`MIN_EXPLAINED`] of the variance, or a
+    /// negligible signal (peak-to-peak below the floor given to [`signal_metrics_above`]).
     pub dominant_frequency_hz: Option<f64>,
     /// Root mean square of `y − mean(y)` (the population standard deviation), in the unit of `y`.
     pub rms: f64,
+    /// Whether the oscillation is still growing when the record ends: its range over the last
+    /// period of the dominant frequency exceeds its range over the period before by more than
+    /// [`ENVELOPE_GROWTH_TOLERANCE`]. `None` without a dominant frequency or with fewer than two
+    /// periods in the record (too short to tell).
+    pub envelope_growing: Option<bool>,
 }
+
+/// Relative rise of the range from the second-last to the last period above which the envelope is
+/// still growing. Sampling misses a crest by at most `1 − cos(π f Δt)` of the amplitude (≈ 1e-5 at
+/// 1 Hz and 1 kHz), and a lightly damped mode (ζ ≥ 0.1 %) decays by more than 0.6 % per period, so
+/// a steady or decaying oscillation stays below 1 %.
+pub const ENVELOPE_GROWTH_TOLERANCE: f64 = 0.01;
+
+/// Fraction of a reference peak-to-peak (the largest among comparable signals, e.g. outputs of the
+/// same unit in one response) below which a signal is rounding noise: it gets no dominant
+/// frequency and no envelope verdict. Double-precision responses carry noise near 1e-16 to 1e-13
+/// of their largest values (RV-1's antisymmetric modal coordinates are 3e-14 of the symmetric
+/// ones); any response a comparison cares about is above 1e-6 of the largest.
+pub const NEGLIGIBLE_FRACTION: f64 = 1e-9;
 
 /// Fewest samples for which a dominant frequency is estimated.
 pub const MIN_SAMPLES_FOR_FREQUENCY: usize = 8;
@@ -95,6 +116,17 @@ pub enum MetricsError {
 /// assert!((m.max - 2.5).abs() < 1e-4);
 /// ```
 pub fn signal_metrics(t: &[f64], y: &[f64]) -> Result<SignalMetrics, MetricsError> {
+    signal_metrics_above(t, y, 0.0)
+}
+
+/// [`signal_metrics`] of a signal that is negligible (rounding noise: no dominant frequency, no
+/// envelope verdict) if its peak-to-peak is below `floor` (unit of `y`, ≥ 0), typically
+/// [`NEGLIGIBLE_FRACTION`] times the largest peak-to-peak of comparable signals.
+pub fn signal_metrics_above(
+    t: &[f64],
+    y: &[f64],
+    floor: f64,
+) -> Result<SignalMetrics, MetricsError> {
     let dt = check_signal(t, y)?;
     let max = y.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let min = y.iter().copied().fold(f64::INFINITY, f64::min);
@@ -102,18 +134,40 @@ pub fn signal_metrics(t: &[f64], y: &[f64]) -> Result<SignalMetrics, MetricsErro
     let rms = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / y.len() as f64).sqrt();
     let scale = max.abs().max(min.abs());
     let is_constant = max - min <= 1e-12 * scale || scale == 0.0;
-    let dominant_frequency_hz = if is_constant || y.len() < MIN_SAMPLES_FOR_FREQUENCY {
-        None
-    } else {
-        dominant_frequency(dt, y)
-    };
+    let is_negligible = max - min < floor;
+    let dominant_frequency_hz =
+        if is_constant || is_negligible || y.len() < MIN_SAMPLES_FOR_FREQUENCY {
+            None
+        } else {
+            dominant_frequency(dt, y)
+        };
     Ok(SignalMetrics {
         max,
         min,
         peak_to_peak: max - min,
         dominant_frequency_hz,
         rms,
+        envelope_growing: dominant_frequency_hz.and_then(|hz| envelope_growing(dt, y, hz)),
     })
+}
+
+/// Whether the range of `y` over its last period `1 / frequency_hz` exceeds the range over the
+/// period before by more than [`ENVELOPE_GROWTH_TOLERANCE`]; `None` if the record holds fewer than
+/// two periods.
+fn envelope_growing(dt: f64, y: &[f64], frequency_hz: f64) -> Option<bool> {
+    let period = (1.0 / (frequency_hz * dt)).round() as usize;
+    let last = y.len().checked_sub(1)?;
+    if period == 0 || 2 * period > last {
+        return None;
+    }
+    let range = |samples: &[f64]| {
+        let max = samples.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let min = samples.iter().copied().fold(f64::INFINITY, f64::min);
+        max - min
+    };
+    let final_range = range(&y[last - period..]);
+    let previous_range = range(&y[last - 2 * period..=last - period]);
+    Some(final_range > (1.0 + ENVELOPE_GROWTH_TOLERANCE) * previous_range)
 }
 
 /// Checks lengths, finiteness and the uniform step; returns the step (s), 0 for one sample.
@@ -196,7 +250,12 @@ pub const MIN_CYCLES: f64 = 1.0;
 
 /// Normalized time `u ∈ [−1, 1]` of sample `idx` of `n_samples`.
 fn normalized_time(idx: usize, n_samples: usize) -> f64 {
-    2.0 * idx as f64 / (n_samples - 1).max(1) as f64 - 1.0
+    -1.0 + idx as f64 * normalized_step(n_samples)
+}
+
+/// Step of the normalized time `u ∈ [−1, 1]` between neighbouring samples of `n_samples`.
+fn normalized_step(n_samples: usize) -> f64 {
+    2.0 / (n_samples - 1).max(1) as f64
 }
 
 /// `y` minus its least-squares line (mean and linear trend removed).
@@ -214,28 +273,93 @@ fn detrended(y: &[f64]) -> Vec<f64> {
     y.iter().enumerate().map(|(idx, v)| v - line(idx)).collect()
 }
 
+/// Terms of the sequence `exp(λ u_k)`, `u_k = u_0 + k du`, by complex multiplication: one complex
+/// exponential per [`RESEED_INTERVAL`] terms instead of one per term.
+fn exp_sequence(lambda: Complex64, u0: f64, du: f64) -> impl Iterator<Item = Complex64> {
+    let factor = (lambda * du).exp();
+    let mut term = Complex64::new(0.0, 0.0);
+    (0..).map(move |k: usize| {
+        term = if k % RESEED_INTERVAL == 0 {
+            (lambda * (u0 + k as f64 * du)).exp()
+        } else {
+            term * factor
+        };
+        term
+    })
+}
+
+/// Terms of [`exp_sequence`] between exact evaluations: each multiplication adds at most a few
+/// units of rounding (ε ≈ 1.1e-16), so a term is within ~64 × 4 ε ≈ 3e-14 of its exact value.
+const RESEED_INTERVAL: usize = 64;
+
+/// The buffers of one spectrum, kept between calls of a thread (fresh ones cost page faults).
+#[derive(Default)]
+struct SpectrumBuffers {
+    /// FFT plans by length (planning costs as much as a transform).
+    planner: Option<RealFftPlanner<f64>>,
+    /// The windowed, zero-padded signal.
+    windowed: Vec<f64>,
+    /// Its transform.
+    spectrum: Vec<Complex64>,
+    /// `|spectrum|²`.
+    power: Vec<f64>,
+}
+
+thread_local! {
+    static SPECTRUM_BUFFERS: RefCell<SpectrumBuffers> = RefCell::default();
+}
+
 /// Peak of the Hann-windowed spectrum of the detrended `y`, zero-padded to at least twice the
 /// length, with log-parabolic interpolation between bins (Hz). `None` if no bin above zero
 /// frequency is a local maximum.
 fn spectral_peak_hz(dt: f64, detrended: &[f64]) -> Option<f64> {
-    let y = detrended;
-    let n_samples = y.len();
-    let n_fft = (2 * n_samples).next_power_of_two();
-    let mut re = vec![0.0; n_fft];
-    let mut im = vec![0.0; n_fft];
-    for (idx, v) in y.iter().enumerate() {
-        let hann = 0.5 - 0.5 * (2.0 * PI * idx as f64 / (n_samples - 1) as f64).cos();
-        re[idx] = hann * v;
+    SPECTRUM_BUFFERS.with(|buffers| {
+        let buffers = &mut *buffers.borrow_mut();
+        let n_fft = (2 * detrended.len()).next_power_of_two();
+        hann_power_spectrum(detrended, n_fft, buffers)?;
+        let peak_idx = spectral_peak_bin(&buffers.power)?;
+        Some(peak_idx / (n_fft as f64 * dt))
+    })
+}
+
+/// `|FFT|²` of the Hann-windowed `y` zero-padded to `n_fft`, into `buffers.power` (`n_fft/2 + 1` bins).
+fn hann_power_spectrum(y: &[f64], n_fft: usize, buffers: &mut SpectrumBuffers) -> Option<()> {
+    let fft = buffers
+        .planner
+        .get_or_insert_with(RealFftPlanner::new)
+        .plan_fft_forward(n_fft);
+    buffers.windowed.clear();
+    buffers.windowed.resize(n_fft, 0.0);
+    let cosines = exp_sequence(
+        Complex64::new(0.0, 2.0 * PI / (y.len() - 1) as f64),
+        0.0,
+        1.0,
+    );
+    for ((slot, v), cosine) in buffers.windowed.iter_mut().zip(y).zip(cosines) {
+        *slot = (0.5 - 0.5 * cosine.re) * v;
     }
-    fft_in_place(&mut re, &mut im);
-    let magnitude: Vec<f64> = (0..=n_fft / 2).map(|k| re[k].hypot(im[k])).collect();
-    let peak_idx = (1..n_fft / 2)
+    buffers.spectrum.resize(n_fft / 2 + 1, Complex64::default());
+    fft.process(&mut buffers.windowed, &mut buffers.spectrum)
+        .ok()?;
+    buffers.power.clear();
+    buffers
+        .power
+        .extend(buffers.spectrum.iter().map(|c| c.norm_sqr()));
+    Some(())
+}
+
+/// The largest local maximum of `power` above zero frequency, refined by a parabola through the
+/// logarithms of the magnitudes (`ln |X| = ln |X|² / 2`) of it and its neighbours (fractional bin).
+fn spectral_peak_bin(power: &[f64]) -> Option<f64> {
+    let magnitude = power;
+    let peak_idx = (1..power.len() - 1)
         .filter(|&k| magnitude[k] > magnitude[k - 1] && magnitude[k] >= magnitude[k + 1])
         .max_by(|&a, &b| magnitude[a].total_cmp(&magnitude[b]))?;
+    let log_magnitude = |k: usize| 0.5 * power[k].max(f64::MIN_POSITIVE).ln();
     let (left, centre, right) = (
-        magnitude[peak_idx - 1].max(f64::MIN_POSITIVE).ln(),
-        magnitude[peak_idx].max(f64::MIN_POSITIVE).ln(),
-        magnitude[peak_idx + 1].max(f64::MIN_POSITIVE).ln(),
+        log_magnitude(peak_idx - 1),
+        log_magnitude(peak_idx),
+        log_magnitude(peak_idx + 1),
     );
     let curvature = left - 2.0 * centre + right;
     let offset = if curvature < 0.0 {
@@ -243,43 +367,7 @@ fn spectral_peak_hz(dt: f64, detrended: &[f64]) -> Option<f64> {
     } else {
         0.0
     };
-    Some((peak_idx as f64 + offset) / (n_fft as f64 * dt))
-}
-
-/// Iterative radix-2 decimation-in-time FFT; `re.len() == im.len()` is a power of two.
-fn fft_in_place(re: &mut [f64], im: &mut [f64]) {
-    let n = re.len();
-    assert!(n.is_power_of_two() && im.len() == n);
-    let mut j = 0;
-    for i in 1..n {
-        let mut bit = n >> 1;
-        while j & bit != 0 {
-            j ^= bit;
-            bit >>= 1;
-        }
-        j |= bit;
-        if i < j {
-            re.swap(i, j);
-            im.swap(i, j);
-        }
-    }
-    let mut len = 2;
-    while len <= n {
-        let angle = -2.0 * PI / len as f64;
-        for start in (0..n).step_by(len) {
-            for k in 0..len / 2 {
-                let (w_im, w_re) = (angle * k as f64).sin_cos();
-                let (a, b) = (start + k, start + k + len / 2);
-                let t_re = re[b] * w_re - im[b] * w_im;
-                let t_im = re[b] * w_im + im[b] * w_re;
-                re[b] = re[a] - t_re;
-                im[b] = im[a] - t_im;
-                re[a] += t_re;
-                im[a] += t_im;
-            }
-        }
-        len <<= 1;
-    }
+    Some(peak_idx as f64 + offset)
 }
 
 /// Most samples used by the least-squares fit (strided, keeping at least 20 per cycle).
@@ -298,33 +386,52 @@ fn fit_damped_sine(dt: f64, y: &[f64], start_hz: f64) -> Option<SineFit> {
         .max(1);
     let fit_y: Vec<f64> = y.iter().step_by(stride).copied().collect();
     let half_span = 0.5 * dt * stride as f64 * (fit_y.len() - 1) as f64;
-    let u: Vec<f64> = (0..fit_y.len())
-        .map(|idx| normalized_time(idx, fit_y.len()))
-        .collect();
     let w0 = 2.0 * PI * start_hz * half_span;
-    let line = least_squares(&u, &fit_y, |ui| [1.0, ui])?;
-    let variance_sum = fit_cost(&u, &fit_y, &[line[0], line[1], 0.0, 0.0, 0.0, w0]);
-    let linear = least_squares(&u, &fit_y, |ui| [1.0, ui, (w0 * ui).cos(), (w0 * ui).sin()])?;
-    let mut params = [linear[0], linear[1], linear[2], linear[3], 0.0, w0];
-    let mut cost = fit_cost(&u, &fit_y, &params);
-    let start_cost = cost;
+    let u = |idx| normalized_time(idx, fit_y.len());
+    let line = least_squares(&fit_y, (0..).map(|idx| [1.0, u(idx)]))?;
+    let variance_sum = fit_y
+        .iter()
+        .enumerate()
+        .map(|(idx, yi)| (yi - line[0] - line[1] * u(idx)).powi(2))
+        .sum::<f64>();
+    let oscillators = exp_sequence(Complex64::new(0.0, w0), -1.0, normalized_step(fit_y.len()));
+    let rows = oscillators
+        .enumerate()
+        .map(|(idx, z)| [1.0, u(idx), z.re, z.im]);
+    let linear = least_squares(&fit_y, rows).map(|x| [x[0], x[1], x[2], x[3], 0.0, w0])?;
+    let (params, cost, start_cost) =
+        levenberg_marquardt(&fit_y, normalized_step(fit_y.len()), linear);
+    let hz = params[5].abs() / (2.0 * PI * half_span);
+    (hz.is_finite() && variance_sum > 0.0).then(|| SineFit {
+        hz,
+        explained: 1.0 - cost / variance_sum,
+        start_explained: 1.0 - start_cost / variance_sum,
+    })
+}
+
+/// Levenberg–Marquardt iterations from `start` on the samples `y` at `u_k = −1 + k du`; returns the
+/// parameters, their cost and the start's cost (sums of squared residuals).
+fn levenberg_marquardt(y: &[f64], du: f64, start: Params) -> (Params, f64, f64) {
+    let mut params = start;
+    let mut current = evaluate_fit(y, du, &params);
+    let start_cost = current.cost;
     let mut lambda = 1e-3;
     for _ in 0..100 {
-        let (normal, gradient) = fit_normal_equations(&u, &fit_y, &params);
-        let mut damped = normal;
+        let mut damped = current.normal;
         for (i, row) in damped.iter_mut().enumerate() {
-            row[i] += lambda * normal[i][i].max(f64::MIN_POSITIVE);
+            row[i] += lambda * current.normal[i][i].max(f64::MIN_POSITIVE);
         }
-        let Some(step) = solve(damped, gradient) else {
+        let Some(step) = solve(damped, current.gradient) else {
             lambda *= 10.0;
             continue;
         };
         let trial: Params = std::array::from_fn(|i| params[i] + step[i]);
-        let trial_cost = fit_cost(&u, &fit_y, &trial);
-        if trial_cost.is_finite() && trial_cost <= cost && trial[4].abs() < 50.0 {
-            let converged = (step[5].abs() <= 1e-13 * trial[5].abs()) || cost - trial_cost <= 1e-30;
+        let evaluation = evaluate_fit(y, du, &trial);
+        if evaluation.cost.is_finite() && evaluation.cost <= current.cost && trial[4].abs() < 50.0 {
+            let converged = (step[5].abs() <= 1e-13 * trial[5].abs())
+                || current.cost - evaluation.cost <= 1e-30;
             params = trial;
-            cost = trial_cost;
+            current = evaluation;
             lambda = (lambda / 3.0).max(1e-12);
             if converged {
                 break;
@@ -336,64 +443,119 @@ fn fit_damped_sine(dt: f64, y: &[f64], start_hz: f64) -> Option<SineFit> {
             }
         }
     }
-    let hz = params[5].abs() / (2.0 * PI * half_span);
-    (hz.is_finite() && variance_sum > 0.0).then(|| SineFit {
-        hz,
-        explained: 1.0 - cost / variance_sum,
-        start_explained: 1.0 - start_cost / variance_sum,
-    })
+    (params, current.cost, start_cost)
 }
 
-/// Model value and its derivatives with respect to `[c, d, a, b, s, w]` at `u`.
-fn model_and_jacobian(ui: f64, p: &Params) -> (f64, Params) {
-    let envelope = (-p[4] * ui).exp();
-    let (sin, cos) = (p[5] * ui).sin_cos();
-    let oscillation = p[2] * cos + p[3] * sin;
-    let value = p[0] + p[1] * ui + envelope * oscillation;
-    let jacobian = [
-        1.0,
-        ui,
-        envelope * cos,
-        envelope * sin,
-        -ui * envelope * oscillation,
-        ui * envelope * (p[3] * cos - p[2] * sin),
-    ];
-    (value, jacobian)
+/// The fit's cost and normal equations at one parameter set.
+struct FitEvaluation {
+    /// Sum of squared residuals `Σ (y − model)²`.
+    cost: f64,
+    /// `JᵀJ` (6 × 6).
+    normal: [Params; 6],
+    /// `Jᵀr` of the residual `r = y − model`.
+    gradient: Params,
 }
 
-fn fit_cost(u: &[f64], y: &[f64], p: &Params) -> f64 {
-    u.iter()
-        .zip(y)
-        .map(|(&ui, &yi)| (yi - model_and_jacobian(ui, p).0).powi(2))
-        .sum()
-}
+/// Samples evaluated side by side in [`evaluate_fit`]: independent recurrences and partial sums,
+/// which the processor overlaps and the compiler vectorizes.
+const LANES: usize = 4;
 
-/// `JᵀJ` (6 × 6) and `Jᵀr` of the residual `r = y − model`.
-fn fit_normal_equations(u: &[f64], y: &[f64], p: &Params) -> ([Params; 6], Params) {
-    let mut normal = [[0.0; 6]; 6];
-    let mut gradient = [0.0; 6];
-    for (&ui, &yi) in u.iter().zip(y) {
-        let (value, jac) = model_and_jacobian(ui, p);
-        for i in 0..6 {
-            gradient[i] += jac[i] * (yi - value);
-            for j in 0..6 {
-                normal[i][j] += jac[i] * jac[j];
+/// One value per lane.
+type Lanes = [f64; LANES];
+
+/// Partial sums per lane: the cost, `Jᵀr` (6) and the upper triangle of `JᵀJ` (21).
+type LaneSums = [Lanes; 28];
+
+/// Cost, `JᵀJ` and `Jᵀr` of the model `c + d u + exp(−s u) (a cos wu + b sin wu)` at `p`, in one
+/// pass over the samples `y` at `u_k = −1 + k du`.
+fn evaluate_fit(y: &[f64], du: f64, p: &Params) -> FitEvaluation {
+    let lambda = Complex64::new(-p[4], p[5]);
+    let factor = (lambda * (LANES as f64 * du)).exp();
+    let mut sums: LaneSums = [[0.0; LANES]; 28];
+    let (mut z_re, mut z_im) = ([0.0; LANES], [0.0; LANES]);
+    let blocks = y.chunks_exact(LANES);
+    let tail = blocks.remainder();
+    for (block, samples) in blocks.enumerate() {
+        let u: Lanes = std::array::from_fn(|lane| -1.0 + (block * LANES + lane) as f64 * du);
+        if block % RESEED_INTERVAL == 0 {
+            for lane in 0..LANES {
+                let z = (lambda * u[lane]).exp();
+                (z_re[lane], z_im[lane]) = (z.re, z.im);
             }
         }
+        accumulate(&mut sums, p, &u, samples, &z_re, &z_im);
+        for lane in 0..LANES {
+            let re = z_re[lane] * factor.re - z_im[lane] * factor.im;
+            z_im[lane] = z_re[lane] * factor.im + z_im[lane] * factor.re;
+            z_re[lane] = re;
+        }
     }
-    (normal, gradient)
+    for (k, &yi) in tail.iter().enumerate() {
+        let ui = -1.0 + (y.len() - tail.len() + k) as f64 * du;
+        let z = (lambda * ui).exp();
+        let mut one: LaneSums = [[0.0; LANES]; 28];
+        accumulate(
+            &mut one,
+            p,
+            &[ui; LANES],
+            &[yi; LANES],
+            &[z.re; LANES],
+            &[z.im; LANES],
+        );
+        for (total, part) in sums.iter_mut().zip(one) {
+            total[0] += part[0];
+        }
+    }
+    let total: [f64; 28] = std::array::from_fn(|k| sums[k].iter().sum());
+    // Row `i` of the upper triangle starts after the 6 + 5 + … entries of the rows above it.
+    let upper = |i: usize, j: usize| 7 + 6 * i - i * (i.saturating_sub(1)) / 2 + (j - i);
+    FitEvaluation {
+        cost: total[0],
+        normal: std::array::from_fn(|i| std::array::from_fn(|j| total[upper(i.min(j), i.max(j))])),
+        gradient: std::array::from_fn(|i| total[1 + i]),
+    }
 }
 
-/// Linear least squares `y ≈ Σ x_k basis_k(u)` for `N` basis functions.
+/// Adds the samples `y` at `u`, with the damped oscillators `z = exp((−s + i w) u)`, to `sums`, lane by lane.
+#[inline(always)]
+fn accumulate(sums: &mut LaneSums, p: &Params, u: &Lanes, y: &[f64], z_re: &Lanes, z_im: &Lanes) {
+    let mut jac = [[0.0; LANES]; 6];
+    let mut residual = [0.0; LANES];
+    for lane in 0..LANES {
+        let oscillation = p[2] * z_re[lane] + p[3] * z_im[lane];
+        residual[lane] = y[lane] - (p[0] + p[1] * u[lane] + oscillation);
+        jac[0][lane] = 1.0;
+        jac[1][lane] = u[lane];
+        jac[2][lane] = z_re[lane];
+        jac[3][lane] = z_im[lane];
+        jac[4][lane] = -u[lane] * oscillation;
+        jac[5][lane] = u[lane] * (p[3] * z_re[lane] - p[2] * z_im[lane]);
+    }
+    for lane in 0..LANES {
+        sums[0][lane] += residual[lane] * residual[lane];
+    }
+    let mut k = 7;
+    for i in 0..6 {
+        for lane in 0..LANES {
+            sums[1 + i][lane] += jac[i][lane] * residual[lane];
+        }
+        for j in i..6 {
+            for lane in 0..LANES {
+                sums[k][lane] += jac[i][lane] * jac[j][lane];
+            }
+            k += 1;
+        }
+    }
+}
+
+/// Linear least squares `y ≈ Σ x_k φ_k` for `N` basis functions, given as one row `φ` per sample.
 fn least_squares<const N: usize>(
-    u: &[f64],
     y: &[f64],
-    basis: impl Fn(f64) -> [f64; N],
+    rows: impl Iterator<Item = [f64; N]>,
 ) -> Option<[f64; N]> {
     let mut normal = [[0.0; N]; N];
     let mut rhs = [0.0; N];
-    for (&ui, &yi) in u.iter().zip(y) {
-        let phi = basis(ui);
+    for (&yi, phi) in y.iter().zip(rows) {
         for i in 0..N {
             rhs[i] += phi[i] * yi;
             for j in 0..N {

@@ -124,7 +124,11 @@ fn schema_value() -> Value {
                     "min": { "type": "number" },
                     "peak_to_peak": { "type": "number", "minimum": 0 },
                     "dominant_frequency_hz": { "type": ["number", "null"], "exclusiveMinimum": 0 },
-                    "rms": { "type": "number", "minimum": 0 }
+                    "rms": { "type": "number", "minimum": 0 },
+                    "envelope_growing": {
+                        "description": "still growing at the end of the record (null: no oscillation, or under two periods)",
+                        "type": ["boolean", "null"]
+                    }
                 }
             },
             "change_percent": {

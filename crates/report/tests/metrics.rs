@@ -1,6 +1,7 @@
 //! Metrics against hand-computed values on synthetic signals.
 use clusterflex_report::metrics::{
-    compare, finding, signal_metrics, ChangePercent, MetricsError, SignalMetrics,
+    compare, finding, signal_metrics, signal_metrics_above, ChangePercent, MetricsError,
+    SignalMetrics, NEGLIGIBLE_FRACTION,
 };
 use std::f64::consts::PI;
 
@@ -121,7 +122,8 @@ fn constant_and_short_signals_have_no_frequency() {
             min: 3.25,
             peak_to_peak: 0.0,
             dominant_frequency_hz: None,
-            rms: 0.0
+            rms: 0.0,
+            envelope_growing: None,
         }
     );
     let single = signal_metrics(&[0.0], &[-1.5]).unwrap();
@@ -139,6 +141,48 @@ fn constant_and_short_signals_have_no_frequency() {
     ] {
         assert_eq!(metrics_of(1.0, 1e-3, f).dominant_frequency_hz, None);
     }
+}
+
+#[test]
+fn a_negligible_signal_has_no_frequency() {
+    // A 1e-14 m oscillation beside a 1e-2 m one of the same kind is rounding noise; alone (no
+    // floor) it is still analysed, so the floor, not its size, removes the frequency.
+    let (t, y) = sampled(10.0, 1e-3, |t| 1e-14 * (2.0 * PI * 0.6 * t).sin());
+    let floor = NEGLIGIBLE_FRACTION * 2e-2;
+    let m = signal_metrics_above(&t, &y, floor).unwrap();
+    assert_eq!((m.dominant_frequency_hz, m.envelope_growing), (None, None));
+    assert!((m.peak_to_peak - 2e-14).abs() < 1e-17);
+    // The fit of so small a signal stops on the absolute cost decrease (1e-30) before rounding
+    // level: 4e-8 relative observed, 1e-6 allowed.
+    check_frequency(&signal_metrics(&t, &y).unwrap(), 0.6, 1e-6);
+    // Just above the floor the frequency is given.
+    let floor = 0.99 * m.peak_to_peak;
+    check_frequency(&signal_metrics_above(&t, &y, floor).unwrap(), 0.6, 1e-6);
+}
+
+#[test]
+fn growing_envelopes_are_flagged() {
+    let growth = |rate: f64| {
+        metrics_of(10.0, 1e-3, |t| {
+            (rate * t).exp() * (2.0 * PI * 1.3 * t).sin()
+        })
+        .envelope_growing
+    };
+    // Per period (1/1.3 s) the range changes by exp(rate / 1.3) − 1: +3.9 %, 0 %, −3.8 %, +0.4 %.
+    assert_eq!(growth(0.05), Some(true));
+    assert_eq!(growth(0.0), Some(false));
+    assert_eq!(growth(-0.05), Some(false));
+    assert_eq!(growth(0.005), Some(false));
+    // A response still building up towards its steady amplitude (first-order lag of 4 s) is growing.
+    let building = metrics_of(10.0, 1e-3, |t| {
+        (1.0 - (-t / 4.0).exp()) * (2.0 * PI * 1.3 * t).sin()
+    });
+    assert_eq!(building.envelope_growing, Some(true));
+    // Under two periods in the record: too short to tell.
+    let short = metrics_of(1.2, 1e-3, |t| (2.0 * PI * 1.3 * t).sin());
+    assert_eq!(short.envelope_growing, None);
+    // No oscillation, no verdict.
+    assert_eq!(metrics_of(1.0, 1e-3, |t| 2.0 * t).envelope_growing, None);
 }
 
 #[test]
