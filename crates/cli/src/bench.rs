@@ -1,14 +1,25 @@
-//! `clusterflex bench`: wall-clock timings of the main stages against the targets of the issues. A
+//! `clusterflex bench`: wall-clock timings of the commands against the targets of the issues. A
 //! benchmark, never a test: it prints numbers and ratios to the target, and fails nothing.
+//!
+//! Every case runs the model variant its command runs without flags: the options come from parsing
+//! the command line `clusterflex <command> VEHICLE` with the CLI's own parser, so the bench cannot
+//! drift from the commands' defaults (multi-beam, the file's connection types, slosh on,
+//! `DEFAULT_N_MODES` elastic modes, PD control).
 
-use anyhow::Result;
-use clusterflex::dynamics::{DynamicsOptions, NonlinearSettings};
+use crate::{load_vehicle, Cli, Command};
+use anyhow::{bail, Result};
+use clap::Parser;
+use clusterflex::dynamics::{simulate_linear, simulate_nonlinear, DynamicsOptions};
+use clusterflex::dynamics::{ConnectionKind, NonlinearSettings};
 use clusterflex::frequency::{margins_of, poles_of, LoopCriteria};
-use clusterflex::model::{ConnectionKind, Vehicle};
+use clusterflex::model::Vehicle;
 use clusterflex::modes::{run_modes, ModesRequest};
-use clusterflex::simulate::{run_simulation, SimulateRequest, Solver};
+use clusterflex::simulate::{
+    run_simulation, simulation_json, simulation_table, SimulateRequest, Solver,
+};
 use clusterflex::structure::BeamModelKind;
 use clusterflex::study::run_study;
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 /// Best of `n_runs` wall-clock times of `f`.
@@ -24,114 +35,245 @@ fn best_of<T>(n_runs: usize, mut f: impl FnMut() -> Result<T>) -> Result<Duratio
 
 fn report(what: &str, time: Duration, target: Duration) {
     println!(
-        "{what:<60} {:>9.2} ms  (target {:>6.1} ms, ratio {:.2})",
+        "{what:<66} {:>9.2} ms  (target {:>6.1} ms, ratio {:.2})",
         time.as_secs_f64() * 1e3,
         target.as_secs_f64() * 1e3,
         time.as_secs_f64() / target.as_secs_f64()
     );
 }
 
-/// Time every stage on `vehicle`.
-pub fn run(vehicle: &Vehicle) -> Result<()> {
+/// A time beside the time of the solver inside it.
+fn report_ratio(what: &str, time: Duration, solver: Duration) {
     println!(
-        "clusterflex bench on {} (best of 3 or 5 runs, one thread unless noted)",
+        "{what:<66} {:>9.2} ms  ({:.2} × the solver's {:.2} ms)",
+        time.as_secs_f64() * 1e3,
+        time.as_secs_f64() / solver.as_secs_f64(),
+        solver.as_secs_f64() * 1e3
+    );
+}
+
+/// The vehicle and dynamics options of `clusterflex <words> VEHICLE` with no other flags.
+fn command_defaults(words: &[&str], path: &Path) -> Result<(Vehicle, DynamicsOptions)> {
+    let mut line = vec!["clusterflex".into()];
+    line.extend(words.iter().map(|w| w.into()));
+    line.push(path.as_os_str().to_owned());
+    match Cli::parse_from(line).command {
+        Command::Simulate(args) => args.variant.load(path, args.control),
+        _ => bail!("no model variant for `{}`", words.join(" ")),
+    }
+}
+
+/// Says which variant `options` is.
+fn variant_words(vehicle: &Vehicle, options: &DynamicsOptions) -> String {
+    let connections = match options.connection {
+        Some(ConnectionKind::Rigid) => "rigid connections".to_string(),
+        Some(ConnectionKind::Elastic) => "elastic connections".to_string(),
+        None => {
+            let n_elastic = vehicle
+                .connections
+                .iter()
+                .filter(|c| c.kind == ConnectionKind::Elastic)
+                .count();
+            format!(
+                "the file's connections ({n_elastic} of {} elastic)",
+                vehicle.connections.len()
+            )
+        }
+    };
+    let kind = match options.kind {
+        BeamModelKind::Multi => "multi-beam",
+        BeamModelKind::Single => "single-beam",
+    };
+    let slosh = if options.slosh {
+        "slosh on"
+    } else {
+        "slosh off"
+    };
+    format!(
+        "{kind}, {connections}, {slosh}, {} modes, {:?} control",
+        options.n_modes, options.control
+    )
+}
+
+/// Time every command on the vehicle file at `path`.
+pub fn run(path: &Path) -> Result<()> {
+    let vehicle = load_vehicle(path)?;
+    println!(
+        "clusterflex bench on {} (best of 3 or 5 runs; one thread unless noted)",
         vehicle.name
     );
-    for epm in [vehicle.mesh.elements_per_metre, 20.0] {
+    let (_, options) = command_defaults(&["simulate"], path)?;
+    println!(
+        "variant (every command's default): {}",
+        variant_words(&vehicle, &options)
+    );
+    modes(&vehicle, &options)?;
+    simulations(path)?;
+    frequency_domain(path)?;
+    study(&vehicle)
+}
+
+/// `modes --modes 30` (the file's connections) at the file's mesh and at 5 to 100 elements per
+/// metre, with the exponent of time against degrees of freedom.
+fn modes(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<()> {
+    let request = ModesRequest {
+        kind: options.kind,
+        connection: options.connection,
+        n_modes: 30,
+    };
+    let mut points = Vec::new();
+    for epm in [
+        vehicle.mesh.elements_per_metre,
+        5.0,
+        10.0,
+        20.0,
+        40.0,
+        100.0,
+    ] {
         let mut v = vehicle.clone();
         v.mesh.elements_per_metre = epm;
-        let request = ModesRequest {
-            kind: BeamModelKind::Multi,
-            connection: Some(ConnectionKind::Elastic),
-            n_modes: 30,
+        let n_dof = match run_modes(&v, request) {
+            Ok(run) => run.model.n_dof,
+            Err(e) => {
+                println!("modes: 30 modes, {epm} elements/m: fails ({e})");
+                continue;
+            }
         };
-        let n_dof = run_modes(&v, request)?.model.n_dof;
         let t = best_of(5, || Ok(run_modes(&v, request)?))?;
         report(
             &format!("modes: 30 modes, {epm} elements/m ({n_dof} DOFs)"),
             t,
-            Duration::from_millis(20),
+            Duration::from_millis(if epm == 20.0 { 8 } else { 20 }),
+        );
+        if epm != vehicle.mesh.elements_per_metre {
+            points.push(((n_dof as f64).ln(), t.as_secs_f64().ln()));
+        }
+    }
+    if let [first, .., last] = points[..] {
+        println!(
+            "modes: time ∝ N^{:.2} between {:.0} and {:.0} DOFs (target ≤ 1.05)",
+            (last.1 - first.1) / (last.0 - first.0),
+            first.0.exp(),
+            last.0.exp()
         );
     }
-    simulations(vehicle)?;
-    frequency_domain(vehicle)?;
-    let t = best_of(3, || Ok(run_study(vehicle, &|_, _| {})?))?;
-    report(
-        "study: 3 modal analyses + 6 simulations (all cores)",
-        t,
-        Duration::from_secs(2),
-    );
     Ok(())
 }
 
-/// Issue 6's case: poles and margins (1000-point adaptive grid) of RV-1, 20 modes, slosh on.
-fn frequency_domain(vehicle: &Vehicle) -> Result<()> {
-    let options = DynamicsOptions {
-        n_modes: 20,
-        slosh: true,
-        ..DynamicsOptions::for_vehicle(vehicle)
-    };
-    let model = clusterflex::dynamics::coupled_model(vehicle, &options)?;
+/// `simulate --linear --json` and `simulate --nonlinear --json`: the integration alone, the whole
+/// job in process (model, integration, summary), and the whole process.
+fn simulations(path: &Path) -> Result<()> {
+    for (name, solver, target) in [
+        ("linear", Solver::Linear, Duration::from_millis(30)),
+        (
+            "nonlinear",
+            Solver::Nonlinear(NonlinearSettings::default()),
+            Duration::ZERO,
+        ),
+    ] {
+        let (vehicle, options) = command_defaults(&["simulate", &format!("--{name}")], path)?;
+        let request = SimulateRequest {
+            options,
+            solver,
+            duration: None,
+        };
+        let run = run_simulation(&vehicle, &request)?;
+        let (model, scenario) = (&run.model, &run.scenario);
+        let t_integrate = best_of(3, || match solver {
+            Solver::Linear => Ok(simulate_linear(model, scenario)?),
+            Solver::Nonlinear(s) => Ok(simulate_nonlinear(model, scenario, &s)?),
+        })?;
+        let stats = &run.response.stats;
+        println!(
+            "simulate --{name}: {} s at {} s, {} states, {} RHS evaluations: integration {:.2} ms",
+            scenario.duration,
+            scenario.output_step,
+            stats.n_states,
+            stats.n_rhs_evaluations,
+            t_integrate.as_secs_f64() * 1e3
+        );
+        let t_job = best_of(3, || {
+            let run = run_simulation(&vehicle, &request)?;
+            Ok((
+                simulation_json(&vehicle, &run),
+                simulation_table(&vehicle, &run),
+            ))
+        })?;
+        report_ratio(
+            &format!("simulate --{name} --json, in process (all cores)"),
+            t_job,
+            t_integrate,
+        );
+        let t_process = best_of(3, || {
+            let status = std::process::Command::new(std::env::current_exe()?)
+                .args([
+                    "simulate",
+                    &path.to_string_lossy(),
+                    &format!("--{name}"),
+                    "--json",
+                ])
+                .stdout(std::process::Stdio::null())
+                .status()?;
+            if !status.success() {
+                bail!("simulate --{name} failed");
+            }
+            Ok(())
+        })?;
+        report_ratio(
+            &format!("simulate --{name} --json, whole process"),
+            t_process,
+            t_integrate,
+        );
+        if target > Duration::ZERO {
+            report(
+                &format!("simulate --{name} --json, whole process"),
+                t_process,
+                target,
+            );
+        } else {
+            println!("  (target: the whole process within 1.3 × the integration)");
+        }
+    }
+    Ok(())
+}
+
+/// `poles` and `margins` (the default 1000-point grid): the analysis of the coupled model in
+/// process, as the commands run it. Their model variant flags are `simulate`'s (one `VariantArgs`),
+/// with PD control.
+fn frequency_domain(path: &Path) -> Result<()> {
+    let (vehicle, options) = command_defaults(&["simulate", "--control", "pd"], path)?;
+    let model = clusterflex::dynamics::coupled_model(&vehicle, &options)?;
     let t = best_of(5, || {
         poles_of(&model)?;
         Ok(margins_of(&model, &LoopCriteria::default())?)
     })?;
     report(
-        "poles + margins: 20 modes, slosh, 1000-point grid",
+        "poles + margins: 1000-point grid, in process",
         t,
-        Duration::from_millis(50),
+        Duration::from_millis(10),
     );
     Ok(())
 }
 
-/// Issue 4's case: multi-beam, elastic connections, slosh on, 20 modes, 10 s at 1 kHz.
-fn simulations(vehicle: &Vehicle) -> Result<()> {
-    let mut v = vehicle.clone();
-    if let Some(s) = v.scenario.as_mut() {
-        s.duration = 10.0;
-        s.output_step = 1e-3;
-    }
-    let options = DynamicsOptions {
-        kind: BeamModelKind::Multi,
-        connection: Some(ConnectionKind::Elastic),
-        slosh: true,
-        n_modes: 20,
-        ..DynamicsOptions::for_vehicle(&v)
-    };
-    for (name, solver, target_ms) in [
-        ("linear", Solver::Linear, 10),
-        (
-            "nonlinear",
-            Solver::Nonlinear(NonlinearSettings::default()),
-            200,
-        ),
-    ] {
-        let request = SimulateRequest {
-            options: options.clone(),
-            solver,
-            duration: None,
-        };
-        let run = run_simulation(&v, &request)?;
-        let model = &run.model;
-        // The coupled model's construction (structure, modes, slosh) is timed apart from the integration.
-        let t_integrate = best_of(3, || {
-            let scenario = &run.scenario;
-            match solver {
-                Solver::Linear => Ok(clusterflex::dynamics::simulate_linear(model, scenario)?),
-                Solver::Nonlinear(s) => Ok(clusterflex::dynamics::simulate_nonlinear(
-                    model, scenario, &s,
-                )?),
-            }
-        })?;
-        let stats = &run.response.stats;
+/// `study` in process with one thread and with all cores, and the parallel efficiency.
+fn study(vehicle: &Vehicle) -> Result<()> {
+    let n_cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let mut times = Vec::new();
+    for n_threads in [1, n_cores] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n_threads)
+            .build()?;
+        let t = best_of(3, || pool.install(|| Ok(run_study(vehicle, &|_, _| {})?)))?;
         report(
-            &format!(
-                "simulate {name}: 10 s at 1 kHz, {} states, {} RHS evaluations",
-                stats.n_states, stats.n_rhs_evaluations
-            ),
-            t_integrate,
-            Duration::from_millis(target_ms),
+            &format!("study: 3 modal analyses, 6 simulations, margins ({n_threads} threads)"),
+            t,
+            Duration::from_millis(500),
         );
+        times.push(t.as_secs_f64());
     }
+    println!(
+        "study: parallel efficiency on {n_cores} cores {:.0} % (target ≥ 85 %)",
+        100.0 * times[0] / (n_cores as f64 * times[1])
+    );
     Ok(())
 }

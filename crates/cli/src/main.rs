@@ -457,7 +457,7 @@ fn main() {
         Command::Linearize(args) => frequency::linearize(args),
         Command::Poles(args) => frequency::poles(args),
         Command::Margins(args) => frequency::margins(args),
-        Command::Bench { vehicle } => load_vehicle(vehicle).and_then(|v| bench::run(&v)),
+        Command::Bench { vehicle } => bench::run(vehicle),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
