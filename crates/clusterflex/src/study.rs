@@ -264,50 +264,57 @@ pub fn run_study(
         tick();
         Ok(run)
     };
-    let (runs, modes) = rayon::join(
-        || {
-            VARIANTS
-                .par_iter()
-                .map(|v| {
-                    let request = SimulateRequest {
-                        options: options_of(vehicle, v),
-                        solver: Solver::Linear,
-                        duration: None,
-                    };
-                    let run = run_simulation(vehicle, &request);
-                    tick();
-                    run
-                })
-                .collect::<Result<Vec<_>, _>>()
-        },
-        || -> Result<[ModesRun; 3], JobError> {
-            Ok([
-                modes(BeamModelKind::Multi, ConnectionKind::Rigid)?,
-                modes(BeamModelKind::Multi, ConnectionKind::Elastic)?,
-                modes(BeamModelKind::Single, ConnectionKind::Rigid)?,
-            ])
-        },
-    );
-    let runs = runs?;
-    let [modes_rigid, modes_elastic, modes_single] = modes?;
-    let margins = ["multi_rigid_slosh", "multi_elastic_slosh"]
+    let simulations = || {
+        VARIANTS
+            .par_iter()
+            .map(|v| {
+                let request = SimulateRequest {
+                    options: options_of(vehicle, v),
+                    solver: Solver::Linear,
+                    duration: None,
+                };
+                let run = run_simulation(vehicle, &request);
+                tick();
+                run
+            })
+            .collect::<Result<Vec<_>, _>>()
+    };
+    let modal_analyses = || {
+        [
+            (BeamModelKind::Multi, ConnectionKind::Rigid),
+            (BeamModelKind::Multi, ConnectionKind::Elastic),
+            (BeamModelKind::Single, ConnectionKind::Rigid),
+        ]
         .par_iter()
-        .map(|key| {
-            let v = VARIANTS
-                .iter()
-                .find(|v| v.key == *key)
-                .expect("a known variant");
-            let mut section = margins_section(vehicle, &options_of(vehicle, v))?;
-            tick();
-            section.heading = format!("Stability margins: {}", v.label);
-            for block in &mut section.blocks {
-                if let Block::Figure { name, .. } = block {
-                    *name = format!("{name}_{key}");
+        .map(|&(kind, connection)| modes(kind, connection))
+        .collect::<Result<Vec<_>, _>>()
+    };
+    let margin_analyses = || {
+        ["multi_rigid_slosh", "multi_elastic_slosh"]
+            .par_iter()
+            .map(|key| {
+                let v = VARIANTS
+                    .iter()
+                    .find(|v| v.key == *key)
+                    .expect("a known variant");
+                let mut section = margins_section(vehicle, &options_of(vehicle, v))?;
+                tick();
+                section.heading = format!("Stability margins: {}", v.label);
+                for block in &mut section.blocks {
+                    if let Block::Figure { name, .. } = block {
+                        *name = format!("{name}_{key}");
+                    }
                 }
-            }
-            Ok(section)
-        })
-        .collect::<Result<Vec<_>, JobError>>()?;
+                Ok(section)
+            })
+            .collect::<Result<Vec<_>, JobError>>()
+    };
+    // Every task at once: the pool takes the next of the eleven whenever a thread is free.
+    let ((runs, modes), margins) =
+        rayon::join(|| rayon::join(simulations, modal_analyses), margin_analyses);
+    let (runs, margins) = (runs?, margins?);
+    let [modes_rigid, modes_elastic, modes_single]: [ModesRun; 3] =
+        modes?.try_into().expect("three modal analyses");
     let metrics = metrics_document(vehicle, &runs, &modes_rigid);
     Ok(StudyRun {
         modes_rigid,
@@ -407,7 +414,7 @@ fn metrics_document(
     MetricsDocument {
         vehicle: vehicle.name.clone(),
         comparisons: COMPARISONS
-            .iter()
+            .par_iter()
             .map(|c| comparison_record(c, runs))
             .collect(),
         modes: modes
@@ -643,12 +650,17 @@ pub fn study_files(vehicle: &Vehicle, study: &StudyRun) -> Vec<(String, Vec<u8>)
         ),
     ];
     files.extend(figure_files(&report));
-    for (v, run) in VARIANTS.iter().zip(&study.runs) {
-        files.push((
-            format!("data/{}.csv", v.key),
-            simulation_csv(&run.response).into_bytes(),
-        ));
-    }
+    let data: Vec<(String, Vec<u8>)> = VARIANTS
+        .par_iter()
+        .zip(&study.runs)
+        .map(|(v, run)| {
+            (
+                format!("data/{}.csv", v.key),
+                simulation_csv(&run.response).into_bytes(),
+            )
+        })
+        .collect();
+    files.extend(data);
     files.push((
         "data/modes.csv".to_string(),
         crate::modes::modes_csv(vehicle, &study.modes_rigid).into_bytes(),

@@ -1,5 +1,6 @@
 //! CSV text for numeric columns (the files under `data/`).
 
+use std::fmt::Write;
 use thiserror::Error;
 
 /// Why a CSV table could not be made.
@@ -63,18 +64,21 @@ pub fn csv_table<H: AsRef<str>, C: AsRef<[f64]>>(
         .terminator(csv::Terminator::Any(b'\n'))
         .from_writer(Vec::new());
     writer.write_record(header.iter().map(|h| h.as_ref()))?;
+    let mut field = String::new();
     for row_idx in 0..n_rows {
-        writer.write_record(columns.iter().map(|c| {
-            let value = c.as_ref()[row_idx];
+        for column in columns {
+            let value = column.as_ref()[row_idx];
+            field.clear();
             if value.is_finite() {
-                format!("{value:?}")
-            } else {
-                String::new()
+                write!(field, "{value:?}").expect("writing to a String cannot fail");
             }
-        }))?;
+            writer.write_field(&field)?;
+        }
+        writer.write_record(None::<&[u8]>)?;
     }
     let bytes = writer
         .into_inner()
         .map_err(|e| CsvError::Writer(e.into_error().into()))?;
-    Ok(String::from_utf8_lossy(&bytes).into_owned())
+    Ok(String::from_utf8(bytes)
+        .unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned()))
 }
