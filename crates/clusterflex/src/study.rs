@@ -370,61 +370,72 @@ pub fn run_study(
         tick();
         Ok(run)
     };
-    let (runs, modes) = rayon::join(
-        || {
-            VARIANTS
-                .par_iter()
-                .map(|v| {
-                    let (variant_vehicle, options) = variant_setup(vehicle, v);
-                    let request = SimulateRequest {
-                        options,
-                        solver: Solver::Linear,
-                        duration: Some(duration.duration),
-                    };
-                    let run = run_simulation(&variant_vehicle, &request);
-                    tick();
-                    run
-                })
-                .collect::<Result<Vec<_>, _>>()
-        },
-        || -> Result<[ModesRun; 3], JobError> {
-            Ok([
-                modes(BeamModelKind::Multi, ConnectionKind::Rigid)?,
-                modes(BeamModelKind::Multi, ConnectionKind::Elastic)?,
-                modes(BeamModelKind::Single, ConnectionKind::Rigid)?,
-            ])
-        },
-    );
-    let runs = runs?;
-    let [modes_rigid, modes_elastic, modes_single] = modes?;
-    let margins = ["multi_rigid_slosh", "multi_elastic_slosh"]
+    let simulations = || {
+        VARIANTS
+            .par_iter()
+            .map(|v| {
+                let (variant_vehicle, options) = variant_setup(vehicle, v);
+                let request = SimulateRequest {
+                    options,
+                    solver: Solver::Linear,
+                    duration: Some(duration.duration),
+                };
+                let run = run_simulation(&variant_vehicle, &request);
+                tick();
+                run
+            })
+            .collect::<Result<Vec<_>, _>>()
+    };
+    let modal_analyses = || {
+        [
+            (BeamModelKind::Multi, ConnectionKind::Rigid),
+            (BeamModelKind::Multi, ConnectionKind::Elastic),
+            (BeamModelKind::Single, ConnectionKind::Rigid),
+        ]
         .par_iter()
-        .map(|key| {
-            let v = VARIANTS
-                .iter()
-                .find(|v| v.key == *key)
-                .expect("a known variant");
-            let (variant_vehicle, options) = variant_setup(vehicle, v);
-            let mut section = margins_section(&variant_vehicle, &options)?;
-            tick();
-            section.heading = format!("Stability margins: {}", v.label);
-            for block in &mut section.blocks {
-                if let Block::Figure { name, .. } = block {
-                    *name = format!("{name}_{key}");
+        .map(|&(kind, connection)| modes(kind, connection))
+        .collect::<Result<Vec<_>, _>>()
+    };
+    let margin_analyses = || {
+        ["multi_rigid_slosh", "multi_elastic_slosh"]
+            .par_iter()
+            .map(|key| {
+                let v = VARIANTS
+                    .iter()
+                    .find(|v| v.key == *key)
+                    .expect("a known variant");
+                let (variant_vehicle, options) = variant_setup(vehicle, v);
+                let mut section = margins_section(&variant_vehicle, &options)?;
+                tick();
+                section.heading = format!("Stability margins: {}", v.label);
+                for block in &mut section.blocks {
+                    if let Block::Figure { name, .. } = block {
+                        *name = format!("{name}_{key}");
+                    }
                 }
-            }
-            Ok(section)
-        })
-        .collect::<Result<Vec<_>, JobError>>()?;
+                Ok(section)
+            })
+            .collect::<Result<Vec<_>, JobError>>()
+    };
+    let load_analyses = || {
+        let load_variants: Vec<_> = VARIANTS
+            .iter()
+            .map(|v| {
+                let (variant_vehicle, options) = variant_setup(vehicle, v);
+                (v.label, v.key, variant_vehicle, options)
+            })
+            .collect();
+        crate::loads::study_loads_section(vehicle, &load_variants, duration.duration)
+    };
+    // Every task at once: the pool takes the next of them whenever a thread is free.
+    let ((runs, modes), (margins, loads)) = rayon::join(
+        || rayon::join(simulations, modal_analyses),
+        || rayon::join(margin_analyses, load_analyses),
+    );
+    let (runs, margins, loads) = (runs?, margins?, loads?);
+    let [modes_rigid, modes_elastic, modes_single]: [ModesRun; 3] =
+        modes?.try_into().expect("three modal analyses");
     let metrics = metrics_document(vehicle, &runs, &modes_rigid);
-    let load_variants: Vec<_> = VARIANTS
-        .iter()
-        .map(|v| {
-            let (variant_vehicle, options) = variant_setup(vehicle, v);
-            (v.label, v.key, variant_vehicle, options)
-        })
-        .collect();
-    let loads = crate::loads::study_loads_section(vehicle, &load_variants, duration.duration)?;
     Ok(StudyRun {
         duration,
         modes_rigid,
@@ -589,7 +600,7 @@ fn metrics_document(
     MetricsDocument {
         vehicle: vehicle.name.clone(),
         comparisons: COMPARISONS
-            .iter()
+            .par_iter()
             .map(|c| comparison_record(vehicle, c, runs))
             .collect(),
         modes: modes
@@ -914,12 +925,17 @@ pub fn study_files(
         ),
     ];
     files.extend(figure_files(&report));
-    for (v, run) in VARIANTS.iter().zip(&study.runs) {
-        files.push((
-            format!("data/{}.csv", v.key),
-            simulation_csv(&run.response).into_bytes(),
-        ));
-    }
+    let data: Vec<(String, Vec<u8>)> = VARIANTS
+        .par_iter()
+        .zip(&study.runs)
+        .map(|(v, run)| {
+            (
+                format!("data/{}.csv", v.key),
+                simulation_csv(&run.response).into_bytes(),
+            )
+        })
+        .collect();
+    files.extend(data);
     files.push((
         "data/modes.csv".to_string(),
         crate::modes::modes_csv(vehicle, &study.modes_rigid).into_bytes(),
