@@ -40,11 +40,7 @@ pub fn run_loads(
         }
     };
     Ok(LoadsRun {
-        run: SimulationRun {
-            model,
-            scenario,
-            response,
-        },
+        run: SimulationRun::new(model, scenario, response),
         loads,
     })
 }
