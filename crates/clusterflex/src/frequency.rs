@@ -129,7 +129,7 @@ pub fn run_linearize(
 ) -> Result<LinearizeRun, JobError> {
     crate::use_sequential_kernels();
     let model = coupled_model(vehicle, options)?;
-    let system = linear_model(&model);
+    let system = linear_model(&model)?;
     Ok(LinearizeRun { model, system })
 }
 
@@ -418,9 +418,9 @@ pub fn open_loop_model(cm: &CoupledModel) -> CoupledModel {
 pub fn poles_of(
     cm: &CoupledModel,
 ) -> Result<(Vec<CharacterizedPole>, Option<Vec<CharacterizedPole>>), JobError> {
-    let open = characterize_poles(&linear_model(&open_loop_model(cm)), cm)?;
+    let open = characterize_poles(&linear_model(&open_loop_model(cm))?, cm)?;
     let closed = if cm.control.closed() {
-        Some(characterize_poles(&linear_model(cm), cm)?)
+        Some(characterize_poles(&linear_model(cm)?, cm)?)
     } else {
         None
     };
@@ -581,7 +581,7 @@ fn is_rate_state(name: &str) -> bool {
 /// G δ̇_c with G = −τ B_c on the rate rows. With x̃ = x − G δ_c the exact plant is (A, B_c + A G, C,
 /// C G): proper, with feedthrough into the rate gyro. G = 0 without tail-wags-dog.
 fn loop_plant(cm: &CoupledModel) -> Result<StateSpace, JobError> {
-    let full = linear_model(&open_loop_model(cm));
+    let full = linear_model(&open_loop_model(cm))?;
     let n = full.n_states();
     let command = full.input_index(GIMBAL_COMMAND).map_err(lti)?;
     let tau = cm.control.time_constant;
@@ -967,7 +967,7 @@ pub fn margins_of(cm: &CoupledModel, criteria: &LoopCriteria) -> Result<MarginsR
     let nyquist =
         nyquist_closed_loop_unstable_count(|s| channel.transfer(s), &plain, &nyquist_grid)
             .map_err(lti)?;
-    let closed_poles = poles(&linear_model(cm)).map_err(lti)?;
+    let closed_poles = poles(&linear_model(cm)?).map_err(lti)?;
     let scale = closed_poles
         .iter()
         .map(|p| p.natural_frequency)

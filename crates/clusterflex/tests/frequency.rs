@@ -68,7 +68,7 @@ fn rigid_pitch_per_gimbal_matches_the_closed_form() {
     // Rigid (EI huge, no elastic mode kept), slosh off, aero on, loop open.
     let vehicle = beam(1.0e13, "", "");
     let cm = coupled_model(&vehicle, &options(0, false, true, ControlKind::Off)).unwrap();
-    let sys = linear_model(&cm);
+    let sys = linear_model(&cm).unwrap();
     // Closed form from the vehicle's own mass properties: I θ̈ = N_α l_α θ − T_c l_c δ, with δ > 0 turning
     // the thrust toward +n and pitching the nose toward −n (docs/dynamics.md).
     let mp = mass_properties(&vehicle);
@@ -106,7 +106,7 @@ fn one_bending_mode_matches_its_modal_formula() {
     let vehicle = beam(1.0e9, "", "");
     let cm = coupled_model(&vehicle, &options(1, false, false, ControlKind::Pd)).unwrap();
     let loop_ = attitude_loop(&cm).unwrap();
-    let open = linear_model(&clusterflex::frequency::open_loop_model(&cm));
+    let open = linear_model(&clusterflex::frequency::open_loop_model(&cm)).unwrap();
     let engine = &cm.engines[0].point;
     let (phi_e, slope_e, slope_s) = (
         engine.shape[0],
@@ -194,7 +194,7 @@ fn free_decay(cm: &CoupledModel, initial: InitialConditions, channel: &str) -> C
 }
 
 fn pole_of(cm: &CoupledModel, wanted: impl Fn(&PoleCharacter) -> bool) -> Complex64 {
-    let characterized = characterize_poles(&linear_model(cm), cm).unwrap();
+    let characterized = characterize_poles(&linear_model(cm).unwrap(), cm).unwrap();
     let p = characterized
         .iter()
         .find(|p| p.pole.im > 0.0 && wanted(&p.character))
@@ -278,7 +278,7 @@ fn closed_loop_stability_from_poles_agrees_with_the_nyquist_count() {
     let loop_ = &nominal.attitude_loop;
     assert_same_poles(
         &feedback(&loop_.plant, &loop_.controller).unwrap(),
-        &linear_model(&nominal.model),
+        &linear_model(&nominal.model).unwrap(),
         1e-6,
     );
     assert_eq!(nominal.nyquist.closed_loop_unstable, 0);
@@ -344,7 +344,7 @@ fn the_loop_plant_keeps_the_engine_reaction_to_the_command_rate() {
     );
     let cm = coupled_model(&vehicle, &options(3, false, true, ControlKind::Pd)).unwrap();
     let loop_ = attitude_loop(&cm).unwrap();
-    let closed = linear_model(&cm);
+    let closed = linear_model(&cm).unwrap();
     // Same system, two realizations of about 15 states: eigenvalues to ε‖A‖κ ≪ 1e-8.
     assert_same_poles(
         &feedback(&loop_.plant, &loop_.controller).unwrap(),
@@ -353,7 +353,7 @@ fn the_loop_plant_keeps_the_engine_reaction_to_the_command_rate() {
     );
     // Without the correction (plant input column as the open-loop model gives it) the loop is another one.
     let mut uncorrected = loop_.plant.clone();
-    let open = linear_model(&clusterflex::frequency::open_loop_model(&cm));
+    let open = linear_model(&clusterflex::frequency::open_loop_model(&cm)).unwrap();
     let command = open.input_index("gimbal_command").unwrap();
     for (row, name) in uncorrected.state_names.clone().iter().enumerate() {
         let source = open.state_names.iter().position(|s| s == name).unwrap();

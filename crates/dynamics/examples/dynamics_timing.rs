@@ -34,7 +34,7 @@ fn main() {
         cm.angular_frequency[cm.n_modes - 1] / std::f64::consts::TAU,
         cm.slosh.len()
     );
-    let sys = linear_model(&cm);
+    let sys = linear_model(&cm).expect("RV-1's linear model is finite");
     let poles = clusterflex_lti::poles(&sys).expect("poles");
     let unstable: Vec<_> = poles
         .iter()

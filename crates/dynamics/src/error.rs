@@ -70,6 +70,12 @@ pub enum DynamicsError {
         /// The solver's message.
         cause: String,
     },
+    /// The generalized mass matrix (structure, slosh, gimballed masses) of the linear model is singular.
+    #[error("numerical failure: the {n_coordinates} × {n_coordinates} generalized mass matrix of the linear model is singular (LU solve failed)")]
+    SingularMass {
+        /// Generalized coordinates.
+        n_coordinates: usize,
+    },
     /// The nonlinear state left the finite numbers (the motion diverged).
     #[error("nonlinear response diverged at t = {t} s (non-finite state)")]
     Diverged {

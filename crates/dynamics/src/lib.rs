@@ -14,7 +14,7 @@
 //! let vehicle = clusterflex_model::parse_vehicle(&text, "rv1.toml").unwrap();
 //! let options = DynamicsOptions { n_modes: 6, ..DynamicsOptions::for_vehicle(&vehicle) };
 //! let cm = coupled_model(&vehicle, &options).unwrap();
-//! let sys = linear_model(&cm);
+//! let sys = linear_model(&cm).unwrap();
 //! assert_eq!(sys.input_names, ["wind", "gimbal_command"]);
 //! // The default PD loop stabilizes RV-1 (the drift position itself is neutral: one zero pole).
 //! let poles = clusterflex_lti::poles(&sys).unwrap();

@@ -1,6 +1,7 @@
 //! The linear time-invariant model of the time slice: the first-order expansion of the nonlinear
 //! equations (docs/dynamics.md §5) about the trimmed straight, accelerating flight, assembled term by term.
 
+use crate::error::DynamicsError;
 use crate::model::{CoupledModel, ModalPoint};
 use clusterflex_lti::{SignalNames, StateSpace};
 use faer::Mat;
@@ -276,7 +277,12 @@ fn actuator_rows(cm: &CoupledModel, lay: &Layout) -> ActuatorRows {
 /// path), `pitch` (θ, rad), `modal_1…` (η, √kg m), `slosh_<tank>_<mode>` (m), then their rates
 /// (`drift_rate`, `pitch_rate`, `modal_rate_<k>`, `slosh_rate_<tank>_<mode>`), `gimbal` (δ, rad) and
 /// `filter_<k>`.
-pub fn linear_model(cm: &CoupledModel) -> StateSpace {
+///
+/// # Errors
+/// [`DynamicsError::SingularMass`] when the generalized mass matrix cannot be solved, and
+/// [`DynamicsError::Lti`] when an entry of A, B, C or D is not finite (a flight condition at the edge of
+/// the allowed ranges, say): a numerical failure, never a panic.
+pub fn linear_model(cm: &CoupledModel) -> Result<StateSpace, DynamicsError> {
     let lay = Layout::of(cm);
     let (n_q, n_x) = (lay.n_q(), lay.n_x());
     let so = second_order(cm, &lay);
@@ -292,12 +298,9 @@ pub fn linear_model(cm: &CoupledModel) -> StateSpace {
     rhs_u.column_mut(0).copy_from(&so.f_wind);
     rhs_u -= &so.e * act.accel_u.transpose();
     let lu = m_tilde.lu();
-    let qdd_x = lu
-        .solve(&rhs_x)
-        .expect("the generalized mass matrix is positive definite");
-    let qdd_u = lu
-        .solve(&rhs_u)
-        .expect("the generalized mass matrix is positive definite");
+    let singular = || DynamicsError::SingularMass { n_coordinates: n_q };
+    let qdd_x = lu.solve(&rhs_x).ok_or_else(singular)?;
+    let qdd_u = lu.solve(&rhs_u).ok_or_else(singular)?;
     let mut a = DMatrix::zeros(n_x, n_x);
     let mut b = DMatrix::zeros(n_x, 2);
     for i in 0..n_q {
@@ -311,7 +314,7 @@ pub fn linear_model(cm: &CoupledModel) -> StateSpace {
         a.set_row(lay.filter(j), &act.filter_x.row(j));
     }
     let (c, d, outputs) = output_rows(cm, &lay, &a, &b);
-    StateSpace::new(
+    let system = StateSpace::new(
         to_faer(&a),
         to_faer(&b),
         to_faer(&c),
@@ -321,8 +324,8 @@ pub fn linear_model(cm: &CoupledModel) -> StateSpace {
             inputs: INPUTS.iter().map(|s| s.to_string()).collect(),
             outputs,
         },
-    )
-    .expect("the assembled model has consistent shapes, finite entries and unique names")
+    )?;
+    Ok(system)
 }
 
 fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {

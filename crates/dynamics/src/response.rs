@@ -18,8 +18,8 @@ use std::cell::{Cell, RefCell};
 const EXPLICIT_STEP_INTEGRAL_GAIN: f64 = 0.15;
 const EXPLICIT_STEP_PROPORTIONAL_GAIN: f64 = 0.2;
 
-/// Largest number of output samples (the model crate allows 10 million steps).
-const MAX_SAMPLES: f64 = 1.0e7;
+/// Largest number of output samples, the model crate's limit (so `check` refuses what this refuses).
+const MAX_SAMPLES: f64 = clusterflex_model::MAX_OUTPUT_SAMPLES as f64;
 
 /// One named time history.
 #[derive(Debug, Clone, PartialEq)]
@@ -138,10 +138,15 @@ fn sample_times(scenario: &Scenario) -> Result<Vec<f64>, DynamicsError> {
             &format!("(0, {duration}] s (at most the duration)"),
         ));
     }
-    let n = (duration / step * (1.0 + 1e-12)).floor();
-    if n + 1.0 > MAX_SAMPLES {
-        return Err(out_of_range("output_step", step, "at least duration / 1e7"));
+    let n_samples = clusterflex_model::n_output_samples(duration, step);
+    if n_samples > MAX_SAMPLES {
+        return Err(out_of_range(
+            "output_step",
+            step,
+            &format!("[duration / {}, duration] s: {n_samples:e} samples over {duration} s is more than {MAX_SAMPLES:e}", MAX_SAMPLES - 1.0),
+        ));
     }
+    let n = n_samples - 1.0;
     Ok((0..=n as usize).map(|k| k as f64 * step).collect())
 }
 
@@ -335,7 +340,7 @@ pub fn simulate_linear(
 ) -> Result<TimeResponse, DynamicsError> {
     let t = sample_times(scenario)?;
     let ic = initial(cm, scenario)?;
-    let sys = linear_model(cm);
+    let sys = linear_model(cm)?;
     let lay = Layout::of(cm);
     let n_q = lay.n_q();
     let mut x0 = vec![0.0; lay.n_x()];

@@ -270,7 +270,7 @@ fn linear_model_equals_the_classical_equations_plus_the_documented_differences()
         ..DynamicsOptions::default()
     };
     let cm = coupled_model(&vehicle, &options).unwrap();
-    let sys = linear_model(&cm);
+    let sys = linear_model(&cm).unwrap();
     let (a, b) = classical(&vehicle, &cm, ALL);
     let error = mismatch(&sys, &a, &b);
     println!("largest relative entry difference, all differences included: {error:.2e}");

@@ -83,3 +83,21 @@ fn scenario_and_option_combinations_are_checked() {
     // Good input runs.
     assert_eq!(simulate_linear(&cm, &ok).unwrap().t.len(), 101);
 }
+
+/// A flight condition beyond what validation allows (a vehicle built in code) gives non-finite
+/// matrices: the linear model returns an error naming the matrix entry, never a panic (RV-1 panicked
+/// with `NonFiniteEntry { matrix: "A" … }` for `velocity = 1e-300`).
+#[test]
+fn a_non_finite_linear_model_is_an_error_not_a_panic() {
+    let mut vehicle = cluster_vehicle(&flight(30_000.0, 400.0, 12.0, 0.01), "");
+    vehicle.flight.velocity = 1e-320;
+    let options = DynamicsOptions {
+        n_modes: 3,
+        ..DynamicsOptions::default()
+    };
+    let cm = coupled_model(&vehicle, &options).unwrap();
+    let err = linear_model(&cm).expect_err("non-finite entries");
+    assert!(matches!(err, DynamicsError::Lti(_)), "{err:?}");
+    let scenario = scenario(1.0, 0.01, None);
+    assert!(simulate_linear(&cm, &scenario).is_err());
+}

@@ -59,7 +59,7 @@ fn uncontrolled_unstable_rigid_vehicle_diverges_at_sqrt_mu_alpha() {
         .iter()
         .map(|r| r.0)
         .fold(f64::MIN, f64::max);
-    let sys = linear_model(&cm);
+    let sys = linear_model(&cm).unwrap();
     let largest = sorted_poles(&sys)
         .iter()
         .map(|r| r.0)
@@ -116,7 +116,7 @@ fn rigid_body_with_one_slosh_mass_oscillates_at_the_two_body_frequency() {
             + 1.0 / cm.structure_mass
             + sp.point.arm.powi(2) / cm.structure_pitch_inertia))
         .sqrt();
-    let sys = linear_model(&cm);
+    let sys = linear_model(&cm).unwrap();
     let im = sorted_poles(&sys)
         .iter()
         .map(|p| p.1)
@@ -194,7 +194,7 @@ fn slosh_axial_load_moment_comes_out_of_the_lagrangian_as_in_the_pendulum_form()
             .map(|p| p.1)
             .fold(f64::MIN, f64::max)
     };
-    let model = sorted_poles(&linear_model(&cm))
+    let model = sorted_poles(&linear_model(&cm).unwrap())
         .iter()
         .map(|p| p.1)
         .fold(f64::MIN, f64::max);
@@ -242,7 +242,7 @@ fn closed_loop_rigid_poles_under_pd_are_the_roots_of_the_characteristic_polynomi
     let det = trim(&det3(&m));
     // det = s · P(s): drop the zero root of the drift position.
     let expected = roots(&det[..det.len() - 1]);
-    let mut model = sorted_poles(&linear_model(&cm));
+    let mut model = sorted_poles(&linear_model(&cm).unwrap());
     let zero = model
         .iter()
         .position(|p| p.0.abs() < 1e-9 && p.1 == 0.0)

@@ -6,7 +6,7 @@ use common::*;
 
 /// The least stable pole, leaving out the neutral drift position (no force depends on z itself).
 fn least_stable(cm: &CoupledModel) -> (f64, f64) {
-    sorted_poles(&linear_model(cm))
+    sorted_poles(&linear_model(cm).unwrap())
         .into_iter()
         .filter(|p| p.0.hypot(p.1) > 1e-8)
         .fold((f64::MIN, 0.0), |w, p| if p.0 > w.0 { p } else { w })

@@ -12,7 +12,7 @@ mod vehicle;
 
 pub use mass::{liquid_section_inertia, mass_properties, MassProperties};
 pub use spec::VehicleSpec;
-pub use validate::{validate, ModelError, Problem};
+pub use validate::{readable, validate, ModelError, Problem, MAX_NAME_CHARS};
 pub use vehicle::*;
 
 /// Input syntax.

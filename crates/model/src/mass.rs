@@ -79,6 +79,10 @@ fn body_moments(body: &Body) -> Moments {
         let top = body.core_station(t.liquid_surface_station());
         let bottom = body.core_station(t.bottom);
         match t.shape {
+            // A column too short to tell its ends apart in floating point is a point mass.
+            TankShape::Cylinder if bottom <= top => {
+                mom.add(Moments::point(bottom, t.liquid_mass, 0.0))
+            }
             TankShape::Cylinder => {
                 let mpl = t.liquid_mass / (bottom - top);
                 mom.add(Moments::linear(top, bottom, mpl, mpl));

@@ -24,6 +24,34 @@ pub struct ModelError {
     pub problems: Vec<Problem>,
 }
 
+/// Longest name of anything in the file (vehicle, body, tank, point mass, engine, connection), in
+/// characters: names head table columns, plot legends and CSV headers.
+pub const MAX_NAME_CHARS: usize = 64;
+
+/// A number as a reader takes it in: plain between 1e-4 and 1e7 (and 0), else scientific (`1.2e12`,
+/// `1.7976931348623157e308`), never a 300-digit decimal.
+pub fn readable(value: f64) -> String {
+    if value == 0.0 || !value.is_finite() || (1e-4..1e7).contains(&value.abs()) {
+        format!("{value}")
+    } else {
+        format!("{value:e}")
+    }
+}
+
+/// A count held in an f64, in digits while it fits an integer exactly, else as [`readable`].
+fn whole_number(count: f64) -> String {
+    if count < 9.0e15 {
+        format!("{}", count as u64)
+    } else {
+        readable(count)
+    }
+}
+
+/// Characters that reorder the text around them (Unicode bidirectional formatting characters).
+fn is_bidi_control(c: char) -> bool {
+    matches!(c, '\u{061C}' | '\u{200E}' | '\u{200F}' | '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}')
+}
+
 fn format_problems(file: &str, problems: &[Problem]) -> String {
     let lines: Vec<String> = problems
         .iter()
@@ -54,6 +82,18 @@ mod limits {
     pub const VELOCITY: f64 = 1.0e4; // m/s
     pub const AREA: f64 = 1.0e4; // m²
     pub const ACCELERATION: f64 = 1000.0; // m/s²
+    /// Slowest airspeed of a flight condition, m/s: the gust angle of attack w/V and the aerodynamic
+    /// damping q S/V divide by it, and no powered ascent flies slower than a walking pace (at
+    /// V = 1e-300 the linear model overflowed; at 1e-20 a 10 m/s gust moved the slosh masses 1e7 m).
+    pub const VELOCITY_MIN: f64 = 1.0; // m/s
+    /// Smallest non-gravitational axial acceleration, m/s²: the slosh frequencies go as √a and the
+    /// liquid must be settled aft for the spring–mass model to hold; 0.1 m/s² is a thrust-to-weight
+    /// ratio of 0.01, below any powered ascent.
+    pub const ACCELERATION_MIN: f64 = 0.1; // m/s²
+    /// Smallest share of a tank's capacity the liquid may fill: a thinner film is no liquid column
+    /// (at liquid_mass = 1e-12 kg the column's length rounded to 0 and the mass properties to NaN);
+    /// 1e-6 of a 10 m tank is a 10 µm film.
+    pub const FILL_FRACTION_MIN: f64 = 1.0e-6;
     pub const DURATION: f64 = 1.0e4; // s
     pub const ELEMENTS_PER_METRE: f64 = 1000.0;
     /// Axial mismatch allowed between a connection's core station and nose + booster station, m.
@@ -91,6 +131,16 @@ impl Checker {
             return true;
         }
         let open = if lo_inclusive { "[" } else { "(" };
+        let close = if hi >= f64::MAX {
+            "∞)".to_string()
+        } else {
+            format!("{}]", readable(hi))
+        };
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
         let absurd = if value.is_finite() && value > hi {
             " (physically absurd: check the units)"
         } else {
@@ -98,7 +148,11 @@ impl Checker {
         };
         self.fail(
             path,
-            format!("{value} is outside the allowed range {open}{lo}, {hi}] {unit}{absurd}"),
+            format!(
+                "{} is outside the allowed range {open}{}, {close}{unit}{absurd}",
+                readable(value),
+                readable(lo)
+            ),
         );
         false
     }
@@ -118,10 +172,38 @@ impl Checker {
         self.fail(
             path,
             format!(
-                "station {x} m is outside body `{body}`, whose stations run from 0 to {length} m"
+                "station {} m is outside body `{body}`, whose stations run from 0 to {} m",
+                readable(x),
+                readable(length)
             ),
         );
         false
+    }
+
+    /// A name of at most [`MAX_NAME_CHARS`] characters, none of them a control (NUL, newline …) or
+    /// bidirectional-formatting character.
+    fn name(&mut self, path: &str, name: &str, what: &str) -> bool {
+        let n_chars = name.chars().count();
+        if n_chars > MAX_NAME_CHARS {
+            self.fail(
+                path,
+                format!(
+                    "{what} name has {n_chars} characters; at most {MAX_NAME_CHARS} are allowed"
+                ),
+            );
+            return false;
+        }
+        if let Some(c) = name.chars().find(|&c| c.is_control() || is_bidi_control(c)) {
+            self.fail(
+                path,
+                format!(
+                    "{what} name contains the control character U+{:04X}; allowed: printable characters",
+                    c as u32
+                ),
+            );
+            return false;
+        }
+        true
     }
 
     fn unique<'a>(
@@ -132,6 +214,9 @@ impl Checker {
     ) {
         let mut seen = BTreeSet::new();
         for (idx, name) in names.enumerate() {
+            if !self.name(&path_of(idx), name, what) {
+                continue;
+            }
             if name.trim().is_empty() {
                 self.fail(path_of(idx), format!("{what} name is empty"));
             } else if !seen.insert(name.to_string()) {
@@ -147,6 +232,7 @@ pub fn validate(spec: &VehicleSpec, file: &str) -> Result<Vehicle, ModelError> {
     if spec.name.trim().is_empty() {
         ck.fail("name", "vehicle name is empty");
     }
+    ck.name("name", &spec.name, "vehicle");
     let flight = check_flight(&mut ck, &spec.flight);
     let bodies = check_bodies(&mut ck, spec, &flight);
     let connections = bodies
@@ -189,12 +275,21 @@ fn check_flight(ck: &mut Checker, f: &FlightSpec) -> FlightCondition {
         DYNAMIC_PRESSURE,
         "Pa",
     );
-    ck.positive("flight.velocity", f.velocity, VELOCITY, "m/s");
+    ck.range(
+        "flight.velocity",
+        f.velocity,
+        VELOCITY_MIN,
+        true,
+        VELOCITY,
+        "m/s",
+    );
     ck.non_negative("flight.mach", f.mach, 50.0, "");
     ck.positive("flight.reference_area", f.reference_area, AREA, "m²");
-    ck.positive(
+    ck.range(
         "flight.axial_acceleration",
         f.axial_acceleration,
+        ACCELERATION_MIN,
+        true,
         ACCELERATION,
         "m/s²",
     );
@@ -272,6 +367,7 @@ fn check_bodies(
     let core_length = checked[0].as_ref().map_or(f64::INFINITY, |b| b.length);
     let bodies: Vec<Body> = checked.iter().flatten().cloned().collect();
     let ok = bodies.len() == checked.len();
+    check_booster_places(ck, spec, &bodies);
     for b in &bodies {
         if let Placement::Booster { nose_at_core_x, .. } = b.placement {
             if nose_at_core_x + b.length > core_length + limits::STATION_MATCH {
@@ -287,6 +383,37 @@ fn check_bodies(
         }
     }
     ok.then_some(bodies)
+}
+
+/// The model is planar: a booster stands at one place beside the core on its side, so two boosters on
+/// the same side whose core-station spans overlap would occupy the same place (their modes would be
+/// degenerate, labelled arbitrarily). Such a pair is refused: give them as one body, or on opposite sides.
+fn check_booster_places(ck: &mut Checker, spec: &VehicleSpec, bodies: &[Body]) {
+    let span = |b: &Body| match b.placement {
+        Placement::Booster {
+            side,
+            nose_at_core_x,
+        } => Some((side, nose_at_core_x, nose_at_core_x + b.length)),
+        Placement::Core => None,
+    };
+    for (j, b) in bodies.iter().enumerate() {
+        let Some((side, start, end)) = span(b) else {
+            continue;
+        };
+        let clash = bodies[..j].iter().find(|a| {
+            span(a).is_some_and(|(s, a_start, a_end)| s == side && start < a_end && a_start < end)
+        });
+        if let Some(a) = clash {
+            ck.fail(
+                format!("bodies[{}].side", spec_index(spec, &b.name)),
+                format!(
+                    "boosters `{}` and `{}` are both on side {side:+} over the same core stations: the planar \
+                     model puts them in one place; give them as one body, or on opposite sides",
+                    a.name, b.name
+                ),
+            );
+        }
+    }
 }
 
 fn spec_index(spec: &VehicleSpec, name: &str) -> usize {
@@ -375,18 +502,39 @@ fn check_body(
         length,
         &src.name,
     );
-    let tanks_global_ok = tanks.is_some();
+    check_gimballed_mass_names(ck, &src_path, &point_masses, &engines);
     Some(Body {
         name: own.name.clone(),
         placement,
         length,
         stations,
         point_masses,
-        tanks: tanks.unwrap_or_default(),
+        tanks,
         engines,
         aero,
     })
-    .filter(|_| tanks_global_ok)
+}
+
+/// An engine's gimballed `mass` is modelled with the engine: a point mass of the same name on the same
+/// body would be the same hardware counted twice (docs/vehicle-format.md).
+fn check_gimballed_mass_names(
+    ck: &mut Checker,
+    path: &str,
+    point_masses: &[PointMass],
+    engines: &[Engine],
+) {
+    for (i, e) in engines.iter().enumerate() {
+        if e.gimballed_mass.is_some() && point_masses.iter().any(|p| p.name == e.name) {
+            ck.fail(
+                format!("{path}.engines[{i}].mass"),
+                format!(
+                    "engine `{}` has a gimballed mass and point_masses has a mass named `{}` too: the same \
+                     hardware would count twice; give the mass in one place only",
+                    e.name, e.name
+                ),
+            );
+        }
+    }
 }
 
 fn check_placement(ck: &mut Checker, b: &BodySpec, path: &str) -> Option<Placement> {
@@ -436,7 +584,6 @@ fn check_stations(
         ck.fail(format!("{path}.stations"), "missing: the station table");
         return None;
     };
-    let n_before = ck.problems.len();
     if stations.len() < 2 {
         ck.fail(
             format!("{path}.stations"),
@@ -483,7 +630,9 @@ fn check_stations(
             format!("the last station must equal the body length {length} m, not {last}"),
         );
     }
-    (ck.problems.len() == n_before).then(|| {
+    // With problems the table is still handed on, so that the rest of the body is checked too (every
+    // problem is reported in one run); the vehicle is refused anyway.
+    Some(
         stations
             .iter()
             .map(|s| Station {
@@ -491,8 +640,8 @@ fn check_stations(
                 mass_per_length: s.m,
                 bending_stiffness: s.ei,
             })
-            .collect()
-    })
+            .collect(),
+    )
 }
 
 fn check_point_masses(
@@ -529,7 +678,8 @@ fn check_point_masses(
         .collect()
 }
 
-/// `None` if a tank's liquid cannot be determined (the body is then unusable).
+/// The tanks whose liquid could be determined (a problem is recorded for each of the others), after
+/// checking that no two of them overlap on the body.
 fn check_tanks(
     ck: &mut Checker,
     tanks: &[TankSpec],
@@ -537,21 +687,39 @@ fn check_tanks(
     length: f64,
     body: &str,
     flight: &FlightCondition,
-) -> Option<Vec<Tank>> {
+) -> Vec<Tank> {
     ck.unique(
         |i| format!("{path}.tanks[{i}].name"),
         tanks.iter().map(|t| t.name.as_str()),
         "tank",
     );
-    let mut out = Vec::new();
-    let mut ok = true;
+    let mut out: Vec<(usize, Tank)> = Vec::new();
     for (i, t) in tanks.iter().enumerate() {
-        match check_tank(ck, t, &format!("{path}.tanks[{i}]"), length, body, flight) {
-            Some(tank) => out.push(tank),
-            None => ok = false,
+        let Some(tank) = check_tank(ck, t, &format!("{path}.tanks[{i}]"), length, body, flight)
+        else {
+            continue;
+        };
+        // Two tanks may share a bulkhead station, not a volume.
+        if let Some((_, other)) = out
+            .iter()
+            .find(|(_, o)| tank.top < o.bottom && o.top < tank.bottom)
+        {
+            ck.fail(
+                format!("{path}.tanks[{i}].top"),
+                format!(
+                    "tank `{}` ({} to {} m) overlaps tank `{}` ({} to {} m) on body `{body}`",
+                    tank.name,
+                    readable(tank.top),
+                    readable(tank.bottom),
+                    other.name,
+                    readable(other.top),
+                    readable(other.bottom)
+                ),
+            );
         }
+        out.push((i, tank));
     }
-    ok.then_some(out)
+    out.into_iter().map(|(_, t)| t).collect()
 }
 
 fn check_tank(
@@ -613,22 +781,37 @@ fn check_tank(
         slosh: SloshSettings::default(),
     };
     let capacity = tank.capacity_volume() * t.density;
+    let least = limits::FILL_FRACTION_MIN * capacity;
     tank.liquid_mass = match (t.liquid_mass, t.fill_fraction) {
         (Some(m), None) => {
-            if !ck.positive(&format!("{p}.liquid_mass"), m, f64::MAX, "kg") {
-                return None;
-            }
-            if m > capacity * (1.0 + 1e-12) {
+            if m.is_finite() && m > capacity * (1.0 + 1e-12) {
                 ck.fail(
                     format!("{p}.liquid_mass"),
-                    format!("{m} kg is more than the tank holds: at most {capacity:.6} kg (volume × density)"),
+                    format!(
+                        "{} kg is more than the tank holds: at most {capacity:.6} kg (volume × density)",
+                        readable(m)
+                    ),
                 );
+                return None;
+            }
+            let unit = format!(
+                "kg (from {} of the capacity, {capacity:.6} kg, to all of it)",
+                readable(limits::FILL_FRACTION_MIN)
+            );
+            if !ck.range(&format!("{p}.liquid_mass"), m, least, true, capacity, &unit) {
                 return None;
             }
             m.min(capacity)
         }
         (None, Some(f)) => {
-            if !ck.range(&format!("{p}.fill_fraction"), f, 0.0, false, 1.0, "") {
+            if !ck.range(
+                &format!("{p}.fill_fraction"),
+                f,
+                limits::FILL_FRACTION_MIN,
+                true,
+                1.0,
+                "",
+            ) {
                 return None;
             }
             f * capacity
@@ -781,6 +964,7 @@ fn check_engines(
         .enumerate()
         .map(|(i, e)| {
             let p = format!("{path}.engines[{i}]");
+            ck.name(&format!("{p}.name"), &e.name, "engine");
             ck.station(&format!("{p}.x"), e.x, length, body);
             ck.non_negative(&format!("{p}.thrust"), e.thrust, limits::THRUST, "N");
             let gimballed_mass = match (e.mass, e.inertia, e.cg_offset) {
@@ -1009,10 +1193,18 @@ fn check_scenario(ck: &mut Checker, s: &ScenarioSpec, bodies: &[Body]) -> Scenar
             ),
         );
     }
-    if duration_ok && s.output_step > 0.0 && s.duration / s.output_step > 1.0e7 {
+    if duration_ok
+        && s.output_step > 0.0
+        && n_output_samples(s.duration, s.output_step) > MAX_OUTPUT_SAMPLES as f64
+    {
         ck.fail(
             "scenario.output_step",
-            "more than 10 million output steps: make the step larger",
+            format!(
+                "{} s over {} s is {} output samples; at most {MAX_OUTPUT_SAMPLES}: make the step larger",
+                readable(s.output_step),
+                readable(s.duration),
+                whole_number(n_output_samples(s.duration, s.output_step))
+            ),
         );
     }
     let gust = s.gust.as_ref().and_then(|g| check_gust(ck, g));

@@ -471,6 +471,16 @@ pub struct InitialConditions {
     pub slosh: Vec<(String, usize, f64, f64)>,
 }
 
+/// Most output samples of a simulation (`scenario` or `--duration`), the same limit for `check` and
+/// every command: ten million samples of a few dozen channels is already gigabytes of output.
+pub const MAX_OUTPUT_SAMPLES: usize = 10_000_000;
+
+/// Output samples of a simulation of `duration` s at `output_step` s, the end sample included (a
+/// duration that is a multiple of the step up to round-off ends on a sample).
+pub fn n_output_samples(duration: f64, output_step: f64) -> f64 {
+    (duration / output_step * (1.0 + 1e-12)).floor() + 1.0
+}
+
 /// Mesh density.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MeshSettings {

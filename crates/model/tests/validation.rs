@@ -82,7 +82,7 @@ fn non_positive_or_non_finite_section_properties() {
         &[
             "bodies[0].stations[1].EI",
             "-1",
-            "(0, 1000000000000000] N m²",
+            "(0, 1e15] N m²",
         ],
     );
     check(
@@ -172,7 +172,7 @@ fn tanks_outside_their_body_or_over_full() {
     check(
         "liquid_mass = 22000.0",
         "fill_fraction = 1.5",
-        &["bodies[0].tanks[1].fill_fraction", "(0, 1]"],
+        &["bodies[0].tanks[1].fill_fraction", "[1e-6, 1]"],
     );
 }
 
@@ -240,7 +240,7 @@ fn flight_condition_and_scenario_ranges() {
     check(
         "axial_acceleration = 13.1",
         "axial_acceleration = 0.0",
-        &["flight.axial_acceleration", "(0, 1000] m/s²"],
+        &["flight.axial_acceleration", "[0.1, 1000] m/s²"],
     );
     check("duration = 10.0", "duration = -1.0", &["scenario.duration"]);
     check(
@@ -263,4 +263,158 @@ fn every_problem_is_reported_at_once() {
         .replacen("duration = 10.0", "duration = 0.0", 1);
     let msg = parse_vehicle(&text, "bad.toml").unwrap_err().to_string();
     assert_eq!(msg.lines().count(), 2, "{msg}");
+}
+
+/// Apply every (from, to) replacement to RV-1 in turn.
+fn rv1_with(changes: &[(&str, &str)]) -> String {
+    changes.iter().fold(RV1_TOML.to_string(), |text, (from, to)| {
+        assert!(text.contains(from), "test input `{from}` not in rv1.toml");
+        text.replacen(from, to, 1)
+    })
+}
+
+/// Flight quantities have physical lower bounds: at `velocity = 1e-300` the linear model overflowed
+/// (a panic in `poles`), at 1e-20 a 10 m/s gust moved the slosh masses 1e7 m.
+#[test]
+fn flight_quantities_have_physical_lower_bounds() {
+    for v in ["1e-300", "1e-20", "0.5"] {
+        check(
+            "velocity = 480.0",
+            &format!("velocity = {v}"),
+            &["flight.velocity", "[1, 10000] m/s"],
+        );
+    }
+    check(
+        "axial_acceleration = 13.1",
+        "axial_acceleration = 1e-9",
+        &["flight.axial_acceleration", "1e-9 is outside", "[0.1, 1000] m/s²"],
+    );
+}
+
+/// Names have a maximum length (a 65 535-character name made `margins` panic formatting its table) and
+/// no control or bidirectional-override characters.
+#[test]
+fn names_are_short_and_printable() {
+    let long = "x".repeat(65_535);
+    check(
+        "name = \"upper LH2\"",
+        &format!("name = \"{long}\""),
+        &["bodies[0].tanks[0].name", "65535 characters; at most 64"],
+    );
+    check(
+        "name = \"booster1\"\nside",
+        &format!("name = \"{}\"\nside", "b".repeat(65)),
+        &["bodies[1].name", "at most 64"],
+    );
+    for (bad, code) in [("\\u0000", "U+0000"), ("\\u202E", "U+202E"), ("\\u0007", "U+0007"), ("\\u2066", "U+2066")] {
+        check(
+            "name = \"upper LOX\"",
+            &format!("name = \"LOX{bad}\""),
+            &["bodies[0].tanks[1].name", code],
+        );
+    }
+    check(
+        "name = \"core engines\", x = 55.5, thrust",
+        "name = \"core\\u200Fengines\", x = 55.5, thrust",
+        &["bodies[0].engines[0].name", "U+200F"],
+    );
+}
+
+/// A near-empty tank is refused with its bound: `liquid_mass = 1e-12` gave "mass NaN kg" in `check`,
+/// 5e-324 a 330-digit number in a message.
+#[test]
+fn near_empty_tanks_are_refused_with_a_readable_bound() {
+    for m in ["1e-12", "5e-324"] {
+        let msg = error_of("liquid_mass = 4000.0", &format!("liquid_mass = {m}"));
+        assert!(msg.contains("bodies[0].tanks[0].liquid_mass"), "{msg}");
+        assert!(msg.contains("1e-6 of the capacity"), "{msg}");
+        assert!(msg.len() < 300, "{msg}");
+    }
+    check(
+        "liquid_mass = 4000.0",
+        "fill_fraction = 1e-7",
+        &["bodies[0].tanks[0].fill_fraction", "[1e-6, 1]"],
+    );
+}
+
+/// What `check` accepts, `simulate` runs: 1e4 s at 1 ms is 1e7 + 1 samples, refused by both.
+#[test]
+fn check_refuses_the_scenario_simulate_refuses() {
+    check(
+        "duration = 10.0",
+        "duration = 10000.0",
+        &["scenario.output_step", "10000001 output samples; at most 10000000"],
+    );
+    let ok = RV1_TOML.replacen("duration = 10.0", "duration = 9999.0", 1);
+    parse_vehicle(&ok, "ok.toml").expect("9 999 001 samples are allowed");
+}
+
+/// Overlapping tanks, an engine mass beside a point mass of the same name, and two boosters in one
+/// place were accepted silently; each is refused with the two names.
+#[test]
+fn overlaps_and_double_counted_masses_are_refused_with_both_names() {
+    check(
+        "top = 19.5, bottom = 23.0",
+        "top = 18.0, bottom = 23.0",
+        &["bodies[0].tanks[1].top", "`upper LOX`", "overlaps tank `upper LH2`"],
+    );
+    check(
+        "{ name = \"core engines\", x = 55.5, thrust = 1200000.0, gimbaled = true }",
+        "{ name = \"core engines\", x = 55.5, thrust = 1200000.0, gimbaled = true, mass = 3000.0 }",
+        &["bodies[0].engines[0].mass", "`core engines`", "count twice"],
+    );
+    check(
+        "side = -1\nsame_as",
+        "side = 1\nsame_as",
+        &["bodies[2].side", "`booster1` and `booster2`", "side +1"],
+    );
+}
+
+/// Range and cross-field problems are reported together: ten problems of different kinds, ten messages.
+/// A bad station used to hide every problem of its body and every connection.
+#[test]
+fn ten_problems_of_different_kinds_give_ten_messages() {
+    let text = rv1_with(&[
+        ("m = 300.0, EI = 15000000000.0", "m = 300.0, EI = -1.0"),
+        ("thrust = 1200000.0", "thrust = 1.2e12"),
+        ("density = 1141.0, liquid_mass = 22000.0", "density = 1.141, liquid_mass = 22000.0"),
+        ("core_x = 32.6\nbooster = \"booster1\"", "core_x = 32.0\nbooster = \"booster1\""),
+        ("velocity = 480.0", "velocity = 0.01"),
+        ("name = \"payload\"", "name = \"pay\\u0000load\""),
+        ("top = 44.0, bottom = 51.5", "top = 42.0, bottom = 51.5"),
+        ("gimbaled = true }", "gimbaled = true, mass = 10.0 }"),
+        ("duration = 10.0", "duration = 10000.0"),
+        ("lateral_damping = 100000.0", "lateral_damping = -1.0"),
+    ]);
+    let msg = parse_vehicle(&text, "bad.toml").unwrap_err().to_string();
+    for path in [
+        "bodies[0].stations[1].EI",
+        "bodies[0].engines[0].thrust",
+        "bodies[0].tanks[1].density",
+        "connections[0].core_x",
+        "flight.velocity",
+        "bodies[0].point_masses[0].name",
+        "bodies[0].tanks[3].top",
+        "bodies[0].engines[0].mass",
+        "scenario.output_step",
+        "connections[0].lateral_damping",
+    ] {
+        assert!(msg.contains(path), "no message for {path}:\n{msg}");
+    }
+    assert_eq!(msg.lines().count(), 10, "{msg}");
+}
+
+/// Numbers in messages are readable and lines carry no trailing space.
+#[test]
+fn messages_print_readable_numbers_without_trailing_spaces() {
+    let msg = error_of("structural_damping_ratio = ", "structural_damping_ratio = 1e300 # ");
+    assert!(msg.contains("1e300 is outside the allowed range [0, 0.999] (physically"), "{msg}");
+    let msg = error_of("liquid_mass = 4000.0", "liquid_mass = 1e300");
+    assert!(msg.contains("1e300 kg is more than the tank holds"), "{msg}");
+    let msg = error_of("mach = ", "mach = -1.0 # ");
+    assert!(msg.lines().all(|l| !l.ends_with(' ')), "{msg:?}");
+    assert!(msg.ends_with("[0, 50]"), "{msg:?}");
+    for line in msg.lines() {
+        assert!(!line.chars().any(|c| c.is_ascii_digit()) || line.len() < 200, "{line}");
+    }
 }

@@ -7,7 +7,9 @@
 //! `Tᵀ M_local T`, assembled from triplets.
 
 use crate::element;
-use clusterflex_model::{liquid_section_inertia, ConnectionKind, TankShape, Vehicle};
+use clusterflex_model::{
+    liquid_section_inertia, mass_properties, ConnectionKind, TankShape, Vehicle,
+};
 
 /// Which structural idealization.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -70,27 +72,41 @@ pub struct LiquidPoint {
 /// cross-sections' own pitch inertia (m_L R²/4 for a cylinder) at the column's centroid, so the frozen
 /// liquid has the rigid-liquid inertia that the slosh split preserves.
 pub fn frozen_liquid(vehicle: &Vehicle) -> Vec<LiquidLoad> {
+    let shortest = shortest_element(vehicle);
     vehicle
         .tanks()
         .map(|(body, t)| {
             let top = t.liquid_surface_station();
             let profile = match t.shape {
+                TankShape::Cylinder if t.bottom <= top => vec![(t.bottom, 0.0), (t.bottom, 0.0)],
                 TankShape::Cylinder => {
                     let d = t.liquid_mass / (t.bottom - top);
                     vec![(top, d), (t.bottom, d)]
                 }
                 TankShape::Sphere => {
-                    sphere_profile(t.radius, t.density, top, t.bottom, t.liquid_mass)
+                    // One piece per element of the mesh (at least 8), so that the frozen sphere's CG and
+                    // inertia converge to the exact ones of `mass_properties` as the mesh is refined
+                    // (second order: a linear interpolant of the quadratic section); no piece shorter
+                    // than two of the shortest elements, so that the pieces' ends stay nodes.
+                    let piece = element_target(vehicle, body).max(2.0 * shortest);
+                    let n_pieces = (((t.bottom - top) / piece).ceil() as usize).max(8);
+                    sphere_profile(t.radius, t.density, top, t.bottom, t.liquid_mass, n_pieces)
                 }
             };
             let centroid = profile_centroid(&profile);
+            // A column too short for its ends to differ is carried as a point mass.
+            let point_mass = if profile_span(&profile) > 0.0 {
+                0.0
+            } else {
+                t.liquid_mass
+            };
             LiquidLoad {
                 body,
                 tank: t.name.clone(),
                 profile,
                 point: Some(LiquidPoint {
                     station: centroid,
-                    mass: 0.0,
+                    mass: point_mass,
                     pitch_inertia: liquid_section_inertia(t),
                 }),
             }
@@ -114,21 +130,37 @@ fn profile_centroid(profile: &[(f64, f64)]) -> f64 {
     }
 }
 
-fn sphere_profile(radius: f64, density: f64, top: f64, bottom: f64, mass: f64) -> Vec<(f64, f64)> {
-    const N_PIECES: usize = 8;
+/// Length of a profile, m.
+fn profile_span(profile: &[(f64, f64)]) -> f64 {
+    profile[profile.len() - 1].0 - profile[0].0
+}
+
+/// Mass of a piecewise-linear line density, kg.
+fn profile_mass(profile: &[(f64, f64)]) -> f64 {
+    profile
+        .windows(2)
+        .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
+        .sum()
+}
+
+fn sphere_profile(
+    radius: f64,
+    density: f64,
+    top: f64,
+    bottom: f64,
+    mass: f64,
+    n_pieces: usize,
+) -> Vec<(f64, f64)> {
     let centre = bottom - radius;
-    let mut rows: Vec<(f64, f64)> = (0..=N_PIECES)
+    let mut rows: Vec<(f64, f64)> = (0..=n_pieces)
         .map(|i| {
-            let x = top + (bottom - top) * i as f64 / N_PIECES as f64;
+            let x = top + (bottom - top) * i as f64 / n_pieces as f64;
             let d =
                 density * std::f64::consts::PI * (radius * radius - (x - centre).powi(2)).max(0.0);
             (x, d)
         })
         .collect();
-    let approx: f64 = rows
-        .windows(2)
-        .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
-        .sum();
+    let approx = profile_mass(&rows);
     if approx > 0.0 {
         rows.iter_mut().for_each(|r| r.1 *= mass / approx);
     }
@@ -216,13 +248,15 @@ pub enum StructureError {
         booster: String,
     },
     /// The eigensolver failed.
-    #[error("eigenproblem failed: {cause}")]
+    #[error("numerical failure of the eigensolver (shift-invert Lanczos on K + sM): {cause}")]
     Eigen {
         /// What failed.
         cause: String,
     },
     /// More zero-frequency modes than the two rigid-body modes.
-    #[error("the structure has {found} zero-frequency modes, expected 2 (translation and pitch): it is a mechanism")]
+    #[error("the structure has {found} zero-frequency modes, expected 2 (translation and pitch): it is a mechanism; \
+             a booster held by connections too soft to carry it (connections[].lateral_stiffness, \
+             rotational_stiffness) is the usual cause")]
     Mechanism {
         /// Number of zero-frequency modes found.
         found: usize,
@@ -239,12 +273,61 @@ pub enum StructureError {
     },
 }
 
-/// Breakpoints closer than this (m) are one node: far below any element size (1e-6 of the body length).
-fn merge_tolerance(length: f64) -> f64 {
-    1e-6 * length
+/// Share of the first elastic eigenvalue that the rounding of the mesh's largest eigenvalue may reach:
+/// the eigensolver factors K + sM, whose rounding moves the low eigenvalues by about ε λ_max (measured
+/// on RV-1: 5e-5 ε λ_max… 3e-3 ε λ_max), so with ε λ_max ≤ λ₁/10 the first frequency keeps about five
+/// digits. Finer elements only add rounding: on RV-1 the Hermite element's discretization error is
+/// below 1e-6 already at 20 elements per metre, while at 100 per metre rounding moved λ₁ by 0.4 % and
+/// at 300 per metre K + sM could no longer be factored.
+const ROUNDING_SHARE_OF_FIRST_EIGENVALUE: f64 = 0.1;
+
+/// An upper estimate of the first elastic eigenvalue λ₁ = ω₁², s⁻²: the first free–free eigenvalue of a
+/// uniform beam with the core's length, the vehicle's total mass and the core's largest bending
+/// stiffness.
+pub(crate) fn first_eigenvalue_estimate(vehicle: &Vehicle) -> f64 {
+    let core = vehicle.core();
+    let ei = core
+        .stations
+        .iter()
+        .map(|s| s.bending_stiffness)
+        .fold(0.0, f64::max);
+    let beta_l = 4.730_040_744_9_f64;
+    let mass_per_length = mass_properties(vehicle).mass / core.length;
+    beta_l.powi(4) * ei / (mass_per_length * core.length.powi(4))
 }
 
-/// Node stations of a body: every breakpoint, then each interval split evenly to at most the target size.
+/// The shortest element the mesh may have, m. A Hermite element of length h with consistent mass has
+/// the largest eigenvalue 420 EI/(m h⁴) (its slope DOF); the bound keeps ε times the largest over the
+/// vehicle's stations (dry mass, so liquid only lowers it) within
+/// [`ROUNDING_SHARE_OF_FIRST_EIGENVALUE`] of λ₁. Breakpoints closer than this are merged and finer
+/// meshes than this are not built: at 1000 elements per metre RV-1 is meshed at this size.
+pub fn shortest_element(vehicle: &Vehicle) -> f64 {
+    let ei_per_mass = vehicle
+        .bodies
+        .iter()
+        .flat_map(|b| &b.stations)
+        .map(|s| s.bending_stiffness / s.mass_per_length)
+        .fold(0.0, f64::max);
+    let budget = ROUNDING_SHARE_OF_FIRST_EIGENVALUE * first_eigenvalue_estimate(vehicle);
+    (420.0 * f64::EPSILON * ei_per_mass / budget).powf(0.25)
+}
+
+/// Target element length of body `b` from the mesh settings, m.
+fn element_target(vehicle: &Vehicle, b: usize) -> f64 {
+    let mesh = vehicle.mesh;
+    (1.0 / mesh.elements_per_metre)
+        .min(vehicle.bodies[b].length / mesh.min_elements_per_body as f64)
+}
+
+/// Breakpoints closer than this (m) are one node: the shortest element (and at least 1e-6 of the body
+/// length). A merged breakpoint moves by less than this: a point mass, a step of the station table or a
+/// connection then sits at the node beside it.
+fn merge_tolerance(vehicle: &Vehicle, b: usize) -> f64 {
+    shortest_element(vehicle).max(1e-6 * vehicle.bodies[b].length)
+}
+
+/// Node stations of a body: every breakpoint (merged within [`merge_tolerance`]), then each interval
+/// split evenly to at most the target size but no element shorter than the merge tolerance.
 fn body_nodes(vehicle: &Vehicle, body_idx: usize, extra: &[f64]) -> Vec<f64> {
     let body = &vehicle.bodies[body_idx];
     let mut pts: Vec<f64> = vec![0.0, body.length];
@@ -257,14 +340,20 @@ fn body_nodes(vehicle: &Vehicle, body_idx: usize, extra: &[f64]) -> Vec<f64> {
     }
     pts.extend_from_slice(extra);
     pts.sort_by(f64::total_cmp);
-    let merge_tol = merge_tolerance(body.length);
+    let merge_tol = merge_tolerance(vehicle, body_idx);
     pts.dedup_by(|a, b| (*a - *b).abs() < merge_tol);
-    let mesh = vehicle.mesh;
-    let target =
-        (1.0 / mesh.elements_per_metre).min(body.length / mesh.min_elements_per_body as f64);
+    // The body's end is a node: when it merged into the breakpoint before it, that one moves there.
+    let n_pts = pts.len();
+    if n_pts == 1 {
+        pts.push(body.length);
+    } else {
+        pts[n_pts - 1] = body.length;
+    }
+    let target = element_target(vehicle, body_idx);
     let mut nodes = vec![pts[0]];
     for w in pts.windows(2) {
-        let n = ((w[1] - w[0]) / target - 1e-9).ceil().max(1.0) as usize;
+        let n_finest = ((w[1] - w[0]) / merge_tol).floor().max(1.0);
+        let n = ((w[1] - w[0]) / target - 1e-9).ceil().clamp(1.0, n_finest) as usize;
         // The last node is the breakpoint itself, bit for bit: loads starting there must see it.
         nodes.extend((1..n).map(|k| w[0] + (w[1] - w[0]) * k as f64 / n as f64));
         nodes.push(w[1]);
@@ -490,10 +579,11 @@ fn liquid_density(
     from_forward: bool,
     tol: f64,
 ) -> f64 {
+    // A profile shorter than the tolerance is between nodes: it is carried as a point mass instead.
     options
         .liquid
         .iter()
-        .filter(|l| l.body == body)
+        .filter(|l| l.body == body && profile_span(&l.profile) >= tol)
         .map(|l| profile_value(&l.profile, x, from_forward, tol))
         .sum()
 }
@@ -519,7 +609,7 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
     let mesh = &model.bodies[b];
     let mut mass = Vec::new();
     let mut stiffness = Vec::new();
-    let merge_tol = merge_tolerance(body.length);
+    let merge_tol = merge_tolerance(vehicle, b);
     for e in 0..mesh.nodes.len() - 1 {
         let (x1, x2) = (mesh.nodes[e], mesh.nodes[e + 1]);
         let h = x2 - x1;
@@ -550,6 +640,14 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
     for l in options.liquid.iter().filter(|l| l.body == b) {
         if let Some(p) = l.point {
             point(p.station, p.mass, p.pitch_inertia, &mut mass);
+        }
+        if profile_span(&l.profile) < merge_tol {
+            point(
+                profile_centroid(&l.profile),
+                profile_mass(&l.profile),
+                0.0,
+                &mut mass,
+            );
         }
     }
     model.body_mass[b] = mass;

@@ -146,7 +146,7 @@ pub fn lowest_modes(
         .sp_cholesky(Side::Lower)
         .map_err(|e| StructureError::Eigen {
             cause: format!(
-                "K + {shift:.3e} M is not positive definite ({e:?}): the mass matrix is singular"
+                "K + {shift:.3e} M is not positive definite ({e:?}): the mass matrix is singular, or s M is lost in the rounding of K"
             ),
         })?;
     // Shift-invert separates the low modes strongly: k + 16 Lanczos vectors usually converge k of them.

@@ -14,9 +14,9 @@ mod lanczos;
 mod modes;
 
 pub use assembly::{
-    build_structure, difference, eval_row, frozen_liquid, quadratic_form, BeamModel, BeamModelKind,
-    BodyMesh, ConnectionLink, DofRow, LiquidLoad, LiquidPoint, StructureError, StructureOptions,
-    Triplets,
+    build_structure, difference, eval_row, frozen_liquid, quadratic_form, shortest_element,
+    BeamModel, BeamModelKind, BodyMesh, ConnectionLink, DofRow, LiquidLoad, LiquidPoint,
+    StructureError, StructureOptions, Triplets,
 };
 pub use kernels::dot;
 pub use modes::{dense, free_free_modes, rigid_body, ElasticMode, ModalBasis, RigidBody};

@@ -5,7 +5,8 @@
 //! residual and M-orthonormality of every mode are checked by the tests.
 
 use crate::assembly::{
-    eval_row, quadratic_form, BeamModel, BeamModelKind, StructureError, Triplets,
+    eval_row, first_eigenvalue_estimate, quadratic_form, BeamModel, BeamModelKind, StructureError,
+    Triplets,
 };
 use crate::lanczos::lowest_modes;
 use clusterflex_model::{Placement, Vehicle};
@@ -132,7 +133,9 @@ pub fn free_free_modes(
         });
     }
     let rigid = rigid_body(vehicle, model);
-    let shift = shift_estimate(vehicle, &rigid);
+    // ε λ_max: how far the rounding of K + sM moves an eigenvalue, at most (see `shortest_element`).
+    let rounding = f64::EPSILON * lambda_max_estimate(model);
+    let shift = shift_for(vehicle, rounding);
     let pairs = lowest_modes(
         n,
         &model.stiffness,
@@ -141,10 +144,10 @@ pub fn free_free_modes(
         shift,
         n_modes,
     )?;
-    // With the rigid modes deflated, a further λ ≈ 0 is a mechanism. The factorization's backward error
-    // puts a true zero at ~ε λ_max; ten times that is still far below RV-1's first mode at 20 elements per
-    // metre (11 against 430 s⁻²) and far above a true zero.
-    let zero_tolerance = 10.0 * f64::EPSILON * lambda_max_estimate(model);
+    // With the rigid modes deflated, a further λ ≈ 0 is a mechanism. The factorization's rounding puts a
+    // true zero within ε λ_max of zero (measured: 5e-5 … 3e-3 of it on RV-1); the mesh is never so fine
+    // that this reaches a tenth of λ₁ (`shortest_element`), so a real mode is not taken for a zero.
+    let zero_tolerance = rounding;
     let n_extra_zero = pairs
         .iter()
         .take_while(|(lambda, _)| *lambda < zero_tolerance)
@@ -246,18 +249,12 @@ fn lambda_max_estimate(model: &BeamModel) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// A shift below the first elastic eigenvalue: a tenth of the first free–free λ of a uniform beam with the
-/// vehicle's length, total mass and its largest bending stiffness — an upper bound on the order of λ₁.
-fn shift_estimate(vehicle: &Vehicle, rigid: &RigidBody) -> f64 {
-    let core = vehicle.core();
-    let ei = core
-        .stations
-        .iter()
-        .map(|s| s.bending_stiffness)
-        .fold(0.0, f64::max);
-    let beta_l = 4.730_040_744_9_f64;
-    let lambda1 = beta_l.powi(4) * ei / (rigid.mass / core.length * core.length.powi(4));
-    0.1 * lambda1
+/// The shift s of K + sM: a tenth of the estimate of λ₁ (below the first elastic eigenvalue, so that
+/// shift-invert separates the low modes), but at least the rounding level `rounding` = ε λ_max, below
+/// which s M is lost in the rounding of K and the factorization fails (measured on RV-1 at 300 elements
+/// per metre: s = 8e-4 ε λ_max failed, 0.03 ε λ_max at 100 per metre succeeded).
+fn shift_for(vehicle: &Vehicle, rounding: f64) -> f64 {
+    (0.1 * first_eigenvalue_estimate(vehicle)).max(rounding)
 }
 
 /// M-normalize, fix the sign, and characterize. `body_energy[b]` is `φᵀ M_b φ` before normalization;

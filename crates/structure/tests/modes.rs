@@ -467,3 +467,169 @@ fn a_mechanism_is_told_from_a_soft_connection() {
         "{got} vs {expected} rad/s"
     );
 }
+
+/// RV-1 with `from` replaced by `to` (the first occurrence).
+fn rv1_with(from: &str, to: &str) -> Vehicle {
+    let text = include_str!("../../../examples/rv1.toml");
+    assert!(text.contains(from), "{from}");
+    parse_vehicle(&text.replacen(from, to, 1), "rv1.toml").expect("still valid")
+}
+
+fn first_frequencies(v: &Vehicle, n: usize) -> Vec<f64> {
+    let (_, basis) = modes_of(v, BeamModelKind::Multi, None, n);
+    basis.modes.iter().map(|m| m.frequency_hz).collect()
+}
+
+/// Every documented mesh density solves (50 per metre used to report "3 zero-frequency modes", 300 "K + sM
+/// is not positive definite"), and refining never raises a frequency beyond the rounding the mesh floor
+/// allows: ε λ_max ≤ λ₁/10 moves λ by at most 3e-3 of that (measured), 3e-4 λ₁, so 1.5e-4 of f₁ — and a
+/// higher mode, with its larger λ, by less.
+#[test]
+fn rv1_modes_solve_from_1_to_1000_elements_per_metre_and_do_not_rise_when_refined() {
+    let v = rv1();
+    let default = first_frequencies(&v, 10);
+    let mut previous: Option<Vec<f64>> = None;
+    for density in [1.0, 20.0, 50.0, 100.0, 300.0, 1000.0] {
+        let mut fine = v.clone();
+        fine.mesh.elements_per_metre = density;
+        let f = first_frequencies(&fine, 10);
+        if let Some(p) = &previous {
+            for (k, (a, b)) in f.iter().zip(p).enumerate() {
+                assert!(
+                    *a <= b + 1.5e-4 * default[0],
+                    "{density}/m mode {}: {a} Hz after {b} Hz",
+                    k + 1
+                );
+            }
+        }
+        for (k, (a, d)) in f.iter().zip(&default).enumerate() {
+            assert!(
+                (a - d).abs() < 1e-3 * d,
+                "{density}/m mode {}: {a} vs {d} Hz",
+                k + 1
+            );
+        }
+        previous = Some(f);
+    }
+}
+
+/// On meshes coarse enough for the discretization error to dominate, RV-1's frequencies converge from
+/// above at the Hermite element's fourth order: halving every element divides the change by about 16.
+#[test]
+fn rv1_frequencies_converge_from_above_at_fourth_order() {
+    let at = |density: f64| {
+        let mut v = rv1();
+        v.mesh.elements_per_metre = density;
+        v.mesh.min_elements_per_body = 1;
+        first_frequencies(&v, 4)
+    };
+    let (coarse, mid, fine) = (at(0.25), at(0.5), at(1.0));
+    for k in 0..4 {
+        let (d1, d2) = (coarse[k] - mid[k], mid[k] - fine[k]);
+        assert!(
+            d1 > 0.0 && d2 > 0.0,
+            "mode {}: {coarse:?} {mid:?} {fine:?}",
+            k + 1
+        );
+        let ratio = d1 / d2;
+        println!("mode {}: ratio {ratio}", k + 1);
+        // 2⁴ = 16; the breakpoints make the coarse meshes uneven, so the asymptotic ratio is only near.
+        assert!(
+            (8.0..32.0).contains(&ratio),
+            "mode {}: ratio {ratio}",
+            k + 1
+        );
+    }
+}
+
+/// Valid vehicles with breakpoints close together (short elements) solve: each of these was once refused
+/// as a mechanism or a singular mass matrix. Each agrees with itself on a 20 times finer mesh to 0.1 %
+/// (the default mesh's accuracy), and those that change RV-1 by grams agree with RV-1 too.
+#[test]
+fn near_coincident_breakpoints_do_not_break_the_eigensolver() {
+    let reference = first_frequencies(&rv1(), 6);
+    let stations: String = (0..=10_000)
+        .map(|i| {
+            let x = 57.0 * i as f64 / 10_000.0;
+            format!("{{ x = {x}, m = 500.0, EI = 3.0e10 }},\n")
+        })
+        .collect();
+    let text = include_str!("../../../examples/rv1.toml");
+    let start = text
+        .find("  { x = 0.0, m = 100.0, EI = 1000000000.0 },")
+        .unwrap();
+    let end = text.find("]\npoint_masses").unwrap();
+    let even = format!("{}{stations}{}", &text[..start], &text[end..]);
+    let cases = [
+        ("RP-1 tank with 10 kg", rv1_with("liquid_mass = 24700.0", "liquid_mass = 10.0"), false),
+        (
+            "1 kg point mass at 0.0104 m",
+            rv1_with("point_masses = [\n", "point_masses = [\n  { name = \"probe\", x = 0.0104, m = 1.0 },\n"),
+            true,
+        ),
+        (
+            "aero split at 0.00017 m",
+            rv1_with(
+                "{ x0 = 0.0, x1 = 5.0, dCNa_dx = 0.4 },",
+                "{ x0 = 0.0, x1 = 0.00017, dCNa_dx = 0.4 },\n  { x0 = 0.00017, x1 = 5.0, dCNa_dx = 0.4 },",
+            ),
+            true,
+        ),
+        ("10 001 even stations", parse_vehicle(&even, "even.toml").expect("valid"), false),
+    ];
+    for (what, v, like_rv1) in cases {
+        let f = first_frequencies(&v, 6);
+        let mut fine = v.clone();
+        fine.mesh.elements_per_metre = 20.0;
+        let converged = first_frequencies(&fine, 6);
+        for (k, (a, b)) in f.iter().zip(&converged).enumerate() {
+            assert!(
+                a.is_finite() && (a - b).abs() < 1e-3 * b,
+                "{what}, mode {}: {a} vs {b} Hz",
+                k + 1
+            );
+        }
+        if like_rv1 {
+            for (a, b) in f.iter().zip(&reference) {
+                assert!((a - b).abs() < 1e-3 * b, "{what}: {a} vs {b} Hz");
+            }
+        }
+    }
+}
+
+/// A spherical tank's frozen liquid in the structure converges to the exact mass properties of the model
+/// crate (which integrates the sphere exactly): the profile has one piece per element, so the CG and the
+/// pitch inertia errors fall at second order. At 8 fixed pieces they stayed at 1e-5 whatever the mesh.
+#[test]
+fn a_spherical_tank_frozen_in_the_structure_converges_to_the_exact_mass_properties() {
+    let text = |density: f64| {
+        format!(
+            "name = \"ball\"\n[mesh]\nelements_per_metre = {density}\nmin_elements_per_body = 1\n\
+             [[bodies]]\nname = \"core\"\nlength = 20.0\n\
+             stations = [{{ x = 0.0, m = 300.0, EI = 4.0e9 }}, {{ x = 20.0, m = 300.0, EI = 4.0e9 }}]\n\
+             tanks = [{{ name = \"ball\", shape = \"sphere\", top = 4.0, bottom = 8.0, radius = 2.0, \
+             density = 1141.0, fill_fraction = 0.6 }}]\n{FLIGHT}"
+        )
+    };
+    let errors = |density: f64| {
+        let v = parse_vehicle(&text(density), "ball.toml").unwrap();
+        let exact = clusterflex_model::mass_properties(&v);
+        let model =
+            build_structure(&v, &StructureOptions::frozen(&v, BeamModelKind::Multi)).unwrap();
+        let rigid = rigid_body(&v, &model);
+        // The total mass is rescaled to the exact one: equal to round-off.
+        assert!((rigid.mass - exact.mass).abs() < 1e-9 * exact.mass);
+        (
+            (rigid.cg_core_x - exact.cg_core_x).abs() / 20.0,
+            (rigid.pitch_inertia - exact.pitch_inertia).abs() / exact.pitch_inertia,
+        )
+    };
+    // The liquid is 2.26 m deep: 11 profile rows at 4 elements per metre, 38 at 16.
+    let (coarse, fine) = (errors(4.0), errors(16.0));
+    println!("coarse {coarse:?} fine {fine:?}");
+    // 3.7 times shorter pieces: errors about 14 times smaller at second order; at least 10.
+    assert!(
+        fine.0 < coarse.0 / 10.0 && fine.1 < coarse.1 / 10.0,
+        "{coarse:?} {fine:?}"
+    );
+}
