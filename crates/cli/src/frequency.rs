@@ -1,7 +1,7 @@
 //! `linearize`, `poles` and `margins`: the frequency-domain commands (argument parsing, IO and printing;
 //! the work is in `clusterflex::frequency`).
 
-use crate::{write_out, ControlArg, OutputArgs, VariantArgs};
+use crate::{failed, write_out, ControlArg, OutputArgs, VariantArgs};
 use anyhow::{Context, Result};
 use clap::Args;
 use clusterflex::frequency::{
@@ -69,14 +69,16 @@ pub(crate) struct MarginsArgs {
 
 pub(crate) fn linearize(args: &LinearizeArgs) -> Result<()> {
     let (vehicle, options) = args.variant.load(&args.vehicle, args.control)?;
-    let run = run_linearize(&vehicle, &options).context("linear model failed")?;
+    let run =
+        run_linearize(&vehicle, &options).with_context(|| failed(&args.vehicle, "linear model"))?;
     print!("{}", linear_model_summary(&vehicle, &run.system));
     write_out(&args.out, &linear_model_files(&run.system)?, args.force)
 }
 
 pub(crate) fn poles(args: &PolesArgs) -> Result<()> {
     let (vehicle, options) = args.variant.load(&args.vehicle, args.control)?;
-    let run = run_poles(&vehicle, &options).context("pole analysis failed")?;
+    let run =
+        run_poles(&vehicle, &options).with_context(|| failed(&args.vehicle, "pole analysis"))?;
     if args.json {
         println!(
             "{}",
@@ -97,7 +99,8 @@ pub(crate) fn margins(args: &MarginsArgs) -> Result<()> {
         mode_phase_margin_deg: args.mode_phase_margin,
         n_points: args.points,
     };
-    let run = run_margins(&vehicle, &options, &criteria).context("margin analysis failed")?;
+    let run = run_margins(&vehicle, &options, &criteria)
+        .with_context(|| failed(&args.vehicle, "margin analysis"))?;
     let files = margins_files(&vehicle, &run)?;
     args.output.emit(
         &margins_json(&vehicle, &run),

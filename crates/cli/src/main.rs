@@ -5,7 +5,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use clusterflex::dynamics::{ControlKind, DynamicsOptions, NonlinearMethod, NonlinearSettings};
 use clusterflex::model::{parse_vehicle, ConnectionKind, Vehicle};
 use clusterflex::modes::{modes_files, modes_json, modes_table, run_modes, ModesRequest};
-use clusterflex::report::write::write_tree;
+use clusterflex::report::write::{check_output_dir, write_tree};
 use clusterflex::simulate::{
     run_simulation, simulation_files, simulation_json, simulation_table, SimulateRequest, Solver,
 };
@@ -283,9 +283,23 @@ impl StructureArgs {
                 bail!("--elements-per-metre {e} is outside the allowed range (0, 1000] 1/m");
             }
             vehicle.mesh.elements_per_metre = e;
+            let shortest = clusterflex::structure::shortest_element(vehicle);
+            if e * shortest > 1.0 {
+                eprintln!(
+                    "note: --elements-per-metre {e}: no element is shorter than {shortest:.4} m ({:.0} per \
+                     metre), below which the eigensolver's rounding exceeds the discretization error \
+                     (docs/structure.md)",
+                    1.0 / shortest
+                );
+            }
         }
         Ok(())
     }
+}
+
+/// What a failed analysis of `vehicle` says first: the file that caused it.
+pub(crate) fn failed(vehicle: &Path, analysis: &str) -> String {
+    format!("{}: {analysis} failed", vehicle.display())
 }
 
 /// Read and validate a vehicle file.
@@ -314,7 +328,8 @@ fn modes(args: &ModesArgs) -> Result<()> {
         connection: args.structure.connection(),
         n_modes: args.n_modes,
     };
-    let run = run_modes(&vehicle, request).context("modal analysis failed")?;
+    let run =
+        run_modes(&vehicle, request).with_context(|| failed(&args.vehicle, "modal analysis"))?;
     args.output.emit(
         &modes_json(&vehicle, &run),
         &modes_table(&vehicle, &run),
@@ -329,7 +344,8 @@ fn slosh(args: &SloshArgs) -> Result<()> {
             bail!("--modes {n} is outside the allowed range [1, 10]");
         }
     }
-    let tanks = run_slosh(&vehicle, args.n_modes).context("slosh model failed")?;
+    let tanks =
+        run_slosh(&vehicle, args.n_modes).with_context(|| failed(&args.vehicle, "slosh model"))?;
     let json = slosh_json(&vehicle, &tanks);
     args.output.emit(&json, &slosh_table(&vehicle, &tanks), || {
         vec![
@@ -377,7 +393,8 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
         solver,
         duration: args.duration,
     };
-    let run = run_simulation(&vehicle, &request).context("simulation failed")?;
+    let run =
+        run_simulation(&vehicle, &request).with_context(|| failed(&args.vehicle, "simulation"))?;
     args.output.emit(
         &simulation_json(&vehicle, &run),
         &simulation_table(&vehicle, &run),
@@ -387,17 +404,7 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
 
 fn study(args: &StudyArgs) -> Result<()> {
     let vehicle = load_vehicle(&args.vehicle)?;
-    if args.out.exists()
-        && std::fs::read_dir(&args.out)
-            .map(|mut d| d.next().is_some())
-            .unwrap_or(true)
-        && !args.force
-    {
-        bail!(
-            "{} exists and is not empty: give --force to write into it",
-            args.out.display()
-        );
-    }
+    check_output_dir(&args.out, args.force)?;
     if let Some(n) = args.jobs {
         if n == 0 {
             bail!("--jobs 0: give at least one");
@@ -418,7 +425,7 @@ fn study(args: &StudyArgs) -> Result<()> {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     };
-    let run = run_study(&vehicle, &progress).context("study failed")?;
+    let run = run_study(&vehicle, &progress).with_context(|| failed(&args.vehicle, "study"))?;
     bar.finish();
     write_out(&args.out, &study_files(&vehicle, &run), args.force)?;
     println!("{}", run_summary(&run));

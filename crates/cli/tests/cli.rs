@@ -210,3 +210,130 @@ fn the_nonlinear_method_can_be_chosen_and_the_methods_agree() {
     let (a, b) = (peak(&rk4, "vertex_core"), peak(&tsit5, "vertex_core"));
     assert!(a > 1e-3 && ((a - b) / b).abs() < 1e-5, "{a} vs {b}");
 }
+
+/// Every file under `dir` with its bytes, by relative path.
+fn snapshot(dir: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
+    let mut out = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap().flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                let bytes = std::fs::read(&path).unwrap();
+                out.insert(path.strip_prefix(dir).unwrap().to_path_buf(), bytes);
+            }
+        }
+    }
+    out
+}
+
+/// A real `simulate --out DIR --force` over a `modes` output set, killed (SIGKILL) while it writes — at
+/// the moment its staging directory appears and 1 to 32 ms later — leaves DIR holding exactly the old
+/// set or exactly the new one, never a mix; the next run removes the killed run's staging directory, and
+/// `--force` leaves exactly the new run's files (it used to add them beside the stale ones).
+#[test]
+fn a_killed_run_leaves_the_old_output_set_or_the_new_one() {
+    let parent = temp("killed");
+    std::fs::create_dir_all(&parent).unwrap();
+    let out = parent.join("out");
+    let (vehicle, out_str) = (example(), out.to_str().unwrap().to_string());
+    let modes = [
+        "modes",
+        vehicle.to_str().unwrap(),
+        "--out",
+        &out_str,
+        "--force",
+    ];
+    let simulate = [
+        "simulate",
+        vehicle.to_str().unwrap(),
+        "--out",
+        &out_str,
+        "--force",
+    ];
+    assert!(run(&simulate).status.success());
+    let new_set = snapshot(&out);
+    assert!(run(&modes).status.success());
+    let old_set = snapshot(&out);
+    assert_eq!(
+        old_set.keys().collect::<Vec<_>>(),
+        snapshot(&out).keys().collect::<Vec<_>>()
+    );
+    assert!(
+        old_set.keys().all(|k| !new_set.contains_key(k)),
+        "the two sets have different files"
+    );
+    let mut n_killed_while_writing = 0;
+    for delay_ms in [0, 1, 2, 4, 8, 16, 32] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_clusterflex"))
+            .args(simulate)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let staging_seen = loop {
+            let staging = std::fs::read_dir(&parent)
+                .unwrap()
+                .flatten()
+                .any(|e| e.file_name().to_string_lossy().starts_with(".out.staging."));
+            if staging {
+                break true;
+            }
+            if child.try_wait().unwrap().is_some() {
+                break false;
+            }
+        };
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let killed = child.try_wait().unwrap().is_none();
+        child.kill().unwrap_or(());
+        child.wait().unwrap();
+        n_killed_while_writing += usize::from(staging_seen && killed);
+        let now = snapshot(&out);
+        assert!(
+            now == old_set || now == new_set,
+            "killed {delay_ms} ms after staging: a mix of {:?}",
+            now.keys().collect::<Vec<_>>()
+        );
+        // Back to the old set; this run also removes the killed run's staging directory.
+        assert!(run(&modes).status.success());
+        let leftovers: Vec<String> = std::fs::read_dir(&parent)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(leftovers, ["out"], "after the kill at {delay_ms} ms");
+        assert_eq!(snapshot(&out), old_set);
+    }
+    assert!(
+        n_killed_while_writing >= 3,
+        "only {n_killed_while_writing} kills landed while writing"
+    );
+    let _ = std::fs::remove_dir_all(&parent);
+}
+
+/// `--duration` is checked like the file's duration, against the file's output step, and the message
+/// names the flag (`--nonlinear --duration 1e4` was refused as `scenario: output_step`); an analysis
+/// error names the file that caused it.
+#[test]
+fn duration_flag_and_analysis_errors_name_their_cause() {
+    let vehicle = example();
+    let out = run(&[
+        "simulate",
+        vehicle.to_str().unwrap(),
+        "--nonlinear",
+        "--duration",
+        "1e4",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--duration = 10000") && err.contains("1e7 output samples"),
+        "{err}"
+    );
+    let out = run(&["modes", vehicle.to_str().unwrap(), "--modes", "100000"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("rv1.toml: modal analysis failed"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}

@@ -85,6 +85,15 @@ pub fn scenario_of(vehicle: &Vehicle, duration: Option<f64>) -> Result<Scenario,
                 allowed: "[output_step, 10000] s",
             });
         }
+        let n_samples = clusterflex_model::n_output_samples(d, scenario.output_step);
+        if n_samples > clusterflex_model::MAX_OUTPUT_SAMPLES as f64 {
+            return Err(JobError::OutOfRange {
+                what: "--duration",
+                value: d,
+                allowed:
+                    "at most 1e7 output samples at the file's scenario.output_step: shorten it",
+            });
+        }
         scenario.duration = d;
     }
     Ok(scenario)

@@ -41,25 +41,58 @@ pub fn parse_vehicle(text: &str, file: &str) -> Result<Vehicle, ModelError> {
     validate(&spec, file)
 }
 
-/// Parse without validating. Syntax errors and unknown fields are reported with line and column.
+/// Parse without validating. Syntax errors and unknown or missing fields are reported with the field
+/// path (as far as the parser got) and the line and column.
 pub fn parse_spec(text: &str, file: &str, format: Format) -> Result<VehicleSpec, ModelError> {
-    let syntax_error = |line: usize, column: usize, message: String| ModelError {
+    let syntax_error = |path: String, (line, column): (usize, usize), message: String| ModelError {
         file: file.to_string(),
         problems: vec![Problem {
-            path: format!("line {line}, column {column}"),
+            path: located_path(&path, line, column),
             message,
         }],
     };
+    let toml_position = |e: &toml::de::Error| {
+        e.span()
+            .map(|s| line_column(text, s.start))
+            .unwrap_or((1, 1))
+    };
     match format {
-        Format::Toml => toml::from_str(text).map_err(|e| {
-            let (line, column) = e
-                .span()
-                .map(|s| line_column(text, s.start))
-                .unwrap_or((1, 1));
-            syntax_error(line, column, e.message().trim().to_string())
-        }),
-        Format::Json => serde_json::from_str(text)
-            .map_err(|e| syntax_error(e.line(), e.column(), strip_json_position(&e.to_string()))),
+        Format::Toml => {
+            let document = toml::Deserializer::parse(text).map_err(|e| {
+                syntax_error(
+                    String::new(),
+                    toml_position(&e),
+                    e.message().trim().to_string(),
+                )
+            })?;
+            serde_path_to_error::deserialize(document).map_err(|e| {
+                let path = e.path().to_string();
+                let inner = e.into_inner();
+                syntax_error(
+                    path,
+                    toml_position(&inner),
+                    inner.message().trim().to_string(),
+                )
+            })
+        }
+        Format::Json => {
+            let mut document = serde_json::Deserializer::from_str(text);
+            serde_path_to_error::deserialize(&mut document).map_err(|e| {
+                let path = e.path().to_string();
+                let inner = e.into_inner();
+                let position = (inner.line(), inner.column());
+                syntax_error(path, position, strip_json_position(&inner.to_string()))
+            })
+        }
+    }
+}
+
+/// `bodies[0].stations[5] (line 23, column 314)`, or only the position when the path is the root.
+fn located_path(path: &str, line: usize, column: usize) -> String {
+    if path.is_empty() || path == "." {
+        format!("line {line}, column {column}")
+    } else {
+        format!("{path} (line {line}, column {column})")
     }
 }
 

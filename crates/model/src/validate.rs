@@ -94,7 +94,7 @@ mod limits {
     /// (at liquid_mass = 1e-12 kg the column's length rounded to 0 and the mass properties to NaN);
     /// 1e-6 of a 10 m tank is a 10 µm film.
     pub const FILL_FRACTION_MIN: f64 = 1.0e-6;
-    pub const DURATION: f64 = 1.0e4; // s
+    pub const DURATION: f64 = crate::MAX_DURATION; // s
     pub const ELEMENTS_PER_METRE: f64 = 1000.0;
     /// Axial mismatch allowed between a connection's core station and nose + booster station, m.
     pub const STATION_MATCH: f64 = 1.0e-6;

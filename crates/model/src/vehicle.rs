@@ -471,6 +471,9 @@ pub struct InitialConditions {
     pub slosh: Vec<(String, usize, f64, f64)>,
 }
 
+/// Longest simulated time, s (`scenario.duration`, `--duration`).
+pub const MAX_DURATION: f64 = 1.0e4;
+
 /// Most output samples of a simulation (`scenario` or `--duration`), the same limit for `check` and
 /// every command: ten million samples of a few dozen channels is already gigabytes of output.
 pub const MAX_OUTPUT_SAMPLES: usize = 10_000_000;

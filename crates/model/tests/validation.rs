@@ -79,11 +79,7 @@ fn non_positive_or_non_finite_section_properties() {
     check(
         "{ x = 5.0, m = 300.0, EI = 15000000000.0 }",
         "{ x = 5.0, m = 300.0, EI = -1.0 }",
-        &[
-            "bodies[0].stations[1].EI",
-            "-1",
-            "(0, 1e15] N m²",
-        ],
+        &["bodies[0].stations[1].EI", "-1", "(0, 1e15] N m²"],
     );
     check(
         "{ x = 5.0, m = 300.0, EI = 15000000000.0 }",
@@ -267,10 +263,12 @@ fn every_problem_is_reported_at_once() {
 
 /// Apply every (from, to) replacement to RV-1 in turn.
 fn rv1_with(changes: &[(&str, &str)]) -> String {
-    changes.iter().fold(RV1_TOML.to_string(), |text, (from, to)| {
-        assert!(text.contains(from), "test input `{from}` not in rv1.toml");
-        text.replacen(from, to, 1)
-    })
+    changes
+        .iter()
+        .fold(RV1_TOML.to_string(), |text, (from, to)| {
+            assert!(text.contains(from), "test input `{from}` not in rv1.toml");
+            text.replacen(from, to, 1)
+        })
 }
 
 /// Flight quantities have physical lower bounds: at `velocity = 1e-300` the linear model overflowed
@@ -287,7 +285,11 @@ fn flight_quantities_have_physical_lower_bounds() {
     check(
         "axial_acceleration = 13.1",
         "axial_acceleration = 1e-9",
-        &["flight.axial_acceleration", "1e-9 is outside", "[0.1, 1000] m/s²"],
+        &[
+            "flight.axial_acceleration",
+            "1e-9 is outside",
+            "[0.1, 1000] m/s²",
+        ],
     );
 }
 
@@ -306,7 +308,12 @@ fn names_are_short_and_printable() {
         &format!("name = \"{}\"\nside", "b".repeat(65)),
         &["bodies[1].name", "at most 64"],
     );
-    for (bad, code) in [("\\u0000", "U+0000"), ("\\u202E", "U+202E"), ("\\u0007", "U+0007"), ("\\u2066", "U+2066")] {
+    for (bad, code) in [
+        ("\\u0000", "U+0000"),
+        ("\\u202E", "U+202E"),
+        ("\\u0007", "U+0007"),
+        ("\\u2066", "U+2066"),
+    ] {
         check(
             "name = \"upper LOX\"",
             &format!("name = \"LOX{bad}\""),
@@ -343,7 +350,10 @@ fn check_refuses_the_scenario_simulate_refuses() {
     check(
         "duration = 10.0",
         "duration = 10000.0",
-        &["scenario.output_step", "10000001 output samples; at most 10000000"],
+        &[
+            "scenario.output_step",
+            "10000001 output samples; at most 10000000",
+        ],
     );
     let ok = RV1_TOML.replacen("duration = 10.0", "duration = 9999.0", 1);
     parse_vehicle(&ok, "ok.toml").expect("9 999 001 samples are allowed");
@@ -356,7 +366,11 @@ fn overlaps_and_double_counted_masses_are_refused_with_both_names() {
     check(
         "top = 19.5, bottom = 23.0",
         "top = 18.0, bottom = 23.0",
-        &["bodies[0].tanks[1].top", "`upper LOX`", "overlaps tank `upper LH2`"],
+        &[
+            "bodies[0].tanks[1].top",
+            "`upper LOX`",
+            "overlaps tank `upper LH2`",
+        ],
     );
     check(
         "{ name = \"core engines\", x = 55.5, thrust = 1200000.0, gimbaled = true }",
@@ -377,8 +391,14 @@ fn ten_problems_of_different_kinds_give_ten_messages() {
     let text = rv1_with(&[
         ("m = 300.0, EI = 15000000000.0", "m = 300.0, EI = -1.0"),
         ("thrust = 1200000.0", "thrust = 1.2e12"),
-        ("density = 1141.0, liquid_mass = 22000.0", "density = 1.141, liquid_mass = 22000.0"),
-        ("core_x = 32.6\nbooster = \"booster1\"", "core_x = 32.0\nbooster = \"booster1\""),
+        (
+            "density = 1141.0, liquid_mass = 22000.0",
+            "density = 1.141, liquid_mass = 22000.0",
+        ),
+        (
+            "core_x = 32.6\nbooster = \"booster1\"",
+            "core_x = 32.0\nbooster = \"booster1\"",
+        ),
         ("velocity = 480.0", "velocity = 0.01"),
         ("name = \"payload\"", "name = \"pay\\u0000load\""),
         ("top = 44.0, bottom = 51.5", "top = 42.0, bottom = 51.5"),
@@ -407,14 +427,55 @@ fn ten_problems_of_different_kinds_give_ten_messages() {
 /// Numbers in messages are readable and lines carry no trailing space.
 #[test]
 fn messages_print_readable_numbers_without_trailing_spaces() {
-    let msg = error_of("structural_damping_ratio = ", "structural_damping_ratio = 1e300 # ");
-    assert!(msg.contains("1e300 is outside the allowed range [0, 0.999] (physically"), "{msg}");
+    let msg = error_of(
+        "structural_damping_ratio = ",
+        "structural_damping_ratio = 1e300 # ",
+    );
+    assert!(
+        msg.contains("1e300 is outside the allowed range [0, 0.999] (physically"),
+        "{msg}"
+    );
     let msg = error_of("liquid_mass = 4000.0", "liquid_mass = 1e300");
-    assert!(msg.contains("1e300 kg is more than the tank holds"), "{msg}");
+    assert!(
+        msg.contains("1e300 kg is more than the tank holds"),
+        "{msg}"
+    );
     let msg = error_of("mach = ", "mach = -1.0 # ");
     assert!(msg.lines().all(|l| !l.ends_with(' ')), "{msg:?}");
     assert!(msg.ends_with("[0, 50]"), "{msg:?}");
     for line in msg.lines() {
-        assert!(!line.chars().any(|c| c.is_ascii_digit()) || line.len() < 200, "{line}");
+        assert!(
+            !line.chars().any(|c| c.is_ascii_digit()) || line.len() < 200,
+            "{line}"
+        );
     }
+}
+
+/// Parser errors (missing or unknown fields, wrong types) name the field path as well as the position:
+/// they gave only "line 23, column 314: missing field `m`".
+#[test]
+fn parser_errors_name_the_field_path() {
+    check(
+        "{ x = 5.0, m = 300.0, EI = 15000000000.0 }",
+        "{ x = 5.0, EI = 15000000000.0 }",
+        &[
+            "bodies[0].stations[1]",
+            "line 18, column",
+            "missing field `m`",
+        ],
+    );
+    check(
+        "radius = 2.5, density = 71.0, liquid_mass = 4000.0 }",
+        "radius = 2.5, density = 71.0, liquid_mass = 4000.0, volume = 1.0 }",
+        &["bodies[0].tanks[0]", "unknown field `volume`"],
+    );
+    check(
+        "velocity = 480.0",
+        "velocity = \"fast\"",
+        &["flight.velocity", "line 126"],
+    );
+    let json = RV1_JSON.replacen("\"mach\": 1.6", "\"mach\": \"high\"", 1);
+    assert!(json != RV1_JSON);
+    let msg = parse_vehicle(&json, "bad.json").unwrap_err().to_string();
+    assert!(msg.contains("flight.mach (line"), "{msg}");
 }

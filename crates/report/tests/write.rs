@@ -60,14 +60,46 @@ fn write_tree_creates_folders_and_refuses_non_empty_dir_without_force() {
     fs::write(out.join("notes.txt"), "mine").unwrap();
     write_tree(&out, &[("report.html", b"new")], true).unwrap();
     assert_eq!(fs::read(out.join("report.html")).unwrap(), b"new");
-    assert_eq!(
-        fs::read(out.join("notes.txt")).unwrap(),
-        b"mine",
-        "force leaves other files alone"
+    // --force replaces the whole set: stale files of an earlier run do not stay beside the new ones.
+    assert_eq!(entries(&out), ["report.html"]);
+    assert_eq!(entries(&parent), ["study"], "no staging directory left");
+}
+
+/// A process killed while writing leaves a staging directory (or, where directories cannot be
+/// exchanged, the old set moved aside); the next write beside it cleans up: the moved-aside set comes
+/// back if the target is missing, and every leftover of a dead process goes.
+#[test]
+fn write_tree_cleans_up_after_a_killed_run() {
+    let parent = fresh_dir("killed");
+    let out = parent.join("study");
+    // No process has this id (Linux pids stay below 2²²).
+    let dead = 999_999_999u32;
+    let staging = parent.join(format!(".study.staging.{dead}.0"));
+    fs::create_dir_all(staging.join("figures")).unwrap();
+    fs::write(staging.join("figures/half.svg"), "<sv").unwrap();
+    let aside = parent.join(format!(".study.old.{dead}.1"));
+    fs::create_dir_all(&aside).unwrap();
+    fs::write(aside.join("report.html"), "old set").unwrap();
+    let alive = parent.join(format!(".study.staging.{}.999999", std::process::id()));
+    fs::create_dir_all(&alive).unwrap();
+    // The target is missing: the moved-aside set is the last complete one and is put back first, so
+    // without --force the write is refused as for any full directory.
+    let error = write_tree(&out, &FILES, false).unwrap_err();
+    assert!(
+        matches!(error, WriteError::DirectoryNotEmpty { .. }),
+        "{error}"
     );
+    assert_eq!(fs::read(out.join("report.html")).unwrap(), b"old set");
+    write_tree(&out, &FILES, true).unwrap();
+    assert_eq!(entries(&out), ["data", "figures", "report.html"]);
+    let left = entries(&parent);
     assert_eq!(
-        entries(&out),
-        ["data", "figures", "notes.txt", "report.html"]
+        left,
+        [
+            alive.file_name().unwrap().to_string_lossy().into_owned(),
+            "study".into()
+        ],
+        "a running process's staging stays"
     );
 }
 

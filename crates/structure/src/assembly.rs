@@ -132,7 +132,10 @@ fn profile_centroid(profile: &[(f64, f64)]) -> f64 {
 
 /// Length of a profile, m.
 fn profile_span(profile: &[(f64, f64)]) -> f64 {
-    profile[profile.len() - 1].0 - profile[0].0
+    match (profile.first(), profile.last()) {
+        (Some(first), Some(last)) => last.0 - first.0,
+        _ => 0.0,
+    }
 }
 
 /// Mass of a piecewise-linear line density, kg.
@@ -641,13 +644,9 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
         if let Some(p) = l.point {
             point(p.station, p.mass, p.pitch_inertia, &mut mass);
         }
-        if profile_span(&l.profile) < merge_tol {
-            point(
-                profile_centroid(&l.profile),
-                profile_mass(&l.profile),
-                0.0,
-                &mut mass,
-            );
+        let short_mass = profile_mass(&l.profile);
+        if profile_span(&l.profile) < merge_tol && short_mass > 0.0 {
+            point(profile_centroid(&l.profile), short_mass, 0.0, &mut mass);
         }
     }
     model.body_mass[b] = mass;
