@@ -16,6 +16,7 @@ pub use clusterflex_slosh as slosh;
 pub use clusterflex_structure as structure;
 
 pub mod frequency;
+pub mod invariant;
 pub mod modes;
 pub mod simulate;
 pub mod study;

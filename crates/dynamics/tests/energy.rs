@@ -9,8 +9,10 @@ use common::*;
 
 #[test]
 fn free_motion_conserves_energy_and_momenta() {
-    // Airspeed ~0 so the (constant) translational energy does not swamp the exchange being checked.
-    let vehicle = cluster_vehicle(&flight(0.0, 1e-6, 10.0, 0.0), "");
+    // Airspeed ~0 so the (constant) translational energy does not swamp the exchange being checked: below
+    // the file format's 1 m/s bound, so set on the validated vehicle (aero and gravity are off).
+    let mut vehicle = cluster_vehicle(&flight(0.0, 100.0, 10.0, 0.0), "");
+    vehicle.flight.velocity = 1e-6;
     let options = DynamicsOptions {
         n_modes: 6,
         control: ControlKind::Off,
