@@ -330,10 +330,13 @@ fn merge_tolerance(vehicle: &Vehicle, b: usize) -> f64 {
 }
 
 /// Node stations of a body: every breakpoint (merged within [`merge_tolerance`]), then each interval
-/// split evenly to at most the target size but no element shorter than the merge tolerance.
-fn body_nodes(vehicle: &Vehicle, body_idx: usize, extra: &[f64]) -> Vec<f64> {
+/// split evenly to at most the target size but no element shorter than the merge tolerance. The body's
+/// ends and the `fixed` stations (the connections) are never moved: a breakpoint near one merges into
+/// it, so that a rigid connection joins the two bodies at the same core station and the rigid-body
+/// modes stay exact.
+fn body_nodes(vehicle: &Vehicle, body_idx: usize, extra: &[f64], fixed: &[f64]) -> Vec<f64> {
     let body = &vehicle.bodies[body_idx];
-    let mut pts: Vec<f64> = vec![0.0, body.length];
+    let mut pts: Vec<f64> = Vec::new();
     pts.extend(body.stations.iter().map(|s| s.x));
     pts.extend(body.point_masses.iter().map(|p| p.x));
     pts.extend(body.engines.iter().map(|e| e.x));
@@ -342,16 +345,14 @@ fn body_nodes(vehicle: &Vehicle, body_idx: usize, extra: &[f64]) -> Vec<f64> {
         pts.extend([t.top, t.bottom, t.liquid_surface_station()]);
     }
     pts.extend_from_slice(extra);
-    pts.sort_by(f64::total_cmp);
+    let fixed = [0.0, body.length].into_iter().chain(fixed.iter().copied());
+    let pts = merged(
+        pts.into_iter()
+            .map(|x| (x, false))
+            .chain(fixed.map(|x| (x, true))),
+        merge_tolerance(vehicle, body_idx),
+    );
     let merge_tol = merge_tolerance(vehicle, body_idx);
-    pts.dedup_by(|a, b| (*a - *b).abs() < merge_tol);
-    // The body's end is a node: when it merged into the breakpoint before it, that one moves there.
-    let n_pts = pts.len();
-    if n_pts == 1 {
-        pts.push(body.length);
-    } else {
-        pts[n_pts - 1] = body.length;
-    }
     let target = element_target(vehicle, body_idx);
     let mut nodes = vec![pts[0]];
     for w in pts.windows(2) {
@@ -362,6 +363,27 @@ fn body_nodes(vehicle: &Vehicle, body_idx: usize, extra: &[f64]) -> Vec<f64> {
         nodes.push(w[1]);
     }
     nodes
+}
+
+/// Stations (x, fixed) sorted and merged: a station within `tol` of the one kept before it is dropped,
+/// unless it is fixed, when it replaces a loose one (two distinct fixed stations both stay).
+fn merged(points: impl Iterator<Item = (f64, bool)>, tol: f64) -> Vec<f64> {
+    let mut points: Vec<(f64, bool)> = points.collect();
+    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut kept: Vec<(f64, bool)> = Vec::with_capacity(points.len());
+    for p in points {
+        match kept.last_mut() {
+            Some(last) if p.0 - last.0 < tol => {
+                if p.1 && !last.1 {
+                    *last = p;
+                } else if p.1 && p.0 != last.0 {
+                    kept.push(p);
+                }
+            }
+            _ => kept.push(p),
+        }
+    }
+    kept.into_iter().map(|(x, _)| x).collect()
 }
 
 fn node_index(nodes: &[f64], x: f64) -> usize {
@@ -392,20 +414,22 @@ pub fn build_structure(
                         .chain(l.point.map(|p| p.station))
                 })
                 .collect();
-            for c in &vehicle.connections {
-                if b == 0 {
-                    extra.push(c.core_x);
-                } else if c.booster == b {
-                    extra.push(c.booster_x);
-                }
-            }
             if b == 0 {
                 extra.extend([
                     vehicle.sensors.attitude_core_x,
                     vehicle.sensors.rate_gyro_core_x,
                 ]);
             }
-            body_nodes(vehicle, b, &extra)
+            let connection_points: Vec<f64> = vehicle
+                .connections
+                .iter()
+                .filter_map(|c| match b {
+                    0 => Some(c.core_x),
+                    _ if c.booster == b => Some(c.booster_x),
+                    _ => None,
+                })
+                .collect();
+            body_nodes(vehicle, b, &extra, &connection_points)
         })
         .collect();
     let (n_dof, bodies) = number_dofs(vehicle, options.kind, &meshes_nodes, &links)?;
@@ -632,10 +656,13 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
             scatter(&mut stiffness, &rows, &k);
         }
     }
+    // A concentrated mass on the Hermite interpolation at its station: at a node that is the node's
+    // DOFs; between nodes (a breakpoint merged into a neighbour) the rigid-body fields, which Hermite
+    // elements interpolate exactly, still give its exact m, m X and m X² + J.
     let point = |x: f64, m: f64, j: f64, mass: &mut Triplets| {
-        let n = node_index(&mesh.nodes, x);
-        add_outer(mass, &mesh.dofs[n][0], m);
-        add_outer(mass, &mesh.dofs[n][1], j);
+        let (w, slope) = model.point_rows(b, x);
+        add_outer(mass, &w, m);
+        add_outer(mass, &slope, j);
     };
     for p in &body.point_masses {
         point(p.x, p.mass, p.pitch_inertia, &mut mass);
