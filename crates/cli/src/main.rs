@@ -7,7 +7,7 @@ use clusterflex::dynamics::{LoadStations, DEFAULT_STATIONS_PER_BODY};
 use clusterflex::loads::{loads_files, loads_summary_json, loads_table, run_loads};
 use clusterflex::model::{parse_vehicle, ConnectionKind, Vehicle};
 use clusterflex::modes::{modes_files, modes_json, modes_table, run_modes, ModesRequest};
-use clusterflex::report::write::write_tree;
+use clusterflex::report::write::{check_output_dir, write_tree};
 use clusterflex::simulate::{
     run_simulation, simulation_files, simulation_json, simulation_table, SimulateRequest, Solver,
 };
@@ -301,9 +301,23 @@ impl StructureArgs {
                 bail!("--elements-per-metre {e} is outside the allowed range (0, 1000] 1/m");
             }
             vehicle.mesh.elements_per_metre = e;
+            let shortest = clusterflex::structure::shortest_element(vehicle);
+            if e * shortest > 1.0 {
+                eprintln!(
+                    "note: --elements-per-metre {e}: no element is shorter than {shortest:.4} m ({:.0} per \
+                     metre), below which the eigensolver's rounding exceeds the discretization error \
+                     (docs/structure.md)",
+                    1.0 / shortest
+                );
+            }
         }
         Ok(())
     }
+}
+
+/// What a failed analysis of `vehicle` says first: the file that caused it.
+pub(crate) fn failed(vehicle: &Path, analysis: &str) -> String {
+    format!("{}: {analysis} failed", vehicle.display())
 }
 
 /// Read and validate a vehicle file.
@@ -316,16 +330,7 @@ pub(crate) fn load_vehicle(path: &Path) -> Result<Vehicle> {
 
 /// Refuse an --out path that is a file, or a non-empty directory without --force, before any computing.
 pub(crate) fn check_out(dir: &Path, force: bool) -> Result<()> {
-    if dir.exists() && !dir.is_dir() {
-        bail!("--out {} is a file, not a directory", dir.display());
-    }
-    let non_empty = std::fs::read_dir(dir).is_ok_and(|mut entries| entries.next().is_some());
-    if non_empty && !force {
-        bail!(
-            "--out {} is a directory that is not empty: give --force to write into it, or name a new or empty one",
-            dir.display()
-        );
-    }
+    check_output_dir(dir, force).with_context(|| format!("--out {}", dir.display()))?;
     Ok(())
 }
 
@@ -365,7 +370,8 @@ fn modes(args: &ModesArgs) -> Result<()> {
         connection: args.structure.connection(),
         n_modes: args.n_modes,
     };
-    let run = run_modes(&vehicle, request).context("modal analysis failed")?;
+    let run =
+        run_modes(&vehicle, request).with_context(|| failed(&args.vehicle, "modal analysis"))?;
     args.output.emit(
         &modes_json(&vehicle, &run),
         &modes_table(&vehicle, &run),
@@ -381,7 +387,8 @@ fn slosh(args: &SloshArgs) -> Result<()> {
             bail!("--modes {n} is outside the allowed range [1, 10]");
         }
     }
-    let tanks = run_slosh(&vehicle, args.n_modes).context("slosh model failed")?;
+    let tanks =
+        run_slosh(&vehicle, args.n_modes).with_context(|| failed(&args.vehicle, "slosh model"))?;
     let json = slosh_json(&vehicle, &tanks);
     args.output.emit(&json, &slosh_table(&vehicle, &tanks), || {
         vec![
@@ -432,8 +439,8 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
     };
     if args.loads {
         let stations = LoadStations::Nodes(args.load_stations.unwrap_or(DEFAULT_STATIONS_PER_BODY));
-        let run =
-            run_loads(&vehicle, &request, &stations).context("simulation with loads failed")?;
+        let run = run_loads(&vehicle, &request, &stations)
+            .with_context(|| failed(&args.vehicle, "simulation with loads"))?;
         let table = simulation_table(&vehicle, &run.run) + &loads_table(&run.loads);
         return args
             .output
@@ -441,7 +448,8 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
                 loads_files(&vehicle, &run)
             });
     }
-    let run = run_simulation(&vehicle, &request).context("simulation failed")?;
+    let run =
+        run_simulation(&vehicle, &request).with_context(|| failed(&args.vehicle, "simulation"))?;
     args.output.emit(
         &simulation_json(&vehicle, &run),
         &simulation_table(&vehicle, &run),
@@ -473,7 +481,7 @@ fn study(args: &StudyArgs) -> Result<()> {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     };
-    let run = run_study(&vehicle, &progress).context("study failed")?;
+    let run = run_study(&vehicle, &progress).with_context(|| failed(&args.vehicle, "study"))?;
     bar.finish();
     write_out(
         &args.out,

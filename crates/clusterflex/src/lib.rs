@@ -17,6 +17,7 @@ pub use clusterflex_structure as structure;
 
 pub mod frequency;
 pub mod loads;
+pub mod invariant;
 pub mod modes;
 pub mod simulate;
 pub mod study;

@@ -69,7 +69,7 @@ pub(crate) struct PointRows {
 }
 
 /// A mass of the structure as the load recovery integrates it: a Gauss point of the distributed
-/// mass, or a concentrated mass on a node.
+/// mass, or a concentrated mass at its station.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct MassItem {
     pub point: PointRows,
@@ -561,7 +561,7 @@ fn thinned(nodes: &[f64], n: usize) -> Vec<f64> {
 /// The structure's masses on body `b`: 4 Gauss points on every piece of every element (the elements
 /// split at the load stations, so each station cuts between points), which integrate the inertia of
 /// the linear mass per length times the cubic deflection (and its square, degree 7) exactly; and
-/// the concentrated masses on the nodes.
+/// the concentrated masses at their stations.
 fn mass_items(cm: &CoupledModel, lm: &LoadModel, b: usize, stations: &[f64]) -> Vec<MassItem> {
     let mesh = &cm.beam.bodies[b];
     let mut items = Vec::new();
@@ -585,7 +585,7 @@ fn mass_items(cm: &CoupledModel, lm: &LoadModel, b: usize, stations: &[f64]) -> 
     }
     for c in &mesh.concentrated {
         items.push(MassItem {
-            point: lm.point_rows(cm, b, mesh.nodes[c.node]),
+            point: lm.point_rows(cm, b, c.station),
             mass: c.mass,
             inertia: c.pitch_inertia,
         });

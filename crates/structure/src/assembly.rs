@@ -7,7 +7,9 @@
 //! `Tᵀ M_local T`, assembled from triplets.
 
 use crate::element;
-use clusterflex_model::{liquid_section_inertia, ConnectionKind, TankShape, Vehicle};
+use clusterflex_model::{
+    liquid_section_inertia, mass_properties, ConnectionKind, TankShape, Vehicle,
+};
 
 /// Which structural idealization.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -70,27 +72,41 @@ pub struct LiquidPoint {
 /// cross-sections' own pitch inertia (m_L R²/4 for a cylinder) at the column's centroid, so the frozen
 /// liquid has the rigid-liquid inertia that the slosh split preserves.
 pub fn frozen_liquid(vehicle: &Vehicle) -> Vec<LiquidLoad> {
+    let shortest = shortest_element(vehicle);
     vehicle
         .tanks()
         .map(|(body, t)| {
             let top = t.liquid_surface_station();
             let profile = match t.shape {
+                TankShape::Cylinder if t.bottom <= top => vec![(t.bottom, 0.0), (t.bottom, 0.0)],
                 TankShape::Cylinder => {
                     let d = t.liquid_mass / (t.bottom - top);
                     vec![(top, d), (t.bottom, d)]
                 }
                 TankShape::Sphere => {
-                    sphere_profile(t.radius, t.density, top, t.bottom, t.liquid_mass)
+                    // One piece per element of the mesh (at least 8), so that the frozen sphere's CG and
+                    // inertia converge to the exact ones of `mass_properties` as the mesh is refined
+                    // (second order: a linear interpolant of the quadratic section); no piece shorter
+                    // than two of the shortest elements, so that the pieces' ends stay nodes.
+                    let piece = element_target(vehicle, body).max(2.0 * shortest);
+                    let n_pieces = (((t.bottom - top) / piece).ceil() as usize).max(8);
+                    sphere_profile(t.radius, t.density, top, t.bottom, t.liquid_mass, n_pieces)
                 }
             };
             let centroid = profile_centroid(&profile);
+            // A column too short for its ends to differ is carried as a point mass.
+            let point_mass = if profile_span(&profile) > 0.0 {
+                0.0
+            } else {
+                t.liquid_mass
+            };
             LiquidLoad {
                 body,
                 tank: t.name.clone(),
                 profile,
                 point: Some(LiquidPoint {
                     station: centroid,
-                    mass: 0.0,
+                    mass: point_mass,
                     pitch_inertia: liquid_section_inertia(t),
                 }),
             }
@@ -114,21 +130,40 @@ fn profile_centroid(profile: &[(f64, f64)]) -> f64 {
     }
 }
 
-fn sphere_profile(radius: f64, density: f64, top: f64, bottom: f64, mass: f64) -> Vec<(f64, f64)> {
-    const N_PIECES: usize = 8;
+/// Length of a profile, m.
+fn profile_span(profile: &[(f64, f64)]) -> f64 {
+    match (profile.first(), profile.last()) {
+        (Some(first), Some(last)) => last.0 - first.0,
+        _ => 0.0,
+    }
+}
+
+/// Mass of a piecewise-linear line density, kg.
+fn profile_mass(profile: &[(f64, f64)]) -> f64 {
+    profile
+        .windows(2)
+        .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
+        .sum()
+}
+
+fn sphere_profile(
+    radius: f64,
+    density: f64,
+    top: f64,
+    bottom: f64,
+    mass: f64,
+    n_pieces: usize,
+) -> Vec<(f64, f64)> {
     let centre = bottom - radius;
-    let mut rows: Vec<(f64, f64)> = (0..=N_PIECES)
+    let mut rows: Vec<(f64, f64)> = (0..=n_pieces)
         .map(|i| {
-            let x = top + (bottom - top) * i as f64 / N_PIECES as f64;
+            let x = top + (bottom - top) * i as f64 / n_pieces as f64;
             let d =
                 density * std::f64::consts::PI * (radius * radius - (x - centre).powi(2)).max(0.0);
             (x, d)
         })
         .collect();
-    let approx: f64 = rows
-        .windows(2)
-        .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
-        .sum();
+    let approx = profile_mass(&rows);
     if approx > 0.0 {
         rows.iter_mut().for_each(|r| r.1 *= mass / approx);
     }
@@ -154,15 +189,16 @@ pub struct BodyMesh {
     /// Per element, the mass per length (kg/m, dry structure and the liquid it carries) at its forward
     /// and aft node; linear between them, as in the element mass matrix.
     pub mass_per_length: Vec<[f64; 2]>,
-    /// Concentrated masses on the nodes (point masses and the fixed liquid's point parts).
+    /// Concentrated masses (point masses and the fixed liquid's point parts), at their stations.
     pub concentrated: Vec<ConcentratedMass>,
 }
 
-/// A mass on a mesh node, as the mass matrix carries it.
+/// A concentrated mass at a body station, as the mass matrix carries it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ConcentratedMass {
-    /// Node index in its body's mesh.
-    pub node: usize,
+    /// Body station, m (on a node, or between nodes where a breakpoint was merged away; the mass
+    /// matrix carries it on the Hermite interpolation there).
+    pub station: f64,
     /// Mass, kg.
     pub mass: f64,
     /// Pitch inertia about its own centre, kg m².
@@ -232,13 +268,15 @@ pub enum StructureError {
         booster: String,
     },
     /// The eigensolver failed.
-    #[error("eigenproblem failed: {cause}")]
+    #[error("numerical failure of the eigensolver (shift-invert Lanczos on K + sM): {cause}")]
     Eigen {
         /// What failed.
         cause: String,
     },
     /// More zero-frequency modes than the two rigid-body modes.
-    #[error("the structure has {found} zero-frequency modes, expected 2 (translation and pitch): it is a mechanism")]
+    #[error("the structure has {found} zero-frequency modes, expected 2 (translation and pitch): it is a mechanism; \
+             a booster held by connections too soft to carry it (connections[].lateral_stiffness, \
+             rotational_stiffness) is the usual cause")]
     Mechanism {
         /// Number of zero-frequency modes found.
         found: usize,
@@ -255,15 +293,67 @@ pub enum StructureError {
     },
 }
 
-/// Breakpoints closer than this (m) are one node: far below any element size (1e-6 of the body length).
-fn merge_tolerance(length: f64) -> f64 {
-    1e-6 * length
+/// Share of the first elastic eigenvalue that the rounding of the mesh's largest eigenvalue may reach:
+/// the eigensolver factors K + sM, whose rounding moves the low eigenvalues by about ε λ_max (measured
+/// on RV-1: 5e-5 ε λ_max… 3e-3 ε λ_max), so with ε λ_max ≤ λ₁/10 the first frequency keeps about five
+/// digits. Finer elements only add rounding: on RV-1 the Hermite element's discretization error is
+/// below 1e-6 already at 20 elements per metre, while at 100 per metre rounding moved λ₁ by 0.4 % and
+/// at 300 per metre K + sM could no longer be factored.
+const ROUNDING_SHARE_OF_FIRST_EIGENVALUE: f64 = 0.1;
+
+/// An upper estimate of the first elastic eigenvalue λ₁ = ω₁², s⁻²: the first free–free eigenvalue of a
+/// uniform beam with the core's length, the vehicle's total mass and the core's largest bending
+/// stiffness.
+pub(crate) fn first_eigenvalue_estimate(vehicle: &Vehicle) -> f64 {
+    let core = vehicle.core();
+    let ei = core
+        .stations
+        .iter()
+        .map(|s| s.bending_stiffness)
+        .fold(0.0, f64::max);
+    let beta_l = 4.730_040_744_9_f64;
+    let mass_per_length = mass_properties(vehicle).mass / core.length;
+    beta_l.powi(4) * ei / (mass_per_length * core.length.powi(4))
 }
 
-/// Node stations of a body: every breakpoint, then each interval split evenly to at most the target size.
-fn body_nodes(vehicle: &Vehicle, body_idx: usize, extra: &[f64]) -> Vec<f64> {
+/// The shortest element the mesh may have, m. A Hermite element of length h with consistent mass has
+/// the largest eigenvalue 420 EI/(m h⁴) (its slope DOF); the bound keeps ε times the largest over the
+/// vehicle's stations (dry mass, so liquid only lowers it) within
+/// [`ROUNDING_SHARE_OF_FIRST_EIGENVALUE`] of λ₁. Breakpoints closer than this are merged and finer
+/// meshes than this are not built: at 1000 elements per metre RV-1 is meshed at this size.
+pub fn shortest_element(vehicle: &Vehicle) -> f64 {
+    let ei_per_mass = vehicle
+        .bodies
+        .iter()
+        .flat_map(|b| &b.stations)
+        .map(|s| s.bending_stiffness / s.mass_per_length)
+        .fold(0.0, f64::max);
+    let budget = ROUNDING_SHARE_OF_FIRST_EIGENVALUE * first_eigenvalue_estimate(vehicle);
+    (420.0 * f64::EPSILON * ei_per_mass / budget).powf(0.25)
+}
+
+/// Target element length of body `b` from the mesh settings, m.
+fn element_target(vehicle: &Vehicle, b: usize) -> f64 {
+    let mesh = vehicle.mesh;
+    (1.0 / mesh.elements_per_metre)
+        .min(vehicle.bodies[b].length / mesh.min_elements_per_body as f64)
+}
+
+/// Breakpoints closer than this (m) are one node: the shortest element (and at least 1e-6 of the body
+/// length). A merged breakpoint moves by less than this: a point mass, a step of the station table or a
+/// connection then sits at the node beside it.
+fn merge_tolerance(vehicle: &Vehicle, b: usize) -> f64 {
+    shortest_element(vehicle).max(1e-6 * vehicle.bodies[b].length)
+}
+
+/// Node stations of a body: every breakpoint (merged within [`merge_tolerance`]), then each interval
+/// split evenly to at most the target size but no element shorter than the merge tolerance. The body's
+/// ends and the `fixed` stations (the connections) are never moved: a breakpoint near one merges into
+/// it, so that a rigid connection joins the two bodies at the same core station and the rigid-body
+/// modes stay exact.
+fn body_nodes(vehicle: &Vehicle, body_idx: usize, extra: &[f64], fixed: &[f64]) -> Vec<f64> {
     let body = &vehicle.bodies[body_idx];
-    let mut pts: Vec<f64> = vec![0.0, body.length];
+    let mut pts: Vec<f64> = Vec::new();
     pts.extend(body.stations.iter().map(|s| s.x));
     pts.extend(body.point_masses.iter().map(|p| p.x));
     pts.extend(body.engines.iter().map(|e| e.x));
@@ -272,20 +362,45 @@ fn body_nodes(vehicle: &Vehicle, body_idx: usize, extra: &[f64]) -> Vec<f64> {
         pts.extend([t.top, t.bottom, t.liquid_surface_station()]);
     }
     pts.extend_from_slice(extra);
-    pts.sort_by(f64::total_cmp);
-    let merge_tol = merge_tolerance(body.length);
-    pts.dedup_by(|a, b| (*a - *b).abs() < merge_tol);
-    let mesh = vehicle.mesh;
-    let target =
-        (1.0 / mesh.elements_per_metre).min(body.length / mesh.min_elements_per_body as f64);
+    let fixed = [0.0, body.length].into_iter().chain(fixed.iter().copied());
+    let pts = merged(
+        pts.into_iter()
+            .map(|x| (x, false))
+            .chain(fixed.map(|x| (x, true))),
+        merge_tolerance(vehicle, body_idx),
+    );
+    let merge_tol = merge_tolerance(vehicle, body_idx);
+    let target = element_target(vehicle, body_idx);
     let mut nodes = vec![pts[0]];
     for w in pts.windows(2) {
-        let n = ((w[1] - w[0]) / target - 1e-9).ceil().max(1.0) as usize;
+        let n_finest = ((w[1] - w[0]) / merge_tol).floor().max(1.0);
+        let n = ((w[1] - w[0]) / target - 1e-9).ceil().clamp(1.0, n_finest) as usize;
         // The last node is the breakpoint itself, bit for bit: loads starting there must see it.
         nodes.extend((1..n).map(|k| w[0] + (w[1] - w[0]) * k as f64 / n as f64));
         nodes.push(w[1]);
     }
     nodes
+}
+
+/// Stations (x, fixed) sorted and merged: a station within `tol` of the one kept before it is dropped,
+/// unless it is fixed, when it replaces a loose one (two distinct fixed stations both stay).
+fn merged(points: impl Iterator<Item = (f64, bool)>, tol: f64) -> Vec<f64> {
+    let mut points: Vec<(f64, bool)> = points.collect();
+    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut kept: Vec<(f64, bool)> = Vec::with_capacity(points.len());
+    for p in points {
+        match kept.last_mut() {
+            Some(last) if p.0 - last.0 < tol => {
+                if p.1 && !last.1 {
+                    *last = p;
+                } else if p.1 && p.0 != last.0 {
+                    kept.push(p);
+                }
+            }
+            _ => kept.push(p),
+        }
+    }
+    kept.into_iter().map(|(x, _)| x).collect()
 }
 
 fn node_index(nodes: &[f64], x: f64) -> usize {
@@ -316,20 +431,22 @@ pub fn build_structure(
                         .chain(l.point.map(|p| p.station))
                 })
                 .collect();
-            for c in &vehicle.connections {
-                if b == 0 {
-                    extra.push(c.core_x);
-                } else if c.booster == b {
-                    extra.push(c.booster_x);
-                }
-            }
             if b == 0 {
                 extra.extend([
                     vehicle.sensors.attitude_core_x,
                     vehicle.sensors.rate_gyro_core_x,
                 ]);
             }
-            body_nodes(vehicle, b, &extra)
+            let connection_points: Vec<f64> = vehicle
+                .connections
+                .iter()
+                .filter_map(|c| match b {
+                    0 => Some(c.core_x),
+                    _ if c.booster == b => Some(c.booster_x),
+                    _ => None,
+                })
+                .collect();
+            body_nodes(vehicle, b, &extra, &connection_points)
         })
         .collect();
     let (n_dof, bodies) = number_dofs(vehicle, options.kind, &meshes_nodes, &links)?;
@@ -508,10 +625,11 @@ fn liquid_density(
     from_forward: bool,
     tol: f64,
 ) -> f64 {
+    // A profile shorter than the tolerance is between nodes: it is carried as a point mass instead.
     options
         .liquid
         .iter()
-        .filter(|l| l.body == body)
+        .filter(|l| l.body == body && profile_span(&l.profile) >= tol)
         .map(|l| profile_value(&l.profile, x, from_forward, tol))
         .sum()
 }
@@ -539,7 +657,7 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
     let mut stiffness = Vec::new();
     let mut mass_per_length = Vec::new();
     let mut concentrated = Vec::new();
-    let merge_tol = merge_tolerance(body.length);
+    let merge_tol = merge_tolerance(vehicle, b);
     for e in 0..mesh.nodes.len() - 1 {
         let (x1, x2) = (mesh.nodes[e], mesh.nodes[e + 1]);
         let h = x2 - x1;
@@ -560,12 +678,15 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
             scatter(&mut stiffness, &rows, &k);
         }
     }
+    // A concentrated mass on the Hermite interpolation at its station: at a node that is the node's
+    // DOFs; between nodes (a breakpoint merged into a neighbour) the rigid-body fields, which Hermite
+    // elements interpolate exactly, still give its exact m, m X and m X² + J.
     let mut point = |x: f64, m: f64, j: f64, mass: &mut Triplets| {
-        let n = node_index(&mesh.nodes, x);
-        add_outer(mass, &mesh.dofs[n][0], m);
-        add_outer(mass, &mesh.dofs[n][1], j);
+        let (w, slope) = model.point_rows(b, x);
+        add_outer(mass, &w, m);
+        add_outer(mass, &slope, j);
         concentrated.push(ConcentratedMass {
-            node: n,
+            station: x,
             mass: m,
             pitch_inertia: j,
         });
@@ -576,6 +697,10 @@ fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut Beam
     for l in options.liquid.iter().filter(|l| l.body == b) {
         if let Some(p) = l.point {
             point(p.station, p.mass, p.pitch_inertia, &mut mass);
+        }
+        let short_mass = profile_mass(&l.profile);
+        if profile_span(&l.profile) < merge_tol && short_mass > 0.0 {
+            point(profile_centroid(&l.profile), short_mass, 0.0, &mut mass);
         }
     }
     model.body_mass[b] = mass;
