@@ -339,7 +339,7 @@ pub fn simulate_linear(
     cm: &CoupledModel,
     scenario: &Scenario,
 ) -> Result<TimeResponse, DynamicsError> {
-    let sys = linear_model(cm);
+    let sys = linear_model(cm)?;
     let (t, outputs) = linear_run(cm, scenario, &sys)?;
     Ok(linear_response(cm, &sys, t, outputs))
 }
@@ -351,7 +351,7 @@ pub fn simulate_linear_with_loads(
     loads: &LoadModel,
     scenario: &Scenario,
 ) -> Result<(TimeResponse, LoadHistory), DynamicsError> {
-    let sys = linear_model(cm);
+    let sys = linear_model(cm)?;
     let rows = linear_loads(cm, loads, &sys);
     let n_out = sys.n_outputs();
     let mut with_loads = sys.clone();
