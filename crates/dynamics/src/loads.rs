@@ -23,7 +23,7 @@ use clusterflex_model::{ConnectionKind, Vehicle};
 use clusterflex_structure::{difference, element, eval_row, BeamModelKind, DofRow};
 
 pub(crate) use linear::linear_loads;
-pub(crate) use nonlinear::sample_loads as nonlinear_sample_loads;
+pub(crate) use nonlinear::{sample_loads as nonlinear_sample_loads, Scratch as LoadScratch};
 
 /// Default number of load stations per body (nose and tail included).
 pub const DEFAULT_STATIONS_PER_BODY: usize = 20;
@@ -169,6 +169,22 @@ pub(crate) struct SampleLoads {
     pub link_lateral_modal: Vec<f64>,
 }
 
+impl SampleLoads {
+    /// Zero loads, sized for the stations and links of `lm`.
+    pub fn new(lm: &LoadModel) -> SampleLoads {
+        let (n_s, n_l) = (lm.stations.len(), lm.links.len());
+        SampleLoads {
+            axial: vec![0.0; n_s],
+            shear: vec![0.0; n_s],
+            moment: vec![0.0; n_s],
+            link_lateral: vec![0.0; n_l],
+            link_moment: vec![0.0; n_l],
+            link_axial: vec![0.0; n_l],
+            link_lateral_modal: vec![0.0; n_l],
+        }
+    }
+}
+
 /// The histories of every quantity of [`SampleLoads`] (outer index: station or link; inner: sample),
 /// with the mode-displacement shear and moment of every station (`None` on a body that does not bend).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -218,6 +234,10 @@ impl Buckets {
             Totals::default();
             lm.stations.len() + lm.lengths.len()
         ])
+    }
+    /// Empties every bucket for the next sample.
+    pub fn reset(&mut self) {
+        self.0.fill(Totals::default());
     }
     pub fn add(&mut self, bucket: usize, item: &Item) {
         self.0[bucket].add(item);
@@ -877,32 +897,22 @@ impl LoadModel {
         }
     }
 
-    /// The loads of one sample from the buckets of every body's items (connections excluded), the
-    /// DOF values u and rates u̇.
-    pub(crate) fn finish(&self, mut buckets: Buckets, u: &[f64], u_rate: &[f64]) -> SampleLoads {
-        let n_links = self.links.len();
-        let mut out = SampleLoads {
-            link_lateral: vec![0.0; n_links],
-            link_axial: vec![0.0; n_links],
-            ..SampleLoads::default()
-        };
+    /// The loads of one sample, into `out`, from the buckets of every body's items (connections
+    /// excluded; the connections are added to `buckets`), the DOF values u and rates u̇.
+    pub(crate) fn finish(
+        &self,
+        buckets: &mut Buckets,
+        u: &[f64],
+        u_rate: &[f64],
+        out: &mut SampleLoads,
+    ) {
         // Mode-displacement estimates: k Δ + c Δ̇ on the core, k_r Δw′ on the booster.
-        (out.link_lateral_modal, out.link_moment) = self
-            .links
-            .iter()
-            .map(|l| {
-                (
-                    l.stiffness * eval_row(&l.relative_w, u)
-                        + l.damping * eval_row(&l.relative_w, u_rate),
-                    l.rotational_stiffness * eval_row(&l.relative_slope, u),
-                )
-            })
-            .unzip();
-        self.add_connections(&mut buckets, u, &mut out);
-        let n = self.stations.len();
-        out.axial = vec![0.0; n];
-        out.shear = vec![0.0; n];
-        out.moment = vec![0.0; n];
+        for (j, l) in self.links.iter().enumerate() {
+            out.link_lateral_modal[j] = l.stiffness * eval_row(&l.relative_w, u)
+                + l.damping * eval_row(&l.relative_w, u_rate);
+            out.link_moment[j] = l.rotational_stiffness * eval_row(&l.relative_slope, u);
+        }
+        self.add_connections(buckets, u, out);
         for b in 0..self.first_station.len() - 1 {
             let mut running = Totals::default();
             for i in self.first_station[b]..self.first_station[b + 1] {
@@ -914,7 +924,6 @@ impl LoadModel {
                 out.moment[i] = -(running.moment - st.arm * running.f2 + w * running.f1);
             }
         }
-        out
     }
 
     /// Assembles a history from load series.
@@ -977,27 +986,29 @@ impl LoadModel {
         }
     }
 
-    /// The mode-displacement shear and moment of every station over the samples of η (`eta[k]`: η at
-    /// sample k; `None` on a body that does not bend), as one matrix product.
+    /// The mode-displacement shear and moment of every station over the samples of η (`eta(i, k)`:
+    /// ηᵢ at sample k of `n_samples`; `None` on a body that does not bend), as one matrix product
+    /// whose columns are the histories.
     #[allow(clippy::type_complexity)]
     pub(crate) fn modal_series(
         &self,
-        eta: &[Vec<f64>],
+        n_samples: usize,
+        eta: impl Fn(usize, usize) -> f64,
     ) -> (Vec<Option<Vec<f64>>>, Vec<Option<Vec<f64>>>) {
         let rows: Vec<&Vec<f64>> = self
             .stations
             .iter()
             .flat_map(|s| s.shear_modal.iter().chain(&s.moment_modal))
             .collect();
-        let n_modes = eta.first().map_or(0, |e| e.len());
-        let r = faer::Mat::from_fn(rows.len(), n_modes, |i, j| rows[i][j]);
-        let e = faer::Mat::from_fn(n_modes, eta.len(), |i, k| eta[k][i]);
-        let product = &r * &e;
+        let n_modes = rows.first().map_or(0, |r| r.len());
+        let r_t = faer::Mat::from_fn(n_modes, rows.len(), |j, i| rows[i][j]);
+        let e_t = faer::Mat::from_fn(n_samples, n_modes, |k, i| eta(i, k));
+        let product = &e_t * &r_t;
         let mut next = 0;
         let mut take = |present: bool| {
             present.then(|| {
                 next += 1;
-                (0..eta.len()).map(|k| product[(next - 1, k)]).collect()
+                product.col_as_slice(next - 1).to_vec()
             })
         };
         let mut shear = Vec::new();
@@ -1008,38 +1019,44 @@ impl LoadModel {
         }
         (shear, moment)
     }
+}
 
-    /// Collects per-sample loads and the modal coordinates η of every sample into series.
-    pub(crate) fn series(
-        &self,
-        samples: impl Iterator<Item = SampleLoads>,
-        eta: &[Vec<f64>],
+impl LoadSeries {
+    /// Empty series of `lm` with room for `n_samples` samples and the mode-displacement histories
+    /// `modal` (from [`LoadModel::modal_series`]).
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn with_capacity(
+        lm: &LoadModel,
+        n_samples: usize,
+        modal: (Vec<Option<Vec<f64>>>, Vec<Option<Vec<f64>>>),
     ) -> LoadSeries {
-        let (n_s, n_l) = (self.stations.len(), self.links.len());
-        let (shear_modal, moment_modal) = self.modal_series(eta);
-        let mut s = LoadSeries {
-            axial: vec![Vec::new(); n_s],
-            shear: vec![Vec::new(); n_s],
-            moment: vec![Vec::new(); n_s],
-            shear_modal,
-            moment_modal,
-            link_lateral: vec![Vec::new(); n_l],
-            link_moment: vec![Vec::new(); n_l],
-            link_axial: vec![Vec::new(); n_l],
-            link_lateral_modal: vec![Vec::new(); n_l],
-        };
+        let (n_s, n_l) = (lm.stations.len(), lm.links.len());
+        let histories =
+            |n: usize| -> Vec<Vec<f64>> { (0..n).map(|_| Vec::with_capacity(n_samples)).collect() };
+        LoadSeries {
+            axial: histories(n_s),
+            shear: histories(n_s),
+            moment: histories(n_s),
+            shear_modal: modal.0,
+            moment_modal: modal.1,
+            link_lateral: histories(n_l),
+            link_moment: histories(n_l),
+            link_axial: histories(n_l),
+            link_lateral_modal: histories(n_l),
+        }
+    }
+
+    /// Appends one sample's loads.
+    pub(crate) fn push(&mut self, sample: &SampleLoads) {
         let push = |to: &mut [Vec<f64>], from: &[f64]| {
             to.iter_mut().zip(from).for_each(|(t, &v)| t.push(v))
         };
-        for sample in samples {
-            push(&mut s.axial, &sample.axial);
-            push(&mut s.shear, &sample.shear);
-            push(&mut s.moment, &sample.moment);
-            push(&mut s.link_lateral, &sample.link_lateral);
-            push(&mut s.link_moment, &sample.link_moment);
-            push(&mut s.link_axial, &sample.link_axial);
-            push(&mut s.link_lateral_modal, &sample.link_lateral_modal);
-        }
-        s
+        push(&mut self.axial, &sample.axial);
+        push(&mut self.shear, &sample.shear);
+        push(&mut self.moment, &sample.moment);
+        push(&mut self.link_lateral, &sample.link_lateral);
+        push(&mut self.link_moment, &sample.link_moment);
+        push(&mut self.link_axial, &sample.link_axial);
+        push(&mut self.link_lateral_modal, &sample.link_lateral_modal);
     }
 }

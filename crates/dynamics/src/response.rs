@@ -2,7 +2,9 @@
 
 use crate::error::DynamicsError;
 use crate::linear::{cell, linear_model, slosh_names, Layout};
-use crate::loads::{linear_loads, nonlinear_sample_loads, LoadHistory, LoadModel};
+use crate::loads::{
+    linear_loads, nonlinear_sample_loads, LoadHistory, LoadModel, LoadScratch, LoadSeries,
+};
 use crate::model::CoupledModel;
 use crate::nonlinear::{
     actuator, angle_of, dot, point_bodies, rhs, Inputs, Kinematics, NlLayout, RhsTables, Workspace,
@@ -380,10 +382,8 @@ pub fn simulate_linear_with_loads(
                 .expect("the linear model outputs every modal coordinate")
         })
         .collect();
-    let eta: Vec<Vec<f64>> = (0..t.len())
-        .map(|k| modal_rows.iter().map(|&r| outputs[r][k]).collect())
-        .collect();
-    let history = loads.history(t.clone(), rows.series(loads, load_rows, &eta));
+    let eta = |i: usize, k: usize| outputs[modal_rows[i]][k];
+    let history = loads.history(t.clone(), rows.series(loads, load_rows, eta));
     Ok((linear_response(cm, &sys, t, outputs), history))
 }
 
@@ -508,16 +508,15 @@ pub fn simulate_nonlinear_with_loads(
     let mut workspace = Workspace::new(cm, &tables);
     let lay = NlLayout::of(cm);
     let mut dy = vec![0.0; lay.n_y()];
-    let samples = run.t.iter().zip(&run.samples).map(|(&tk, y)| {
+    let modal = loads.modal_series(run.t.len(), |i, k| run.samples[k][3 + i]);
+    let mut series = LoadSeries::with_capacity(loads, run.t.len(), modal);
+    let mut scratch = LoadScratch::new(cm, loads);
+    for (&tk, y) in run.t.iter().zip(&run.samples) {
         rhs(cm, &tables, &mut workspace, &inputs, tk, y, &mut dy);
-        nonlinear_sample_loads(cm, loads, y, &dy, inputs.command(tk), inputs.wind(tk))
-    });
-    let eta: Vec<Vec<f64>> = run
-        .samples
-        .iter()
-        .map(|y| y[3..3 + lay.n_modes].to_vec())
-        .collect();
-    let series = loads.series(samples, &eta);
+        let at = (inputs.command(tk), inputs.wind(tk));
+        nonlinear_sample_loads(cm, loads, y, &dy, at, &mut scratch);
+        series.push(&scratch.loads);
+    }
     let history = loads.history(run.t.clone(), series);
     Ok((nonlinear_response(cm, run, &inputs, settings), history))
 }

@@ -142,14 +142,19 @@ pub(crate) struct LinearLoadRows {
 impl LinearLoadRows {
     /// The series of a run from the histories of the rows (`rows`, one per row of `c`) and of the
     /// modal coordinates (`eta[k]`: η at sample k).
-    pub fn series(&self, lm: &LoadModel, mut rows: Vec<Vec<f64>>, eta: &[Vec<f64>]) -> LoadSeries {
+    pub fn series(
+        &self,
+        lm: &LoadModel,
+        mut rows: Vec<Vec<f64>>,
+        eta: impl Fn(usize, usize) -> f64,
+    ) -> LoadSeries {
         let n_samples = rows.first().map_or(0, |r| r.len());
         let (n_s, n_l) = (lm.stations.len(), lm.links.len());
         let mut take = |n: usize| rows.drain(..n).collect::<Vec<_>>();
         let (shear, moment) = (take(n_s), take(n_s));
         let (link_lateral, link_moment, link_lateral_modal) = (take(n_l), take(n_l), take(n_l));
         let constant = |values: &[f64]| values.iter().map(|&v| vec![v; n_samples]).collect();
-        let (shear_modal, moment_modal) = lm.modal_series(eta);
+        let (shear_modal, moment_modal) = lm.modal_series(n_samples, eta);
         LoadSeries {
             axial: constant(&self.trim.axial),
             shear,
@@ -213,7 +218,14 @@ pub(crate) fn linear_loads(cm: &CoupledModel, lm: &LoadModel, sys: &StateSpace) 
             u_rate: dof_values(cm, &rate[2..2 + n]),
             u_accel: dof_values(cm, &accel[2..2 + n]),
         };
-        lm.finish(items(cm, lm, &motion), &motion.u, &motion.u_rate)
+        let mut out = SampleLoads::new(lm);
+        lm.finish(
+            &mut items(cm, lm, &motion),
+            &motion.u,
+            &motion.u_rate,
+            &mut out,
+        );
+        out
     };
     let trim = loads_of(&DVector::zeros(n_x), &DVector::zeros(2));
     let unit = |n: usize, j: usize| DVector::from_fn(n, |i, _| if i == j { 1.0 } else { 0.0 });

@@ -8,9 +8,9 @@ use crate::nonlinear::{
 };
 use clusterflex_structure::DofRow;
 
-/// (u, u̇, ü) of every global DOF from (η, η̇, η̈) of the kept modes.
-fn dof_motion(cm: &CoupledModel, modal: [&[f64]; 3]) -> Vec<[f64; 3]> {
-    let mut m = vec![[0.0; 3]; cm.beam.n_dof];
+/// (u, u̇, ü) of every global DOF, into `m`, from (η, η̇, η̈) of the kept modes.
+fn dof_motion(cm: &CoupledModel, modal: [&[f64]; 3], m: &mut [[f64; 3]]) {
+    m.fill([0.0; 3]);
     for (i, mode) in cm.basis.modes[..cm.n_modes].iter().enumerate() {
         let c = [modal[0][i], modal[1][i], modal[2][i]];
         for (m, &p) in m.iter_mut().zip(&mode.shape) {
@@ -19,7 +19,6 @@ fn dof_motion(cm: &CoupledModel, modal: [&[f64]; 3]) -> Vec<[f64; 3]> {
             }
         }
     }
-    m
 }
 
 /// A row over the global DOFs applied to (u, u̇, ü) at once.
@@ -55,16 +54,37 @@ impl Rigid {
     }
 }
 
-/// The loads at nonlinear state `y` with derivative `dy` (from the right-hand side at the same
-/// inputs), gimbal command `command` (rad) and wind `wind` (m/s).
+/// The buffers of [`sample_loads`], reused from sample to sample; `loads` holds the last sample's.
+pub(crate) struct Scratch {
+    motion: Vec<[f64; 3]>,
+    u: Vec<f64>,
+    u_rate: Vec<f64>,
+    buckets: Buckets,
+    pub loads: SampleLoads,
+}
+
+impl Scratch {
+    pub fn new(cm: &CoupledModel, lm: &LoadModel) -> Scratch {
+        Scratch {
+            motion: vec![[0.0; 3]; cm.beam.n_dof],
+            u: vec![0.0; cm.beam.n_dof],
+            u_rate: vec![0.0; cm.beam.n_dof],
+            buckets: Buckets::new(lm),
+            loads: SampleLoads::new(lm),
+        }
+    }
+}
+
+/// The loads, into `scratch.loads`, at nonlinear state `y` with derivative `dy` (from the
+/// right-hand side at the same inputs), gimbal command `command` (rad) and wind `wind` (m/s).
 pub(crate) fn sample_loads(
     cm: &CoupledModel,
     lm: &LoadModel,
     y: &[f64],
     dy: &[f64],
-    command: f64,
-    wind: f64,
-) -> SampleLoads {
+    (command, wind): (f64, f64),
+    scratch: &mut Scratch,
+) {
     let k = Kinematics::new(cm, y);
     let lay = k.lay;
     let (n_q, n) = (lay.n_q(), lay.n_modes);
@@ -80,16 +100,18 @@ pub(crate) fn sample_loads(
         rate_accel: qdd[2],
         gravity: [-g * k.e1[1], -g * k.e2[1]],
     };
-    let motion = dof_motion(cm, [eta, eta_rate, eta_accel]);
-    let mut buckets = Buckets::new(lm);
+    dof_motion(cm, [eta, eta_rate, eta_accel], &mut scratch.motion);
+    let motion = &scratch.motion;
+    let buckets = &mut scratch.buckets;
+    buckets.reset();
     for item in &lm.masses {
         let p = &item.point;
-        let [w, w_rate, w_accel] = row_motion(&p.w, &motion);
+        let [w, w_rate, w_accel] = row_motion(&p.w, motion);
         let [f1, f2] = rigid.force(item.mass, [p.arm, w], [0.0, w_rate], [0.0, w_accel]);
         let c = if item.inertia == 0.0 {
             0.0
         } else {
-            -item.inertia * (rigid.rate_accel - row_motion(&p.slope, &motion)[2])
+            -item.inertia * (rigid.rate_accel - row_motion(&p.slope, motion)[2])
         };
         buckets.add(
             p.bucket,
@@ -148,10 +170,7 @@ pub(crate) fn sample_loads(
     }
     let delta = k.gimbal(cm);
     for (eng, p) in cm.engines.iter().zip(&lm.engines) {
-        let (w, wp) = (
-            row_motion(&p.w, &motion)[0],
-            row_motion(&p.slope, &motion)[0],
-        );
+        let (w, wp) = (row_motion(&p.w, motion)[0], row_motion(&p.slope, motion)[0]);
         let angle = if eng.gimbaled { delta } else { 0.0 } - wp;
         let (sa, ca) = small_sin_cos(angle);
         buckets.add(
@@ -168,8 +187,8 @@ pub(crate) fn sample_loads(
     if !cm.aero.is_empty() {
         let air = air_velocity(cm, &k, wind);
         for (ap, p) in cm.aero.iter().zip(&lm.aero) {
-            let [w, w_rate, _] = row_motion(&p.w, &motion);
-            let wp = row_motion(&p.slope, &motion)[0];
+            let [w, w_rate, _] = row_motion(&p.w, motion);
+            let wp = row_motion(&p.slope, motion)[0];
             let v1 = air[0] - rigid.rate * w;
             let v2 = air[1] + w_rate + rigid.rate * p.arm;
             let normal = ap.normal_force_slope * (angle_of(-v2, v1) - wp);
@@ -187,7 +206,8 @@ pub(crate) fn sample_loads(
         }
     }
     buckets.add_drag(lm, cm.flight.drag);
-    let u: Vec<f64> = motion.iter().map(|m| m[0]).collect();
-    let u_rate: Vec<f64> = motion.iter().map(|m| m[1]).collect();
-    lm.finish(buckets, &u, &u_rate)
+    for ((u, u_rate), m) in scratch.u.iter_mut().zip(&mut scratch.u_rate).zip(motion) {
+        (*u, *u_rate) = (m[0], m[1]);
+    }
+    lm.finish(buckets, &scratch.u, &scratch.u_rate, &mut scratch.loads);
 }
