@@ -463,6 +463,9 @@ pub(crate) struct Workspace {
     nodal: Vec<f64>,
     nodal_rate: Vec<f64>,
     nodal_force: Vec<f64>,
+    /// When recording (for the load recovery, [`Workspace::recording`]): the body-frame normal force
+    /// (F₁, F₂), N, and the deflection w, m, of every aerodynamic point at the last evaluation.
+    pub aero_items: Option<Vec<[f64; 3]>>,
 }
 
 impl Workspace {
@@ -481,6 +484,15 @@ impl Workspace {
             nodal: vec![0.0; tables.n_slots],
             nodal_rate: vec![0.0; tables.n_slots],
             nodal_force: vec![0.0; tables.n_slots],
+            aero_items: None,
+        }
+    }
+
+    /// The same, recording every aerodynamic point's force in `aero_items`.
+    pub fn recording(cm: &CoupledModel, tables: &RhsTables) -> Workspace {
+        Workspace {
+            aero_items: Some(vec![[0.0; 3]; cm.aero.len()]),
+            ..Workspace::new(cm, tables)
         }
     }
 }
@@ -707,14 +719,20 @@ fn aero_terms(
         nodal,
         nodal_rate,
         nodal_force,
+        aero_items,
         ..
     } = ws;
     nodal_values(tables, k.eta(), k.eta_rate(), nodal, nodal_rate);
     let flow = Flow { air_b, th_rate };
-    let [force1, force2, moment] =
-        aero_points::<true>(tables, &flow, nodal, nodal_rate, nodal_force)
-            .or_else(|| aero_points::<false>(tables, &flow, nodal, nodal_rate, nodal_force))
-            .expect("the general path always succeeds");
+    let mut nodal = Nodal {
+        values: nodal,
+        rates: nodal_rate,
+        forces: nodal_force,
+        items: aero_items.as_deref_mut(),
+    };
+    let [force1, force2, moment] = aero_points::<true>(tables, &flow, &mut nodal)
+        .or_else(|| aero_points::<false>(tables, &flow, &mut nodal))
+        .expect("the general path always succeeds");
     let inertial = k.inertial(force1, force2);
     f[0] += inertial[0];
     f[1] += inertial[1];
@@ -795,22 +813,30 @@ struct Flow {
     th_rate: f64,
 }
 
+/// The aerodynamic quadrature's nodal values of w or θ and their rates, its nodal normal forces, and
+/// where to record each point's force (F₁, F₂, w).
+struct Nodal<'w> {
+    values: &'w [f64],
+    rates: &'w [f64],
+    forces: &'w mut [f64],
+    items: Option<&'w mut [[f64; 3]]>,
+}
+
 /// (a₀ + a₁) + (a₂ + a₃).
 fn lanes(a: [f64; 4]) -> f64 {
     (a[0] + a[1]) + (a[2] + a[3])
 }
 
 /// Σ F₁, Σ F₂ (N) and the moment Σ (F₂ d − F₁ w) (N m) of the normal forces at every aerodynamic point,
-/// with F₂ gathered onto the nodal DOFs in `nodal_force`. α_local = atan2(−v·e₂, v·e₁) − w′ with
+/// with F₂ gathered onto the nodal DOFs in `nodal.forces` (and every point's (F₁, F₂, w) recorded in
+/// `nodal.items` if given). α_local = atan2(−v·e₂, v·e₁) − w′ with
 /// v₁ = V₁ − ϑ̇ w, v₂ = V₂ + ẇ + ϑ̇ d; the normal force q S dC_Nα/dx α_local along (sin w′, cos w′).
 /// `SERIES`: branch-free (so it vectorizes) by the series of `angle_of` and `small_sin_cos`, None
 /// unless every point is in their ranges, as in any small-angle flight.
 fn aero_points<const SERIES: bool>(
     tables: &RhsTables,
     flow: &Flow,
-    nodal: &[f64],
-    nodal_rate: &[f64],
-    nodal_force: &mut [f64],
+    nodal: &mut Nodal,
 ) -> Option<[f64; 3]> {
     let [air1, air2] = flow.air_b;
     let th_rate = flow.th_rate;
@@ -818,18 +844,18 @@ fn aero_points<const SERIES: bool>(
     let (mut f1, mut f2, mut m2, mut m1) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
     // Largest |v₂/v₁| and |w′|, smallest v₁ (a NaN point makes the result NaN on either path).
     let (mut r_max, mut wp_max, mut v1_min) = ([0.0_f64; 4], [0.0_f64; 4], [f64::INFINITY; 4]);
-    nodal_force.iter_mut().for_each(|x| *x = 0.0);
-    for g in &tables.groups {
+    nodal.forces.iter_mut().for_each(|x| *x = 0.0);
+    for (gi, g) in tables.groups.iter().enumerate() {
         let (mut w, mut wp, mut w_rate) = ([0.0; 4], [0.0; 4], [0.0; 4]);
         for l in 0..4 {
-            let (u, ur) = (nodal[g.slots[l]], nodal_rate[g.slots[l]]);
+            let (u, ur) = (nodal.values[g.slots[l]], nodal.rates[g.slots[l]]);
             for j in 0..4 {
                 w[j] = madd(g.shape[l][j], u, w[j]);
                 wp[j] = madd(g.slope[l][j], u, wp[j]);
                 w_rate[j] = madd(g.shape[l][j], ur, w_rate[j]);
             }
         }
-        let mut fb2 = [0.0; 4];
+        let (mut fb1, mut fb2) = ([0.0; 4], [0.0; 4]);
         for j in 0..4 {
             let v1 = air1 - th_rate * w[j];
             let v2 = air2 + w_rate[j] + th_rate * g.arm[j];
@@ -856,7 +882,12 @@ fn aero_points<const SERIES: bool>(
             f2[j] += e2;
             m2[j] += e2 * g.arm[j];
             m1[j] += e1 * w[j];
-            fb2[j] = e2;
+            (fb1[j], fb2[j]) = (e1, e2);
+        }
+        if let Some(items) = nodal.items.as_deref_mut() {
+            for j in 0..4 {
+                items[4 * gi + j] = [fb1[j], fb2[j], w[j]];
+            }
         }
         // The slots' shares Σ_j N_l(x_j) F₂ⱼ as one 4-wide vector.
         let mut share = [0.0; 4];
@@ -866,7 +897,7 @@ fn aero_points<const SERIES: bool>(
             }
         }
         for (&slot, x) in g.slots.iter().zip(share) {
-            nodal_force[slot] += x;
+            nodal.forces[slot] += x;
         }
     }
     let in_range = (0..4).all(|j| {

@@ -505,7 +505,7 @@ pub fn simulate_nonlinear_with_loads(
     let run = nonlinear_run(cm, scenario, settings)?;
     let inputs = ScenarioInputs::of(scenario);
     let tables = RhsTables::of(cm);
-    let mut workspace = Workspace::new(cm, &tables);
+    let mut workspace = Workspace::recording(cm, &tables);
     let lay = NlLayout::of(cm);
     let mut dy = vec![0.0; lay.n_y()];
     let modal = loads.modal_series(run.t.len(), |i, k| run.samples[k][3 + i]);
@@ -513,8 +513,8 @@ pub fn simulate_nonlinear_with_loads(
     let mut scratch = LoadScratch::new(cm, loads);
     for (&tk, y) in run.t.iter().zip(&run.samples) {
         rhs(cm, &tables, &mut workspace, &inputs, tk, y, &mut dy);
-        let at = (inputs.command(tk), inputs.wind(tk));
-        nonlinear_sample_loads(cm, loads, y, &dy, at, &mut scratch);
+        let aero = workspace.aero_items.as_deref().unwrap_or_default();
+        nonlinear_sample_loads(cm, loads, (y, &dy), aero, inputs.command(tk), &mut scratch);
         series.push(&scratch.loads);
     }
     let history = loads.history(run.t.clone(), series);

@@ -3,35 +3,49 @@
 
 use super::{Buckets, Item, LoadModel, SampleLoads};
 use crate::model::CoupledModel;
-use crate::nonlinear::{
-    actuator, air_velocity, angle_of, dot, point_bodies, small_sin_cos, Kinematics,
-};
+use crate::nonlinear::{actuator, dot, point_bodies, small_sin_cos, Kinematics};
 use clusterflex_structure::DofRow;
 
-/// (u, u̇, ü) of every global DOF, into `m`, from (η, η̇, η̈) of the kept modes.
-fn dof_motion(cm: &CoupledModel, modal: [&[f64]; 3], m: &mut [[f64; 3]]) {
-    m.fill([0.0; 3]);
-    for (i, mode) in cm.basis.modes[..cm.n_modes].iter().enumerate() {
-        let c = [modal[0][i], modal[1][i], modal[2][i]];
-        for (m, &p) in m.iter_mut().zip(&mode.shape) {
-            for k in 0..3 {
-                m[k] += c[k] * p;
+/// (u, u̇, ü) of every global DOF from (η, η̇, η̈) of the kept modes, m or rad and their rates.
+struct DofMotion {
+    u: Vec<f64>,
+    rate: Vec<f64>,
+    accel: Vec<f64>,
+}
+
+impl DofMotion {
+    fn new(n_dof: usize) -> DofMotion {
+        DofMotion {
+            u: vec![0.0; n_dof],
+            rate: vec![0.0; n_dof],
+            accel: vec![0.0; n_dof],
+        }
+    }
+
+    /// Sets u = Σ φᵢ ηᵢ, u̇ and ü alike, one mode at a time over contiguous DOFs (so it vectorizes).
+    fn set(&mut self, cm: &CoupledModel, modal: [&[f64]; 3]) {
+        let DofMotion { u, rate, accel } = self;
+        for (x, c) in [&mut *u, &mut *rate, &mut *accel].into_iter().zip(modal) {
+            x.fill(0.0);
+            for (mode, &ci) in cm.basis.modes[..cm.n_modes].iter().zip(c) {
+                x.iter_mut()
+                    .zip(&mode.shape)
+                    .for_each(|(x, &p)| *x += ci * p);
             }
         }
     }
-}
 
-/// A row over the global DOFs applied to (u, u̇, ü) at once.
-#[inline]
-fn row_motion(row: &DofRow, motion: &[[f64; 3]]) -> [f64; 3] {
-    let mut out = [0.0; 3];
-    for &(d, c) in row {
-        let m = &motion[d];
-        for k in 0..3 {
-            out[k] += c * m[k];
+    /// A row over the global DOFs applied to (u, u̇, ü).
+    #[inline]
+    fn at(&self, row: &DofRow) -> [f64; 3] {
+        let mut out = [0.0; 3];
+        for &(d, c) in row {
+            out[0] += c * self.u[d];
+            out[1] += c * self.rate[d];
+            out[2] += c * self.accel[d];
         }
+        out
     }
-    out
 }
 
 /// The rigid motion at one sample: the structure CG's acceleration in body axes (R₁, R₂), pitch rate
@@ -56,9 +70,7 @@ impl Rigid {
 
 /// The buffers of [`sample_loads`], reused from sample to sample; `loads` holds the last sample's.
 pub(crate) struct Scratch {
-    motion: Vec<[f64; 3]>,
-    u: Vec<f64>,
-    u_rate: Vec<f64>,
+    motion: DofMotion,
     buckets: Buckets,
     pub loads: SampleLoads,
 }
@@ -66,23 +78,23 @@ pub(crate) struct Scratch {
 impl Scratch {
     pub fn new(cm: &CoupledModel, lm: &LoadModel) -> Scratch {
         Scratch {
-            motion: vec![[0.0; 3]; cm.beam.n_dof],
-            u: vec![0.0; cm.beam.n_dof],
-            u_rate: vec![0.0; cm.beam.n_dof],
+            motion: DofMotion::new(cm.beam.n_dof),
             buckets: Buckets::new(lm),
             loads: SampleLoads::new(lm),
         }
     }
 }
 
-/// The loads, into `scratch.loads`, at nonlinear state `y` with derivative `dy` (from the
-/// right-hand side at the same inputs), gimbal command `command` (rad) and wind `wind` (m/s).
+/// The loads, into `scratch.loads`, at nonlinear state `y` with derivative `dy` and aerodynamic
+/// forces `aero` ((F₁, F₂, w) of every aerodynamic point: the right-hand side's at the same state
+/// and inputs, recorded by [`crate::nonlinear::Workspace::recording`]), gimbal command `command`
+/// (rad).
 pub(crate) fn sample_loads(
     cm: &CoupledModel,
     lm: &LoadModel,
-    y: &[f64],
-    dy: &[f64],
-    (command, wind): (f64, f64),
+    (y, dy): (&[f64], &[f64]),
+    aero: &[[f64; 3]],
+    command: f64,
     scratch: &mut Scratch,
 ) {
     let k = Kinematics::new(cm, y);
@@ -100,18 +112,18 @@ pub(crate) fn sample_loads(
         rate_accel: qdd[2],
         gravity: [-g * k.e1[1], -g * k.e2[1]],
     };
-    dof_motion(cm, [eta, eta_rate, eta_accel], &mut scratch.motion);
+    scratch.motion.set(cm, [eta, eta_rate, eta_accel]);
     let motion = &scratch.motion;
     let buckets = &mut scratch.buckets;
     buckets.reset();
     for item in &lm.masses {
         let p = &item.point;
-        let [w, w_rate, w_accel] = row_motion(&p.w, motion);
+        let [w, w_rate, w_accel] = motion.at(&p.w);
         let [f1, f2] = rigid.force(item.mass, [p.arm, w], [0.0, w_rate], [0.0, w_accel]);
         let c = if item.inertia == 0.0 {
             0.0
         } else {
-            -item.inertia * (rigid.rate_accel - row_motion(&p.slope, motion)[2])
+            -item.inertia * (rigid.rate_accel - motion.at(&p.slope)[2])
         };
         buckets.add(
             p.bucket,
@@ -170,7 +182,7 @@ pub(crate) fn sample_loads(
     }
     let delta = k.gimbal(cm);
     for (eng, p) in cm.engines.iter().zip(&lm.engines) {
-        let (w, wp) = (row_motion(&p.w, motion)[0], row_motion(&p.slope, motion)[0]);
+        let (w, wp) = (motion.at(&p.w)[0], motion.at(&p.slope)[0]);
         let angle = if eng.gimbaled { delta } else { 0.0 } - wp;
         let (sa, ca) = small_sin_cos(angle);
         buckets.add(
@@ -184,30 +196,18 @@ pub(crate) fn sample_loads(
             },
         );
     }
-    if !cm.aero.is_empty() {
-        let air = air_velocity(cm, &k, wind);
-        for (ap, p) in cm.aero.iter().zip(&lm.aero) {
-            let [w, w_rate, _] = row_motion(&p.w, motion);
-            let wp = row_motion(&p.slope, motion)[0];
-            let v1 = air[0] - rigid.rate * w;
-            let v2 = air[1] + w_rate + rigid.rate * p.arm;
-            let normal = ap.normal_force_slope * (angle_of(-v2, v1) - wp);
-            let (s, c) = small_sin_cos(wp);
-            buckets.add(
-                p.bucket,
-                &Item {
-                    f1: normal * s,
-                    f2: normal * c,
-                    a: p.arm,
-                    b: w,
-                    c: 0.0,
-                },
-            );
-        }
+    for (&[f1, f2, w], p) in aero.iter().zip(&lm.aero) {
+        buckets.add(
+            p.bucket,
+            &Item {
+                f1,
+                f2,
+                a: p.arm,
+                b: w,
+                c: 0.0,
+            },
+        );
     }
     buckets.add_drag(lm, cm.flight.drag);
-    for ((u, u_rate), m) in scratch.u.iter_mut().zip(&mut scratch.u_rate).zip(motion) {
-        (*u, *u_rate) = (m[0], m[1]);
-    }
-    lm.finish(buckets, &scratch.u, &scratch.u_rate, &mut scratch.loads);
+    lm.finish(buckets, &motion.u, &motion.rate, &mut scratch.loads);
 }
