@@ -1002,15 +1002,30 @@ impl LoadModel {
             .collect();
         let n_modes = rows.first().map_or(0, |r| r.len());
         let r_t = faer::Mat::from_fn(n_modes, rows.len(), |j, i| rows[i][j]);
-        let e_t = faer::Mat::from_fn(n_samples, n_modes, |k, i| eta(i, k));
-        let product = &e_t * &r_t;
-        let mut next = 0;
-        let mut take = |present: bool| {
-            present.then(|| {
-                next += 1;
-                product.col_as_slice(next - 1).to_vec()
-            })
-        };
+        let mut histories: Vec<Vec<f64>> = (0..rows.len())
+            .map(|_| Vec::with_capacity(n_samples))
+            .collect();
+        // Blocks of samples, so the product stays in cache and is written once, into the histories.
+        const BLOCK: usize = 256;
+        let mut product = faer::Mat::<f64>::zeros(BLOCK, rows.len());
+        for k0 in (0..n_samples).step_by(BLOCK) {
+            let cols = BLOCK.min(n_samples - k0);
+            let e_t = faer::Mat::from_fn(cols, n_modes, |k, i| eta(i, k0 + k));
+            faer::linalg::matmul::matmul(
+                product.as_mut().subrows_mut(0, cols),
+                faer::Accum::Replace,
+                &e_t,
+                &r_t,
+                1.0,
+                faer::Par::Seq,
+            );
+            for (i, h) in histories.iter_mut().enumerate() {
+                h.extend_from_slice(&product.col_as_slice(i)[..cols]);
+            }
+        }
+        let mut histories = histories.into_iter();
+        let mut take =
+            |present: bool| present.then(|| histories.next().expect("one history per modal row"));
         let mut shear = Vec::new();
         let mut moment = Vec::new();
         for s in &self.stations {
