@@ -242,6 +242,17 @@ impl Buckets {
     pub fn add(&mut self, bucket: usize, item: &Item) {
         self.0[bucket].add(item);
     }
+    /// A force (F₁, F₂), N, and pure moment C, N m, at structure point `p` deflected by `w`, m.
+    pub fn add_at(&mut self, p: &PointRows, [f1, f2]: [f64; 2], w: f64, c: f64) {
+        let item = Item {
+            f1,
+            f2,
+            a: p.arm,
+            b: w,
+            c,
+        };
+        self.add(p.bucket, &item);
+    }
     /// The axial drag −D e₁ at the structure CG, where the equations apply it.
     pub fn add_drag(&mut self, lm: &LoadModel, drag: f64) {
         self.add(

@@ -125,16 +125,7 @@ pub(crate) fn sample_loads(
         } else {
             -item.inertia * (rigid.rate_accel - motion.at(&p.slope)[2])
         };
-        buckets.add(
-            p.bucket,
-            &Item {
-                f1,
-                f2,
-                a: p.arm,
-                b: w,
-                c,
-            },
-        );
+        buckets.add_at(p, [f1, f2], w, c);
     }
     // Slosh and moving engine masses: Ä and B̈ from their coordinates' accelerations.
     let act = actuator(cm, &k, command);
@@ -185,28 +176,10 @@ pub(crate) fn sample_loads(
         let (w, wp) = (motion.at(&p.w)[0], motion.at(&p.slope)[0]);
         let angle = if eng.gimbaled { delta } else { 0.0 } - wp;
         let (sa, ca) = small_sin_cos(angle);
-        buckets.add(
-            p.bucket,
-            &Item {
-                f1: eng.thrust * ca,
-                f2: eng.thrust * sa,
-                a: p.arm,
-                b: w,
-                c: 0.0,
-            },
-        );
+        buckets.add_at(p, [eng.thrust * ca, eng.thrust * sa], w, 0.0);
     }
     for (&[f1, f2, w], p) in aero.iter().zip(&lm.aero) {
-        buckets.add(
-            p.bucket,
-            &Item {
-                f1,
-                f2,
-                a: p.arm,
-                b: w,
-                c: 0.0,
-            },
-        );
+        buckets.add_at(p, [f1, f2], w, 0.0);
     }
     buckets.add_drag(lm, cm.flight.drag);
     lm.finish(buckets, &motion.u, &motion.rate, &mut scratch.loads);
