@@ -14,7 +14,8 @@ use clusterflex::simulate::{run_simulation, SimulateRequest, SimulationRun, Solv
 /// Largest relative difference of a dominant frequency allowed. The two implementations run the
 /// same Levenberg–Marquardt iterations and differ only in rounding (sums in another order, the
 /// oscillator by recurrence to ~3e-14); the fit stops at a relative step of 1e-13 in frequency, or
-/// on an absolute cost decrease of 1e-30, which leaves up to 4e-8 on RV-1's outputs (observed).
+/// on an absolute cost decrease of 1e-30, which leaves up to 4e-8 on RV-1's linear outputs and
+/// 2e-7 on its nonlinear ones (observed).
 const FREQUENCY_AGREEMENT: f64 = 1e-6;
 
 fn rv1_run(solver: Solver) -> SimulationRun {
