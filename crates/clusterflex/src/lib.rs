@@ -16,8 +16,8 @@ pub use clusterflex_slosh as slosh;
 pub use clusterflex_structure as structure;
 
 pub mod frequency;
-pub mod loads;
 pub mod invariant;
+pub mod loads;
 pub mod modes;
 pub mod simulate;
 pub mod study;
