@@ -18,7 +18,7 @@ use clusterflex_report::document::{
     figure_files, report_html, report_markdown, Block, Report, Section,
 };
 use clusterflex_report::figure::{panel_figure_svg, Figure, PanelFigure, Series, Style};
-use clusterflex_report::metrics::{compare, signal_metrics, SignalMetrics};
+use clusterflex_report::metrics::{compare, finding, signal_metrics, SignalMetrics};
 use clusterflex_report::schema::{
     output_record, ComparisonRecord, MetricsDocument, ModeRecord, OutputRecord,
 };
@@ -548,16 +548,9 @@ fn comparison_record(
             let mb = signal_metrics(&base.response.t, &yb).ok()?;
             let mv = signal_metrics(&var.response.t, &yv).ok()?;
             let mut record = output_record(name, &unit, &compare(&mb, &mv));
-            record.finding = if base.response.channel(name).is_none() {
-                format!(
-                    "peak absolute value {:.3e} {unit} ({:.3e} {unit} peak-to-peak); the baseline's connection \
-                     is rigid and does not deflect",
-                    peak_absolute(&mv),
-                    mv.peak_to_peak
-                )
-            } else {
-                peak_first(&mb, &mv, &record.finding)
-            };
+            let baseline = base.response.channel(name).is_some().then_some(&mb);
+            let record_length = var.response.t.last().copied().unwrap_or(0.0);
+            record.finding = output_finding(&unit, baseline, &mv, record_length);
             Some(record)
         })
         .collect();
@@ -568,6 +561,38 @@ fn comparison_record(
         variant: label(spec.variant),
         outputs,
     }
+}
+
+/// The finding of one output (`unit` its SI unit): the change of the peak absolute value first, then the
+/// detail of [`finding`]; `baseline` is `None` where the baseline has no such output (a connection that is a
+/// pin). A run whose envelope is still growing when the record (`record_length`, s) ends is named: its
+/// amplitude is of an unfinished response.
+pub fn output_finding(
+    unit: &str,
+    baseline: Option<&SignalMetrics>,
+    variant: &SignalMetrics,
+    record_length: f64,
+) -> String {
+    let lead = match baseline {
+        Some(b) => peak_first(b, variant, &finding(&compare(b, variant).change_percent)),
+        None => format!(
+            "peak absolute value {:.3e} {unit} ({:.3e} {unit} peak-to-peak); the baseline's connection is \
+             rigid and does not deflect",
+            peak_absolute(variant),
+            variant.peak_to_peak
+        ),
+    };
+    let growing = |m: Option<&SignalMetrics>| m.and_then(|m| m.envelope_growing) == Some(true);
+    let (runs, whose) = match (growing(baseline), growing(Some(variant))) {
+        (true, true) => ("baseline and variant are", "their amplitudes are"),
+        (true, false) => ("the baseline is", "its amplitude is"),
+        (false, true) => ("the variant is", "its amplitude is"),
+        (false, false) => return lead,
+    };
+    format!(
+        "{lead}; {runs} still growing when the {record_length} s record ends: {whose} of an unfinished \
+         response (the record is too short)"
+    )
 }
 
 /// The largest absolute value of a signal, in its unit.

@@ -6,11 +6,12 @@ use clusterflex::model::parse_vehicle;
 use clusterflex::model::Vehicle;
 use clusterflex::report::browser::{non_white_fraction, screenshot_html, ScreenshotOptions};
 use clusterflex::report::document::Block;
+use clusterflex::report::metrics::{signal_metrics, SignalMetrics};
 use clusterflex::report::schema::validate_metrics;
 use clusterflex::report::write::write_tree;
 use clusterflex::study::{
-    run_study, study_files, study_report, Bodies, Outputs, Provenance, StudyRun, COMPARISONS,
-    SLOSH_PERIODS_AFTER_EXCITATION, VARIANTS,
+    output_finding, run_study, study_files, study_report, Bodies, Outputs, Provenance, StudyRun,
+    COMPARISONS, SLOSH_PERIODS_AFTER_EXCITATION, VARIANTS,
 };
 use std::path::PathBuf;
 
@@ -30,6 +31,53 @@ fn rv1_study_produces_every_figure_table_and_valid_metrics_and_renders() {
 #[test]
 fn xv2_study_takes_its_bodies_and_connections_from_the_vehicle_and_renders() {
     check_study(include_str!("../../../examples/xv2.toml"), "xv2.toml");
+}
+
+/// Metrics of `amplitude(t) sin(2π 1.3 t)` over 10 s at 1 ms.
+fn oscillation(amplitude: impl Fn(f64) -> f64) -> SignalMetrics {
+    let t: Vec<f64> = (0..=10_000).map(|i| i as f64 * 1e-3).collect();
+    let y: Vec<f64> = t
+        .iter()
+        .map(|&t| amplitude(t) * (std::f64::consts::TAU * 1.3 * t).sin())
+        .collect();
+    signal_metrics(&t, &y).unwrap()
+}
+
+#[test]
+fn a_finding_says_when_a_response_is_still_growing_at_the_end_of_the_record() {
+    // Decaying by 3.8 % per period (e^(−0.05/1.3)) vs building up with a 4 s lag: at 10 s the envelope
+    // 1 − e^(−t/4) = 0.92 still rises by about 2 % per period, over the flag's 1 % tolerance.
+    let decaying = oscillation(|t| (-0.05 * t).exp());
+    let building = oscillation(|t| 1.0 - (-t / 4.0).exp());
+    assert_eq!(
+        (decaying.envelope_growing, building.envelope_growing),
+        (Some(false), Some(true))
+    );
+    let unfinished = "still growing when the 10 s record ends";
+    let steady = output_finding("m", Some(&decaying), &decaying, 10.0);
+    assert!(!steady.contains("growing"), "{steady}");
+    let variant = output_finding("m", Some(&decaying), &building, 10.0);
+    assert!(variant.starts_with("peak absolute value"), "{variant}");
+    assert!(
+        variant.contains(&format!("the variant is {unfinished}")),
+        "{variant}"
+    );
+    let baseline = output_finding("m", Some(&building), &decaying, 10.0);
+    assert!(
+        baseline.contains(&format!("the baseline is {unfinished}")),
+        "{baseline}"
+    );
+    let both = output_finding("m", Some(&building), &building, 10.0);
+    assert!(both.starts_with("about the same"), "{both}");
+    assert!(
+        both.contains(&format!("baseline and variant are {unfinished}")),
+        "{both}"
+    );
+    let pinned = output_finding("m", None, &building, 10.0);
+    assert!(
+        pinned.contains("rigid") && pinned.contains(&format!("the variant is {unfinished}")),
+        "{pinned}"
+    );
 }
 
 /// The outputs each comparison must show on `vehicle`: channel names, in vehicle order.
