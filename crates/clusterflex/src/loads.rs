@@ -473,33 +473,19 @@ const LOAD_QUESTIONS: [(&str, &str, &str); 4] = [
     ),
 ];
 
-/// The study's loads section: every variant (label, key, its vehicle, options) simulated by the
-/// linear model over the study's `duration` (s) with loads at 20 stations per body; a table of the
-/// peak loads, the changes the paper's modelling choices make to the peak bending moments and
-/// connection forces, and the moment envelope of the core per variant.
-pub fn study_loads_section(
+/// The study's loads section from every variant's (label, key, loads), the loads recovered from the
+/// study's own simulation of the variant at the default stations: a table of the peak loads, the
+/// changes the paper's modelling choices make to the peak bending moments and connection forces, and
+/// the moment envelope of the core per variant.
+pub fn study_loads_section<'a>(
     vehicle: &Vehicle,
-    variants: &[(&str, &str, Vehicle, clusterflex_dynamics::DynamicsOptions)],
-    duration: f64,
-) -> Result<clusterflex_report::document::Section, JobError> {
+    variants: impl IntoIterator<Item = (&'a str, &'a str, LoadHistory)>,
+) -> clusterflex_report::document::Section {
     use clusterflex_report::document::{Block, Section};
-    use rayon::prelude::*;
-    let runs = variants
-        .par_iter()
-        .map(|(label, key, variant_vehicle, options)| {
-            let request = SimulateRequest {
-                options: options.clone(),
-                solver: Solver::Linear,
-                duration: Some(duration),
-            };
-            let run = run_loads(variant_vehicle, &request, &LoadStations::default())?;
-            Ok(VariantLoads {
-                label,
-                key,
-                loads: run.loads,
-            })
-        })
-        .collect::<Result<Vec<_>, JobError>>()?;
+    let runs: Vec<VariantLoads> = variants
+        .into_iter()
+        .map(|(label, key, loads)| VariantLoads { label, key, loads })
+        .collect();
     let at = |(v, x, t): (f64, f64, f64)| format!("{v:.4e} at {x:.2} m, {t:.3} s");
     let rows = runs
         .iter()
@@ -564,7 +550,7 @@ pub fn study_loads_section(
         series,
         ..Default::default()
     };
-    Ok(Section {
+    Section {
         heading: "Loads: bending moment, shear and connection forces".to_string(),
         blocks: vec![
             Block::Paragraph(
@@ -622,5 +608,5 @@ pub fn study_loads_section(
                     .to_string(),
             },
         ],
-    })
+    }
 }

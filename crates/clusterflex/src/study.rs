@@ -7,12 +7,15 @@
 //! slice is integrated exactly, so the comparisons carry no integration error.
 
 use crate::frequency::margins_section;
+use crate::loads::{run_loads, study_loads_section};
 use crate::modes::{mode_shapes_figure, run_modes, ModesRequest, ModesRun};
 use crate::simulate::{
-    run_simulation, scenario_of, simulation_csv, JobError, SimulateRequest, SimulationRun, Solver,
+    scenario_of, simulation_csv, JobError, SimulateRequest, SimulationRun, Solver,
 };
 use crate::tanks::run_slosh;
-use clusterflex_dynamics::{cell, BeamModelKind, ConnectionKind, DynamicsOptions, TimeResponse};
+use clusterflex_dynamics::{
+    cell, BeamModelKind, ConnectionKind, DynamicsOptions, LoadHistory, LoadStations, TimeResponse,
+};
 use clusterflex_model::{Gust, Vehicle};
 use clusterflex_report::document::{
     figure_files, report_html, report_markdown, Block, Report, Section,
@@ -380,7 +383,8 @@ pub fn run_study(
                     solver: Solver::Linear,
                     duration: Some(duration.duration),
                 };
-                let run = run_simulation(&variant_vehicle, &request);
+                // One run serves the comparisons and the loads section.
+                let run = run_loads(&variant_vehicle, &request, &LoadStations::default());
                 tick();
                 run
             })
@@ -417,22 +421,19 @@ pub fn run_study(
             })
             .collect::<Result<Vec<_>, JobError>>()
     };
-    let load_analyses = || {
-        let load_variants: Vec<_> = VARIANTS
-            .iter()
-            .map(|v| {
-                let (variant_vehicle, options) = variant_setup(vehicle, v);
-                (v.label, v.key, variant_vehicle, options)
-            })
-            .collect();
-        crate::loads::study_loads_section(vehicle, &load_variants, duration.duration)
-    };
     // Every task at once: the pool takes the next of them whenever a thread is free.
-    let ((runs, modes), (margins, loads)) = rayon::join(
-        || rayon::join(simulations, modal_analyses),
-        || rayon::join(margin_analyses, load_analyses),
+    let ((runs, modes), margins) =
+        rayon::join(|| rayon::join(simulations, modal_analyses), margin_analyses);
+    let (load_runs, margins) = (runs?, margins?);
+    let (runs, histories): (Vec<SimulationRun>, Vec<LoadHistory>) =
+        load_runs.into_iter().map(|r| (r.run, r.loads)).unzip();
+    let loads = study_loads_section(
+        vehicle,
+        VARIANTS
+            .iter()
+            .zip(histories)
+            .map(|(v, h)| (v.label, v.key, h)),
     );
-    let (runs, margins, loads) = (runs?, margins?, loads?);
     let [modes_rigid, modes_elastic, modes_single]: [ModesRun; 3] =
         modes?.try_into().expect("three modal analyses");
     let metrics = metrics_document(vehicle, &runs, &modes_rigid);
