@@ -5,7 +5,10 @@ use crate::spec::*;
 use crate::vehicle::*;
 use std::collections::BTreeSet;
 
+mod range;
 mod timeline;
+
+use range::AllowedRange;
 
 /// One problem found in the input, with the path of the field.
 #[derive(Debug, Clone, PartialEq)]
@@ -70,6 +73,7 @@ fn format_problems(file: &str, problems: &[Problem]) -> String {
 
 /// Limits beyond which a value is taken for a unit mistake. Generous: ten times anything flown.
 mod limits {
+    use super::AllowedRange;
     pub const LENGTH: f64 = 500.0; // m
     pub const MASS_PER_LENGTH: f64 = 1.0e6; // kg/m
     pub const BENDING_STIFFNESS: f64 = 1.0e15; // N m²
@@ -100,6 +104,47 @@ mod limits {
     pub const ELEMENTS_PER_METRE: f64 = 1000.0;
     /// Axial mismatch allowed between a connection's core station and nose + booster station, m.
     pub const STATION_MATCH: f64 = 1.0e-6;
+    /// Mach number: fifty is past any ascent through the atmosphere (orbital speed is about Mach 25 at
+    /// altitude); the aerodynamic tables are not extrapolated, so this only catches a unit mistake.
+    pub const MACH: f64 = 50.0;
+    /// An angle in rad (flight path angle, initial pitch): just wider than [−π, π], so every angle in
+    /// radians passes and one given in degrees does not.
+    pub const ANGLE: AllowedRange = AllowedRange::symmetric(3.2);
+    /// A damping ratio (structural, slosh, a slosh mode's): below critical, so every mode stays an
+    /// oscillation with a frequency and damping to report.
+    pub const DAMPING_RATIO: AllowedRange = AllowedRange::closed(0.0, 0.999);
+    /// Gravity, m/s²: ten times Earth's.
+    pub const GRAVITY: f64 = 100.0;
+    /// Lateral slosh modes per tank in the file. The first mode carries most of the sloshing mass and
+    /// the tenth a share below 0.1 %; ten keeps the coupled model small. (The slosh crate's own cap,
+    /// `MAX_MODES`, only bounds the work one call can cause.)
+    pub const SLOSH_MODES: AllowedRange = AllowedRange::closed(1.0, 10.0);
+    /// A given slosh mode frequency, Hz: slosh modes of launch-vehicle tanks lie below a few Hz, so
+    /// 100 Hz is a rad/s value or a structural mode typed in the wrong place.
+    pub const SLOSH_FREQUENCY: f64 = 100.0;
+    /// Kinematic viscosity of a propellant, m²/s: a thousand times that of glycerine.
+    pub const KINEMATIC_VISCOSITY: f64 = 1.0;
+    /// Elements of one body at the least: a bound on the work a file can ask for.
+    pub const MIN_ELEMENTS_PER_BODY: AllowedRange = AllowedRange::closed(1.0, 100_000.0);
+    /// A gimbal pulse amplitude, rad: about 29°, past any engine's gimbal travel.
+    pub const GIMBAL_PULSE_AMPLITUDE: AllowedRange = AllowedRange::symmetric(0.5);
+    /// A gust's wind speed, m/s: ten times the design gusts of launch vehicles (tens of m/s).
+    pub const GUST_VELOCITY: AllowedRange = AllowedRange::symmetric(200.0);
+    /// An initial pitch rate, rad/s: a vehicle turning 10 rad/s is tumbling, not flying.
+    pub const PITCH_RATE: AllowedRange = AllowedRange::symmetric(10.0);
+    /// An initial modal displacement (√kg m) or velocity (√kg m/s): on a mass-normalized mode of a
+    /// 10⁶ kg vehicle, 10⁶ is a deflection of the order of 1000 m.
+    pub const MODAL_AMPLITUDE: AllowedRange = AllowedRange::symmetric(1e6);
+    /// An initial slosh-mass velocity, m/s.
+    pub const SLOSH_VELOCITY: AllowedRange = AllowedRange::symmetric(100.0);
+    /// A control gain (attitude rad/rad, rate s): a hundred times the rigid-body gains of an ascent.
+    pub const GAIN: AllowedRange = AllowedRange::symmetric(100.0);
+    /// The actuator's time constant, s.
+    pub const ACTUATOR_TIME_CONSTANT: f64 = 10.0;
+    /// The actuator's rate limit, rad/s.
+    pub const ACTUATOR_RATE: f64 = 100.0;
+    /// The actuator's position limit, rad: about 57°.
+    pub const ACTUATOR_POSITION: f64 = 1.0;
 }
 
 struct Checker {
@@ -114,36 +159,17 @@ impl Checker {
         });
     }
 
-    /// `lo < value ≤ hi` (or `lo ≤ value` when `lo_inclusive`), finite; `unit` is shown in the message.
-    fn range(
-        &mut self,
-        path: &str,
-        value: f64,
-        lo: f64,
-        lo_inclusive: bool,
-        hi: f64,
-        unit: &str,
-    ) -> bool {
-        let lo_ok = if lo_inclusive {
-            value >= lo
-        } else {
-            value > lo
-        };
-        if value.is_finite() && lo_ok && value <= hi {
+    /// `value` in `allowed` (finite); `unit` is shown in the message.
+    fn range(&mut self, path: &str, value: f64, allowed: AllowedRange, unit: &str) -> bool {
+        if allowed.contains(value) {
             return true;
         }
-        let open = if lo_inclusive { "[" } else { "(" };
-        let close = if hi >= f64::MAX {
-            "∞)".to_string()
-        } else {
-            format!("{}]", readable(hi))
-        };
         let unit = if unit.is_empty() {
             String::new()
         } else {
             format!(" {unit}")
         };
-        let absurd = if value.is_finite() && value > hi {
+        let absurd = if allowed.is_above(value) {
             " (physically absurd: check the units)"
         } else {
             ""
@@ -151,24 +177,25 @@ impl Checker {
         self.fail(
             path,
             format!(
-                "{} is outside the allowed range {open}{}, {close}{unit}{absurd}",
-                readable(value),
-                readable(lo)
+                "{} is outside the allowed range {allowed}{unit}{absurd}",
+                readable(value)
             ),
         );
         false
     }
 
+    /// `value` in (0, hi].
     fn positive(&mut self, path: &str, value: f64, hi: f64, unit: &str) -> bool {
-        self.range(path, value, 0.0, false, hi, unit)
+        self.range(path, value, AllowedRange::open_closed(0.0, hi), unit)
     }
 
+    /// `value` in [0, hi].
     fn non_negative(&mut self, path: &str, value: f64, hi: f64, unit: &str) -> bool {
-        self.range(path, value, 0.0, true, hi, unit)
+        self.range(path, value, AllowedRange::closed(0.0, hi), unit)
     }
 
     fn station(&mut self, path: &str, x: f64, length: f64, body: &str) -> bool {
-        if x.is_finite() && (0.0..=length).contains(&x) {
+        if AllowedRange::closed(0.0, length).contains(x) {
             return true;
         }
         self.fail(
@@ -280,14 +307,17 @@ fn check_flight_state(ck: &mut Checker, prefix: &str, q: f64, v: f64, mach: f64,
     use limits::*;
     let path = |field: &str| format!("{prefix}.{field}");
     ck.non_negative(&path("dynamic_pressure"), q, DYNAMIC_PRESSURE, "Pa");
-    ck.range(&path("velocity"), v, VELOCITY_MIN, true, VELOCITY, "m/s");
-    ck.non_negative(&path("mach"), mach, 50.0, "");
+    ck.range(
+        &path("velocity"),
+        v,
+        AllowedRange::closed(VELOCITY_MIN, VELOCITY),
+        "m/s",
+    );
+    ck.non_negative(&path("mach"), mach, MACH, "");
     ck.range(
         &path("axial_acceleration"),
         a,
-        ACCELERATION_MIN,
-        true,
-        ACCELERATION,
+        AllowedRange::closed(ACCELERATION_MIN, ACCELERATION),
         "m/s²",
     );
 }
@@ -306,17 +336,13 @@ fn check_flight(ck: &mut Checker, f: &FlightSpec) -> FlightCondition {
     ck.range(
         "flight.structural_damping_ratio",
         f.structural_damping_ratio,
-        0.0,
-        true,
-        0.999,
+        limits::DAMPING_RATIO,
         "",
     );
     ck.range(
         "flight.slosh_damping_ratio",
         f.slosh_damping_ratio,
-        0.0,
-        true,
-        0.999,
+        limits::DAMPING_RATIO,
         "",
     );
     let flight_path_angle = f
@@ -325,13 +351,11 @@ fn check_flight(ck: &mut Checker, f: &FlightSpec) -> FlightCondition {
     ck.range(
         "flight.flight_path_angle",
         flight_path_angle,
-        -3.2,
-        true,
-        3.2,
+        limits::ANGLE,
         "rad",
     );
     let gravity = f.gravity.unwrap_or(STANDARD_GRAVITY);
-    ck.non_negative("flight.gravity", gravity, 100.0, "m/s²");
+    ck.non_negative("flight.gravity", gravity, GRAVITY, "m/s²");
     FlightCondition {
         dynamic_pressure: f.dynamic_pressure,
         velocity: f.velocity,
@@ -771,9 +795,7 @@ fn check_tank(
     ck.range(
         &format!("{p}.density"),
         t.density,
-        limits::DENSITY_MIN,
-        true,
-        limits::DENSITY_MAX,
+        AllowedRange::closed(limits::DENSITY_MIN, limits::DENSITY_MAX),
         "kg/m³",
     );
     let shape = match t.shape {
@@ -823,7 +845,12 @@ fn check_tank(
                 "kg (from {} of the capacity, {capacity:.6} kg, to all of it)",
                 readable(limits::FILL_FRACTION_MIN)
             );
-            if !ck.range(&format!("{p}.liquid_mass"), m, least, true, capacity, &unit) {
+            if !ck.range(
+                &format!("{p}.liquid_mass"),
+                m,
+                AllowedRange::closed(least, capacity),
+                &unit,
+            ) {
                 return None;
             }
             m.min(capacity)
@@ -832,9 +859,7 @@ fn check_tank(
             if !ck.range(
                 &format!("{p}.fill_fraction"),
                 f,
-                limits::FILL_FRACTION_MIN,
-                true,
-                1.0,
+                AllowedRange::closed(limits::FILL_FRACTION_MIN, 1.0),
                 "",
             ) {
                 return None;
@@ -863,10 +888,13 @@ fn check_slosh(
     let default = SloshSpec::default();
     let s = s.unwrap_or(&default);
     let n_modes = s.n_modes.unwrap_or(1.max(s.modes.len()));
-    if !(1..=10).contains(&n_modes) {
+    if !limits::SLOSH_MODES.contains_count(n_modes) {
         ck.fail(
             format!("{p}.slosh.n_modes"),
-            format!("{n_modes} is outside the allowed range [1, 10]"),
+            format!(
+                "{n_modes} is outside the allowed range {}",
+                limits::SLOSH_MODES
+            ),
         );
     }
     if s.modes.len() > n_modes {
@@ -882,15 +910,18 @@ fn check_slosh(
         ck.range(
             &format!("{p}.slosh.damping_ratio"),
             *z,
-            0.0,
-            true,
-            0.999,
+            limits::DAMPING_RATIO,
             "",
         )
     });
-    let viscosity = s
-        .kinematic_viscosity
-        .filter(|v| ck.positive(&format!("{p}.slosh.kinematic_viscosity"), *v, 1.0, "m²/s"));
+    let viscosity = s.kinematic_viscosity.filter(|v| {
+        ck.positive(
+            &format!("{p}.slosh.kinematic_viscosity"),
+            *v,
+            limits::KINEMATIC_VISCOSITY,
+            "m²/s",
+        )
+    });
     let baffle = s.ring_baffle.as_ref().and_then(|b| {
         let w = ck.positive(
             &format!("{p}.slosh.ring_baffle.width"),
@@ -932,9 +963,14 @@ fn check_slosh(
         .enumerate()
         .map(|(k, m)| {
             let mp = format!("{p}.slosh.modes[{k}]");
-            let f = m
-                .frequency_hz
-                .filter(|f| ck.positive(&format!("{mp}.frequency_hz"), *f, 100.0, "Hz"));
+            let f = m.frequency_hz.filter(|f| {
+                ck.positive(
+                    &format!("{mp}.frequency_hz"),
+                    *f,
+                    limits::SLOSH_FREQUENCY,
+                    "Hz",
+                )
+            });
             let mass = m.mass.filter(|v| {
                 ck.positive(
                     &format!("{mp}.mass"),
@@ -944,7 +980,7 @@ fn check_slosh(
                 )
             });
             let station = m.station.filter(|x| {
-                let inside = x.is_finite() && *x >= tank.top && *x <= tank.bottom;
+                let inside = AllowedRange::closed(tank.top, tank.bottom).contains(*x);
                 if !inside {
                     ck.fail(
                         format!("{mp}.station"),
@@ -956,9 +992,14 @@ fn check_slosh(
                 }
                 inside
             });
-            let z = m
-                .damping_ratio
-                .filter(|z| ck.range(&format!("{mp}.damping_ratio"), *z, 0.0, true, 0.999, ""));
+            let z = m.damping_ratio.filter(|z| {
+                ck.range(
+                    &format!("{mp}.damping_ratio"),
+                    *z,
+                    limits::DAMPING_RATIO,
+                    "",
+                )
+            });
             SloshModeOverride {
                 angular_frequency: f.map(|f| 2.0 * std::f64::consts::PI * f),
                 mass,
@@ -1011,9 +1052,7 @@ fn check_engines(
                     ck.range(
                         &format!("{p}.cg_offset"),
                         offset,
-                        -limits::LENGTH,
-                        true,
-                        limits::LENGTH,
+                        AllowedRange::symmetric(limits::LENGTH),
                         "m",
                     );
                     Some(GimballedMass {
@@ -1063,9 +1102,7 @@ fn check_aero(
             ck.range(
                 &format!("{p}.dCNa_dx"),
                 s.dcna_dx,
-                -limits::DCNA_DX,
-                true,
-                limits::DCNA_DX,
+                AllowedRange::symmetric(limits::DCNA_DX),
                 "1/(rad m)",
             );
             AeroSegment {
@@ -1268,9 +1305,7 @@ fn check_scenario(ck: &mut Checker, s: &ScenarioSpec, bodies: &[Body]) -> Scenar
         ck.range(
             "scenario.gimbal_pulse.amplitude",
             p.amplitude,
-            -0.5,
-            true,
-            0.5,
+            limits::GIMBAL_PULSE_AMPLITUDE,
             "rad",
         );
         (p.start, p.duration, p.amplitude)
@@ -1302,9 +1337,7 @@ fn check_gust(ck: &mut Checker, g: &GustSpec) -> Option<Gust> {
             ck.range(
                 "scenario.gust.peak_velocity",
                 peak,
-                -200.0,
-                true,
-                200.0,
+                limits::GUST_VELOCITY,
                 "m/s",
             )
             .then_some(())?;
@@ -1345,9 +1378,7 @@ fn check_gust(ck: &mut Checker, g: &GustSpec) -> Option<Gust> {
                 ok &= ck.range(
                     &format!("scenario.gust.table[{i}][1]"),
                     r[1],
-                    -200.0,
-                    true,
-                    200.0,
+                    limits::GUST_VELOCITY,
                     "m/s",
                 );
                 ok &= ck.non_negative(
@@ -1371,14 +1402,12 @@ fn check_gust(ck: &mut Checker, g: &GustSpec) -> Option<Gust> {
 
 fn check_initial(ck: &mut Checker, i: &InitialSpec, bodies: &[Body]) -> InitialConditions {
     let pitch = i.pitch.unwrap_or(0.0);
-    ck.range("scenario.initial.pitch", pitch, -3.2, true, 3.2, "rad");
+    ck.range("scenario.initial.pitch", pitch, limits::ANGLE, "rad");
     let pitch_rate = i.pitch_rate.unwrap_or(0.0);
     ck.range(
         "scenario.initial.pitch_rate",
         pitch_rate,
-        -10.0,
-        true,
-        10.0,
+        limits::PITCH_RATE,
         "rad/s",
     );
     for (k, m) in i.modal.iter().enumerate() {
@@ -1391,17 +1420,13 @@ fn check_initial(ck: &mut Checker, i: &InitialSpec, bodies: &[Body]) -> InitialC
         ck.range(
             &format!("scenario.initial.modal[{k}].displacement"),
             m.displacement,
-            -1e6,
-            true,
-            1e6,
+            limits::MODAL_AMPLITUDE,
             "√kg m",
         );
         ck.range(
             &format!("scenario.initial.modal[{k}].velocity"),
             m.velocity,
-            -1e6,
-            true,
-            1e6,
+            limits::MODAL_AMPLITUDE,
             "√kg m/s",
         );
     }
@@ -1424,9 +1449,7 @@ fn check_initial(ck: &mut Checker, i: &InitialSpec, bodies: &[Body]) -> InitialC
                 ck.range(
                     &format!("{p}.displacement"),
                     s.displacement,
-                    -t.radius,
-                    true,
-                    t.radius,
+                    AllowedRange::symmetric(t.radius),
                     "m (within the tank radius)",
                 );
             }
@@ -1434,9 +1457,7 @@ fn check_initial(ck: &mut Checker, i: &InitialSpec, bodies: &[Body]) -> InitialC
         ck.range(
             &format!("{p}.velocity"),
             s.velocity,
-            -100.0,
-            true,
-            100.0,
+            limits::SLOSH_VELOCITY,
             "m/s",
         );
     }
@@ -1470,12 +1491,15 @@ fn check_mesh(ck: &mut Checker, m: Option<&MeshSpec>) -> MeshSettings {
             }
         }
         if let Some(n) = m.min_elements_per_body {
-            if (1..=100_000).contains(&n) {
+            if limits::MIN_ELEMENTS_PER_BODY.contains_count(n) {
                 mesh.min_elements_per_body = n;
             } else {
                 ck.fail(
                     "mesh.min_elements_per_body",
-                    format!("{n} is outside the allowed range [1, 100000]"),
+                    format!(
+                        "{n} is outside the allowed range {}",
+                        limits::MIN_ELEMENTS_PER_BODY
+                    ),
                 );
             }
         }
@@ -1490,10 +1514,10 @@ fn check_control(ck: &mut Checker, c: Option<&ControlSpec>) -> ControlSettings {
     };
     let attitude_gain = c
         .and_then(|c| c.attitude_gain)
-        .filter(|g| ck.range("control.attitude_gain", *g, -100.0, true, 100.0, "rad/rad"));
+        .filter(|g| ck.range("control.attitude_gain", *g, limits::GAIN, "rad/rad"));
     let rate_gain = c
         .and_then(|c| c.rate_gain)
-        .filter(|g| ck.range("control.rate_gain", *g, -100.0, true, 100.0, "s"));
+        .filter(|g| ck.range("control.rate_gain", *g, limits::GAIN, "s"));
     let filter = c.and_then(|c| c.filter.as_ref()).and_then(|f| {
         let finite = f
             .numerator
@@ -1533,14 +1557,24 @@ fn check_actuator(ck: &mut Checker, a: Option<&ActuatorSpec>) -> ActuatorSetting
         return ActuatorSettings::default();
     };
     ActuatorSettings {
-        time_constant: a
-            .time_constant
-            .filter(|v| ck.positive("actuator.time_constant", *v, 10.0, "s")),
+        time_constant: a.time_constant.filter(|v| {
+            ck.positive(
+                "actuator.time_constant",
+                *v,
+                limits::ACTUATOR_TIME_CONSTANT,
+                "s",
+            )
+        }),
         rate_limit: a
             .rate_limit
-            .filter(|v| ck.positive("actuator.rate_limit", *v, 100.0, "rad/s")),
-        position_limit: a
-            .position_limit
-            .filter(|v| ck.positive("actuator.position_limit", *v, 1.0, "rad")),
+            .filter(|v| ck.positive("actuator.rate_limit", *v, limits::ACTUATOR_RATE, "rad/s")),
+        position_limit: a.position_limit.filter(|v| {
+            ck.positive(
+                "actuator.position_limit",
+                *v,
+                limits::ACTUATOR_POSITION,
+                "rad",
+            )
+        }),
     }
 }

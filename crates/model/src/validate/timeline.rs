@@ -1,7 +1,7 @@
 //! `[timeline]` → [`Timeline`]: points in time order, engines and tanks resolved, no tank drained below
 //! empty, events inside the timeline (docs/timeline.md).
 
-use super::{check_flight_state, limits, readable, Checker};
+use super::{check_flight_state, limits, readable, AllowedRange, Checker};
 use crate::spec::{FlightPointSpec, TimelineSpec};
 use crate::timeline::{EngineFlow, EngineRef, FlightPoint, TankRef, TankTable, Timeline};
 use crate::vehicle::Body;
@@ -22,7 +22,7 @@ pub(super) fn check_timeline(
     let start = points.first().map_or(0.0, |p| p.time);
     let end = points.last().map_or(0.0, |p| p.time);
     let within = |ck: &mut Checker, path: &str, t: f64| {
-        let inside = t.is_finite() && t >= start && t <= end;
+        let inside = AllowedRange::closed(start, end).contains(t);
         if !inside {
             ck.fail(
                 path,
@@ -111,9 +111,7 @@ fn check_points(
         ck.range(
             &format!("{path}.time"),
             p.time,
-            0.0,
-            true,
-            limits::DURATION,
+            AllowedRange::closed(0.0, limits::DURATION),
             "s",
         );
         check_flight_state(
@@ -264,7 +262,7 @@ fn check_tank_tables(ck: &mut Checker, spec: &TimelineSpec, bodies: &[Body]) -> 
         }
         for (k, &[time, _]) in t.liquid_mass.iter().enumerate() {
             let row = format!("{path}.liquid_mass[{k}][0]");
-            ck.range(&row, time, 0.0, true, limits::DURATION, "s");
+            ck.range(&row, time, AllowedRange::closed(0.0, limits::DURATION), "s");
             let previous = k.checked_sub(1).map(|j| t.liquid_mass[j][0]);
             if let Some(previous) = previous.filter(|&p| time <= p) {
                 ck.fail(
@@ -285,9 +283,7 @@ fn check_tank_tables(ck: &mut Checker, spec: &TimelineSpec, bodies: &[Body]) -> 
                 ck.range(
                     &format!("{path}.liquid_mass[{k}][1]"),
                     mass,
-                    least,
-                    true,
-                    capacity,
+                    AllowedRange::closed(least, capacity),
                     &format!(
                         "kg (tank `{}` of `{}`: from empty to its capacity)",
                         tank.name, bodies[r.body].name
