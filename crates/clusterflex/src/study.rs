@@ -352,9 +352,7 @@ pub fn study_duration(vehicle: &Vehicle) -> Result<StudyDuration, JobError> {
         Some(Gust::Table(rows)) => rows.last().map_or(0.0, |r| r.0),
         None => 0.0,
     };
-    let pulse_end = scenario
-        .gimbal_pulse
-        .map_or(0.0, |(start, length, _)| start + length);
+    let pulse_end = scenario.gimbal_pulse.map_or(0.0, |p| p.end());
     let excitation_end = gust_end.max(pulse_end);
     // A tank whose slosh model fails is reported by the simulations themselves.
     let slowest_slosh_hz = run_slosh(vehicle, None)

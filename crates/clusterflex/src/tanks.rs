@@ -29,7 +29,7 @@ fn word(source: ParameterSource) -> &'static str {
 fn damping_word(ts: &TankSlosh, source: ParameterSource) -> &'static str {
     match source {
         ParameterSource::Given => "given (mode)",
-        ParameterSource::Derived => ts.damping_source,
+        ParameterSource::Derived => ts.damping_source.name(),
     }
 }
 
@@ -166,7 +166,7 @@ pub fn slosh_json(vehicle: &Vehicle, tanks: &[TankSlosh]) -> Value {
                 "body": vehicle.bodies[ts.body].name,
                 "liquid_mass": m.liquid_mass,
                 "liquid_depth": m.liquid_depth,
-                "damping_model": ts.damping_source,
+                "damping_model": ts.damping_source.name(),
                 "modes": modes,
                 "fixed_mass": m.fixed.mass,
                 "fixed_station": ts.bottom - m.fixed.cg_height,

@@ -12,7 +12,10 @@ use clusterflex::frequency::{
     LoopCriteria, PoleCharacter,
 };
 use clusterflex::lti::{feedback, poles, siso, Complex64, GainMarginKind, StateSpace};
-use clusterflex::model::{mass_properties, parse_vehicle, InitialConditions, Scenario, Vehicle};
+use clusterflex::model::{
+    mass_properties, parse_vehicle, InitialConditions, InitialModal, InitialSlosh, Scenario,
+    Vehicle,
+};
 use clusterflex::simulate::JobError;
 
 const LENGTH: f64 = 40.0; // m
@@ -209,7 +212,11 @@ fn poles_agree_with_free_decay_simulations() {
     let flexible = beam(1.0e9, "", "");
     let cm = coupled_model(&flexible, &options(1, false, false, ControlKind::Off)).unwrap();
     let initial = InitialConditions {
-        modal: vec![(1, 0.05, 0.0)],
+        modal: vec![InitialModal {
+            mode: 1,
+            displacement: 0.05,
+            velocity: 0.0,
+        }],
         ..InitialConditions::default()
     };
     let fitted = free_decay(&cm, initial, "modal_1");
@@ -234,7 +241,12 @@ fn poles_agree_with_free_decay_simulations() {
     )
     .unwrap();
     let initial = InitialConditions {
-        slosh: vec![("T".to_string(), 1, 0.05, 0.0)],
+        slosh: vec![InitialSlosh {
+            tank: "T".to_string(),
+            mode: 1,
+            displacement: 0.05,
+            velocity: 0.0,
+        }],
         ..InitialConditions::default()
     };
     let fitted = free_decay(&cm, initial, "slosh_core_T_1");

@@ -57,6 +57,6 @@ pub use model::{
 };
 pub use response::{
     simulate_linear, simulate_linear_with_loads, simulate_nonlinear, simulate_nonlinear_with_loads,
-    Channel, NonlinearMethod, NonlinearSettings, SolverStats, TimeResponse,
+    Channel, NonlinearMethod, NonlinearSettings, SolverMethod, SolverStats, TimeResponse,
 };
 pub use signals::{cell, Coordinate, InputKind, Invariant, OutputKind, SloshSignal, StateKind};

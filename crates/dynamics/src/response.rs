@@ -10,7 +10,7 @@ use crate::nonlinear::{
     actuator, angle_of, dot, point_bodies, rhs, Inputs, Kinematics, NlLayout, RhsTables, Workspace,
 };
 use crate::signals::{Invariant, OutputKind, SloshSignal};
-use clusterflex_model::{Gust, Scenario};
+use clusterflex_model::{GimbalPulse, Gust, InitialModal, Scenario};
 use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector};
 use std::cell::{Cell, RefCell};
 
@@ -38,11 +38,45 @@ pub struct Channel {
     pub values: Vec<f64>,
 }
 
+/// How a response was computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverMethod {
+    /// The linear model's exact solution: the matrix exponential with a first-order hold of the inputs.
+    MatrixExponential,
+    /// The nonlinear equations integrated by this ODE method.
+    Ode(NonlinearMethod),
+}
+
+impl SolverMethod {
+    /// The method in words, as the products show it, e.g. `BDF 1-5, adaptive (diffsol)`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverMethod::MatrixExponential => "matrix exponential (first-order hold)",
+            SolverMethod::Ode(NonlinearMethod::ExplicitFifthOrder) => {
+                "Tsitouras 5(4), adaptive (diffsol)"
+            }
+            SolverMethod::Ode(NonlinearMethod::Explicit) => {
+                "Runge–Kutta 3/8 rule 4(3) FSAL, adaptive (diffsol)"
+            }
+            SolverMethod::Ode(NonlinearMethod::Implicit) => "BDF 1-5, adaptive (diffsol)",
+            SolverMethod::Ode(NonlinearMethod::ImplicitRungeKutta) => {
+                "ESDIRK 3(4), adaptive (diffsol)"
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for SolverMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// What the solver did.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SolverStats {
-    /// `"matrix exponential (first-order hold)"` or the ODE method.
-    pub method: String,
+    /// The solution method.
+    pub method: SolverMethod,
     /// Number of states integrated.
     pub n_states: usize,
     /// Right-hand-side evaluations (0 for the linear solver).
@@ -169,24 +203,30 @@ fn initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Initial, DynamicsEr
     let modal = ic
         .modal
         .iter()
-        .map(|&(mode, x, v)| {
-            if mode == 0 || mode > cm.n_modes {
-                Err(DynamicsError::ModeNotKept {
-                    mode,
-                    n_modes: cm.n_modes,
-                })
-            } else {
-                Ok((mode - 1, x, v))
-            }
-        })
+        .map(
+            |&InitialModal {
+                 mode,
+                 displacement,
+                 velocity,
+             }| {
+                if mode == 0 || mode > cm.n_modes {
+                    Err(DynamicsError::ModeNotKept {
+                        mode,
+                        n_modes: cm.n_modes,
+                    })
+                } else {
+                    Ok((mode - 1, displacement, velocity))
+                }
+            },
+        )
         .collect::<Result<_, _>>()?;
     let slosh = ic
         .slosh
         .iter()
-        .map(|(tank, mode, x, v)| {
+        .map(|s| {
             let fail = |reason| DynamicsError::SloshNotModelled {
-                tank: tank.clone(),
-                mode: *mode,
+                tank: s.tank.clone(),
+                mode: s.mode,
                 reason,
             };
             if !cm.options.slosh {
@@ -194,8 +234,8 @@ fn initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Initial, DynamicsEr
             }
             cm.slosh
                 .iter()
-                .position(|s| &s.tank == tank && s.mode == *mode)
-                .map(|k| (k, *x, *v))
+                .position(|point| point.tank == s.tank && point.mode == s.mode)
+                .map(|k| (k, s.displacement, s.velocity))
                 .ok_or_else(|| fail("the model has no such slosh mode"))
         })
         .collect::<Result<_, _>>()?;
@@ -218,7 +258,7 @@ fn initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Initial, DynamicsEr
 /// Scenario inputs as functions of time.
 struct ScenarioInputs<'a> {
     gust: Option<&'a Gust>,
-    pulse: Option<(f64, f64, f64)>,
+    pulse: Option<GimbalPulse>,
 }
 
 impl Inputs for ScenarioInputs<'_> {
@@ -227,7 +267,7 @@ impl Inputs for ScenarioInputs<'_> {
     }
     fn command(&self, t: f64) -> f64 {
         match self.pulse {
-            Some((start, duration, amplitude)) if t >= start && t < start + duration => amplitude,
+            Some(p) if t >= p.start && t < p.end() => p.amplitude,
             _ => 0.0,
         }
     }
@@ -251,8 +291,8 @@ impl ScenarioInputs<'_> {
             Some(Gust::Table(rows)) => t.extend(rows.iter().map(|r| r.0)),
             None => {}
         }
-        if let Some((start, duration, _)) = self.pulse {
-            t.extend([start, start + duration]);
+        if let Some(p) = self.pulse {
+            t.extend([p.start, p.end()]);
         }
         t
     }
@@ -271,7 +311,7 @@ fn linear_outputs(
     let t_end = *t.last().expect("at least one sample");
     let mut edges: Vec<f64> = scenario
         .gimbal_pulse
-        .map(|(start, duration, _)| vec![start, start + duration])
+        .map(|p| vec![p.start, p.end()])
         .unwrap_or_default()
         .into_iter()
         .filter(|&e| e > 0.0 && e < t_end)
@@ -442,7 +482,7 @@ fn linear_response(
     TimeResponse {
         channels,
         stats: SolverStats {
-            method: "matrix exponential (first-order hold)".into(),
+            method: SolverMethod::MatrixExponential,
             n_states: sys.n_states(),
             n_rhs_evaluations: 0,
             n_steps: t.len() - 1,
@@ -577,7 +617,7 @@ fn nonlinear_run(
     stops.push(t_end);
     stops.sort_by(f64::total_cmp);
     stops.dedup();
-    let (mut samples, mut n_steps, mut method) = (Vec::with_capacity(t_out.len()), 0, "");
+    let (mut samples, mut n_steps) = (Vec::with_capacity(t_out.len()), 0);
     let (mut y_start, mut t_start) = (y0, 0.0);
     for &stop in &stops {
         // A fresh solver per segment: no step straddles an input jump, and no stage carries the old
@@ -607,7 +647,6 @@ fn nonlinear_run(
         )?;
         samples.extend(run.samples);
         n_steps += run.n_steps;
-        method = run.method;
         y_start = run.end_state;
         t_start = stop;
     }
@@ -618,7 +657,7 @@ fn nonlinear_run(
         t: t_out,
         samples,
         stats: SolverStats {
-            method: method.into(),
+            method: SolverMethod::Ode(settings.method),
             n_states: n_y,
             n_rhs_evaluations: evaluations.get(),
             n_steps,
@@ -631,7 +670,6 @@ struct SegmentRun {
     samples: Vec<Vec<f64>>,
     end_state: Vec<f64>,
     n_steps: usize,
-    method: &'static str,
 }
 
 /// Inputs of one segment: the gust as given, the gimbal command constant.
@@ -745,7 +783,7 @@ fn integrate_segment(
     let run = |method| match method {
         NonlinearMethod::ExplicitFifthOrder => {
             let solver = problem.tsit45().map_err(|e| solver_error(t_start, e))?;
-            step_through(solver, stop, t_out).map(|r| (r, "Tsitouras 5(4), adaptive (diffsol)"))
+            step_through(solver, stop, t_out)
         }
         NonlinearMethod::Explicit => {
             let tableau = rk38_fsal();
@@ -756,34 +794,29 @@ fn integrate_segment(
                 .explicit_rk_solver(state, tableau)
                 .map_err(|e| solver_error(t_start, e))?;
             step_through(solver, stop, t_out)
-                .map(|r| (r, "Runge–Kutta 3/8 rule 4(3) FSAL, adaptive (diffsol)"))
         }
         NonlinearMethod::Implicit => {
             let solver = problem
                 .bdf::<NalgebraLU<f64>>()
                 .map_err(|e| solver_error(t_start, e))?;
-            step_through(solver, stop, t_out).map(|r| (r, "BDF 1-5, adaptive (diffsol)"))
+            step_through(solver, stop, t_out)
         }
         NonlinearMethod::ImplicitRungeKutta => {
             let solver = problem
                 .esdirk34::<NalgebraLU<f64>>()
                 .map_err(|e| solver_error(t_start, e))?;
-            step_through(solver, stop, t_out).map(|r| (r, "ESDIRK 3(4), adaptive (diffsol)"))
+            step_through(solver, stop, t_out)
         }
     };
-    let (
-        Stepped {
-            samples,
-            end_state,
-            n_steps,
-        },
-        method,
-    ) = run(settings.method)?;
+    let Stepped {
+        samples,
+        end_state,
+        n_steps,
+    } = run(settings.method)?;
     Ok(SegmentRun {
         samples,
         end_state,
         n_steps,
-        method,
     })
 }
 

@@ -3,6 +3,7 @@
 
 mod common;
 use clusterflex_dynamics::*;
+use clusterflex_model::GimbalPulse;
 use common::*;
 
 const CHANNELS: [&str; 7] = [
@@ -116,7 +117,11 @@ fn bending_filter_and_tail_wags_dog_are_the_same_in_both_models() {
     let sys = linear_model(&cm).unwrap();
     assert!(sys.state_names.iter().any(|n| n == "filter_2"));
     let mut sc = scenario(3.0, 0.005, gust(0.01, 0.2, 1.0));
-    sc.gimbal_pulse = Some((1.5, 0.2, 1e-5));
+    sc.gimbal_pulse = Some(GimbalPulse {
+        start: 1.5,
+        duration: 0.2,
+        amplitude: 1e-5,
+    });
     let lin = simulate_linear(&cm, &sc).unwrap();
     let nl = simulate_nonlinear(&cm, &sc, &NonlinearSettings::with_tolerance(1e-9)).unwrap();
     for c in ["vertex_core", "pitch", "gimbal", "drift"] {

@@ -4,7 +4,7 @@
 
 mod common;
 use clusterflex_dynamics::*;
-use clusterflex_model::InitialConditions;
+use clusterflex_model::{InitialConditions, InitialModal, InitialSlosh};
 use common::*;
 
 #[test]
@@ -29,8 +29,37 @@ fn free_motion_conserves_energy_and_momenta() {
     sc.initial = InitialConditions {
         pitch: 0.3,
         pitch_rate: 0.2,
-        modal: vec![(1, 5.0, 0.0), (2, 0.0, 20.0), (4, 2.0, 0.0)],
-        slosh: vec![("lox".into(), 1, 0.2, 0.0), ("tank".into(), 1, 0.0, 0.1)],
+        modal: vec![
+            InitialModal {
+                mode: 1,
+                displacement: 5.0,
+                velocity: 0.0,
+            },
+            InitialModal {
+                mode: 2,
+                displacement: 0.0,
+                velocity: 20.0,
+            },
+            InitialModal {
+                mode: 4,
+                displacement: 2.0,
+                velocity: 0.0,
+            },
+        ],
+        slosh: vec![
+            InitialSlosh {
+                tank: "lox".to_string(),
+                mode: 1,
+                displacement: 0.2,
+                velocity: 0.0,
+            },
+            InitialSlosh {
+                tank: "tank".to_string(),
+                mode: 1,
+                displacement: 0.0,
+                velocity: 0.1,
+            },
+        ],
     };
     // Large pitch (0.3 rad + 0.2 rad/s over 20 s: several radians) exercises the sin/cos kinematics.
     let settings = NonlinearSettings {

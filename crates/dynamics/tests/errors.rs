@@ -2,7 +2,7 @@
 
 mod common;
 use clusterflex_dynamics::*;
-use clusterflex_model::InitialConditions;
+use clusterflex_model::{InitialConditions, InitialModal, InitialSlosh};
 use common::*;
 
 fn model(slosh: bool) -> CoupledModel {
@@ -43,7 +43,11 @@ fn scenario_and_option_combinations_are_checked() {
     );
     let mut bad = ok.clone();
     bad.initial = InitialConditions {
-        modal: vec![(5, 1.0, 0.0)],
+        modal: vec![InitialModal {
+            mode: 5,
+            displacement: 1.0,
+            velocity: 0.0,
+        }],
         ..Default::default()
     };
     check(simulate_linear(&cm, &bad), &["mode 5", "1 to 3", "n_modes"]);
@@ -52,12 +56,22 @@ fn scenario_and_option_combinations_are_checked() {
         &["mode 5"],
     );
     let mut slosh = ok.clone();
-    slosh.initial.slosh = vec![("lox".into(), 1, 0.1, 0.0)];
+    slosh.initial.slosh = vec![InitialSlosh {
+        tank: "lox".to_string(),
+        mode: 1,
+        displacement: 0.1,
+        velocity: 0.0,
+    }];
     check(
         simulate_linear(&model(false), &slosh),
         &["lox", "slosh is off"],
     );
-    slosh.initial.slosh = vec![("lox".into(), 3, 0.1, 0.0)];
+    slosh.initial.slosh = vec![InitialSlosh {
+        tank: "lox".to_string(),
+        mode: 3,
+        displacement: 0.1,
+        velocity: 0.0,
+    }];
     check(
         simulate_linear(&cm, &slosh),
         &["lox", "mode 3", "no such slosh mode"],

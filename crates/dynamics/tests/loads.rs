@@ -3,7 +3,7 @@
 
 mod common;
 use clusterflex_dynamics::*;
-use clusterflex_model::{ConnectionKind, Vehicle};
+use clusterflex_model::{ConnectionKind, GimbalPulse, Vehicle};
 use common::*;
 
 /// The run and its loads at `stations`, by the linear model or the nonlinear equations.
@@ -106,7 +106,11 @@ fn tip_force_beam(engine_x: f64, thrust: f64, ei: f64, damping: f64) -> Vehicle 
 
 fn tip_scenario(duration: f64, step: f64, delta: f64) -> clusterflex_model::Scenario {
     let mut sc = scenario(duration, step, None);
-    sc.gimbal_pulse = Some((0.0, 2.0 * duration, delta));
+    sc.gimbal_pulse = Some(GimbalPulse {
+        start: 0.0,
+        duration: 2.0 * duration,
+        amplitude: delta,
+    });
     sc
 }
 
@@ -407,7 +411,11 @@ fn free_ends_carry_no_load_with_a_moving_engine_gravity_a_filter_and_rotational_
         ..DynamicsOptions::for_vehicle(&vehicle)
     };
     let mut sc = scenario(2.0, 0.005, gust(5.0, 0.2, 1.0));
-    sc.gimbal_pulse = Some((1.0, 0.2, 1e-3));
+    sc.gimbal_pulse = Some(GimbalPulse {
+        start: 1.0,
+        duration: 0.2,
+        amplitude: 1e-3,
+    });
     for nonlinear in [false, true] {
         let (_, h) = loads_of(nonlinear, &vehicle, &options, &sc, &LoadStations::Nodes(8));
         let r = free_end_residual(&h, 3);

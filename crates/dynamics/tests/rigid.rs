@@ -4,7 +4,7 @@
 
 mod common;
 use clusterflex_dynamics::*;
-use clusterflex_model::InitialConditions;
+use clusterflex_model::{InitialConditions, InitialSlosh};
 use common::*;
 
 const Q: f64 = 35_000.0;
@@ -127,7 +127,12 @@ fn rigid_body_with_one_slosh_mass_oscillates_at_the_two_body_frequency() {
     );
     // Nonlinear: period from interpolated zero crossings of the slosh displacement.
     let mut sc = scenario(20.0, 1e-3, None);
-    sc.initial.slosh = vec![("lox".into(), 1, 0.01, 0.0)];
+    sc.initial.slosh = vec![InitialSlosh {
+        tank: "lox".to_string(),
+        mode: 1,
+        displacement: 0.01,
+        velocity: 0.0,
+    }];
     let r = simulate_nonlinear(&cm, &sc, &NonlinearSettings::with_tolerance(1e-10)).unwrap();
     let s = values(&r, "slosh_core_lox_1");
     let crossings: Vec<f64> = (1..s.len())

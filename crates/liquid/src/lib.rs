@@ -5,7 +5,9 @@
 //! vehicles, `clusterflex-structure` nothing of slosh.
 #![deny(missing_docs)]
 
-use clusterflex_model::{LiquidPitchInertia, Tank, TankShape as VehicleTankShape, Vehicle};
+use clusterflex_model::{
+    LiquidPitchInertia, RingBaffle, Tank, TankShape as VehicleTankShape, Vehicle,
+};
 use clusterflex_slosh::{
     fixed_beam_layout, slosh_model, station_of_height, DampingModel, LiquidInertia, ModeOverride,
     SloshError, SloshInput, SloshModel, SloshOverrides, TankShape,
@@ -22,9 +24,40 @@ pub struct TankSlosh {
     /// Body station of the tank bottom, m.
     pub bottom: f64,
     /// Which damping model produced the damping ratios.
-    pub damping_source: &'static str,
+    pub damping_source: DampingSource,
     /// The equivalent mechanical model (heights above the tank bottom).
     pub model: SloshModel,
+}
+
+/// Which of the file's damping settings gives a tank's slosh damping ratios.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DampingSource {
+    /// The tank's own `slosh.damping_ratio`.
+    GivenForTank,
+    /// `flight.slosh_damping_ratio`, the default.
+    GivenForFlight,
+    /// The smooth-wall estimate from `slosh.kinematic_viscosity`.
+    SmoothWall,
+    /// The Miles ring-baffle estimate from `slosh.ring_baffle`.
+    RingBaffle,
+}
+
+impl DampingSource {
+    /// The words every product shows, e.g. `given (tank)`.
+    pub fn name(self) -> &'static str {
+        match self {
+            DampingSource::GivenForTank => "given (tank)",
+            DampingSource::GivenForFlight => "given (flight)",
+            DampingSource::SmoothWall => "smooth wall",
+            DampingSource::RingBaffle => "ring baffle",
+        }
+    }
+}
+
+impl std::fmt::Display for DampingSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl TankSlosh {
@@ -47,31 +80,39 @@ pub struct LiquidError {
 }
 
 /// The slosh input of one tank at the vehicle's flight condition.
-pub fn slosh_input(vehicle: &Vehicle, tank: &Tank) -> (SloshInput, &'static str) {
+pub fn slosh_input(vehicle: &Vehicle, tank: &Tank) -> (SloshInput, DampingSource) {
     let settings = &tank.slosh;
     let (damping, damping_source) = match (
         settings.damping_ratio,
         settings.kinematic_viscosity,
         settings.ring_baffle,
     ) {
-        (Some(z), _, _) => (DampingModel::Given(z), "given (tank)"),
+        (Some(z), _, _) => (DampingModel::Given(z), DampingSource::GivenForTank),
         (_, Some(nu), _) => (
             DampingModel::SmoothWall {
                 kinematic_viscosity: nu,
             },
-            "smooth wall",
+            DampingSource::SmoothWall,
         ),
-        (_, _, Some((width, depth, amplitude))) => (
+        (
+            _,
+            _,
+            Some(RingBaffle {
+                width,
+                depth_below_surface,
+                wave_amplitude,
+            }),
+        ) => (
             DampingModel::RingBaffles {
                 width,
-                depth_below_surface: depth,
-                wave_amplitude: amplitude,
+                depth_below_surface,
+                wave_amplitude,
             },
-            "ring baffle",
+            DampingSource::RingBaffle,
         ),
         _ => (
             DampingModel::Given(vehicle.flight.slosh_damping_ratio),
-            "given (flight)",
+            DampingSource::GivenForFlight,
         ),
     };
     let shape = match tank.shape {

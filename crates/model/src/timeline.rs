@@ -269,7 +269,7 @@ pub fn vehicle_at(vehicle: &Vehicle, t: f64) -> Result<Vehicle, TimelineError> {
             scenario
                 .initial
                 .slosh
-                .retain(|(tank, ..)| core_tanks.iter().any(|t| &t.name == tank));
+                .retain(|s| core_tanks.iter().any(|t| t.name == s.tank));
         }
     }
     Ok(slice)

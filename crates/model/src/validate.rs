@@ -441,7 +441,7 @@ fn check_booster_places(ck: &mut Checker, spec: &VehicleSpec, bodies: &[Body]) {
             ck.fail(
                 format!("bodies[{}].side", spec_index(spec, &b.name)),
                 format!(
-                    "boosters `{}` and `{}` are both on side {side:+} over the same core stations: the planar \
+                    "boosters `{}` and `{}` are both on side {side} over the same core stations: the planar \
                      model puts them in one place; give them as one body, or on opposite sides",
                     a.name, b.name
                 ),
@@ -605,7 +605,11 @@ fn check_placement(ck: &mut Checker, b: &BodySpec, path: &str) -> Option<Placeme
             };
             ck.non_negative(&format!("{path}.nose_at_core_x"), nose, limits::LENGTH, "m")
                 .then_some(Placement::Booster {
-                    side: side as i8,
+                    side: if side == 1 {
+                        Side::Positive
+                    } else {
+                        Side::Negative
+                    },
                     nose_at_core_x: nose,
                 })
         }
@@ -941,7 +945,11 @@ fn check_slosh(
             tank.radius,
             "m",
         );
-        (w && d && a).then_some((b.width, b.depth_below_surface, b.wave_amplitude))
+        (w && d && a).then_some(RingBaffle {
+            width: b.width,
+            depth_below_surface: b.depth_below_surface,
+            wave_amplitude: b.wave_amplitude,
+        })
     });
     let n_models = [
         damping_ratio.is_some(),
@@ -1308,7 +1316,11 @@ fn check_scenario(ck: &mut Checker, s: &ScenarioSpec, bodies: &[Body]) -> Scenar
             limits::GIMBAL_PULSE_AMPLITUDE,
             "rad",
         );
-        (p.start, p.duration, p.amplitude)
+        GimbalPulse {
+            start: p.start,
+            duration: p.duration,
+            amplitude: p.amplitude,
+        }
     });
     Scenario {
         duration: s.duration,
@@ -1467,12 +1479,21 @@ fn check_initial(ck: &mut Checker, i: &InitialSpec, bodies: &[Body]) -> InitialC
         modal: i
             .modal
             .iter()
-            .map(|m| (m.mode, m.displacement, m.velocity))
+            .map(|m| InitialModal {
+                mode: m.mode,
+                displacement: m.displacement,
+                velocity: m.velocity,
+            })
             .collect(),
         slosh: i
             .slosh
             .iter()
-            .map(|s| (s.tank.clone(), s.mode, s.displacement, s.velocity))
+            .map(|s| InitialSlosh {
+                tank: s.tank.clone(),
+                mode: s.mode,
+                displacement: s.displacement,
+                velocity: s.velocity,
+            })
             .collect(),
     }
 }

@@ -75,11 +75,30 @@ pub enum Placement {
     Core,
     /// A booster.
     Booster {
-        /// +1 or −1: the side of the core in the pitch plane.
-        side: i8,
+        /// The side of the core in the pitch plane.
+        side: Side,
         /// Core station of the booster's nose, m.
         nose_at_core_x: f64,
     },
+}
+
+/// The side of the core a booster stands on in the pitch plane: the file's `side = +1` or `-1`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// `side = +1`.
+    Positive,
+    /// `side = -1`.
+    Negative,
+}
+
+impl std::fmt::Display for Side {
+    /// As the file writes it, with its sign: `+1` or `-1`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Side::Positive => "+1",
+            Side::Negative => "-1",
+        })
+    }
 }
 
 /// One beam: the core or a booster.
@@ -303,12 +322,23 @@ pub struct SloshSettings {
     pub damping_ratio: Option<f64>,
     /// Kinematic viscosity, m²/s, selecting the smooth-wall damping estimate.
     pub kinematic_viscosity: Option<f64>,
-    /// Ring baffle (width m, depth below the free surface m, wave amplitude m), selecting the Miles estimate.
-    pub ring_baffle: Option<(f64, f64, f64)>,
+    /// Ring baffle, selecting the Miles estimate.
+    pub ring_baffle: Option<RingBaffle>,
     /// Per-mode given values, mode 1 first.
     pub modes: Vec<SloshModeOverride>,
     /// The liquid's total pitch inertia that the slosh split preserves.
     pub liquid_inertia: LiquidPitchInertia,
+}
+
+/// A ring baffle in a tank, for the Miles damping estimate (docs/slosh.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RingBaffle {
+    /// Radial width of the ring, m.
+    pub width: f64,
+    /// Depth of the ring below the free surface, m.
+    pub depth_below_surface: f64,
+    /// Wave amplitude at the wall, m.
+    pub wave_amplitude: f64,
 }
 
 /// The liquid's total pitch inertia with slosh on (docs/slosh.md, "Pitch inertia of the liquid").
@@ -445,8 +475,26 @@ pub struct Scenario {
     pub gust: Option<Gust>,
     /// Initial conditions.
     pub initial: InitialConditions,
-    /// Gimbal command pulse (start s, duration s, amplitude rad).
-    pub gimbal_pulse: Option<(f64, f64, f64)>,
+    /// Gimbal command pulse.
+    pub gimbal_pulse: Option<GimbalPulse>,
+}
+
+/// A rectangular pulse of the gimbal command: `amplitude` from `start` for `duration`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GimbalPulse {
+    /// Start, s.
+    pub start: f64,
+    /// Duration, s.
+    pub duration: f64,
+    /// Gimbal angle command, rad.
+    pub amplitude: f64,
+}
+
+impl GimbalPulse {
+    /// When the pulse ends, s.
+    pub fn end(&self) -> f64 {
+        self.start + self.duration
+    }
 }
 
 /// A lateral wind gust (toward +y), m/s.
@@ -525,10 +573,34 @@ pub struct InitialConditions {
     pub pitch: f64,
     /// Pitch rate, rad/s.
     pub pitch_rate: f64,
-    /// (elastic mode number from 1, coordinate √kg m, rate √kg m/s).
-    pub modal: Vec<(usize, f64, f64)>,
-    /// (tank name, slosh mode from 1, displacement m, velocity m/s).
-    pub slosh: Vec<(String, usize, f64, f64)>,
+    /// Initial elastic-mode coordinates.
+    pub modal: Vec<InitialModal>,
+    /// Initial slosh-mass displacements.
+    pub slosh: Vec<InitialSlosh>,
+}
+
+/// The initial state of one elastic mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InitialModal {
+    /// Elastic mode number, from 1.
+    pub mode: usize,
+    /// Modal coordinate, √kg m.
+    pub displacement: f64,
+    /// Modal rate, √kg m/s.
+    pub velocity: f64,
+}
+
+/// The initial state of one slosh mass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InitialSlosh {
+    /// Tank name.
+    pub tank: String,
+    /// Slosh mode of the tank, from 1.
+    pub mode: usize,
+    /// Lateral displacement of the slosh mass (its coordinate in docs/dynamics.md), m.
+    pub displacement: f64,
+    /// Its velocity, m/s.
+    pub velocity: f64,
 }
 
 /// Longest simulated time, s (`scenario.duration`, `--duration`).
