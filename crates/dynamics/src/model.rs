@@ -3,7 +3,7 @@
 
 use crate::control::{control_law, rigid_body_gains, ControlLaw, RigidBodyGains, RigidBodyPlant};
 use crate::error::DynamicsError;
-use clusterflex_liquid::{fixed_liquid, vehicle_slosh};
+use clusterflex_liquid::{fixed_liquid, vehicle_slosh, TankSlosh};
 use clusterflex_model::{BoosterKinematics, ConnectionKind, ControlKind, Vehicle};
 use clusterflex_structure::{
     build_structure, eval_row, free_free_modes, frozen_liquid, BeamModel, BeamModelKind,
@@ -232,47 +232,54 @@ pub struct CoupledModel {
 impl CoupledModel {
     /// Total mass, kg: structure, slosh masses and moving engine masses.
     pub fn total_mass(&self) -> f64 {
-        self.structure_mass + self.points().map(|(m, _)| m).sum::<f64>()
-    }
-
-    /// Mass points other than the structure: (mass kg, arm m of its rest position from the structure CG,
-    /// positive forward).
-    pub(crate) fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
-        let slosh = self.slosh.iter().map(|s| (s.mass, s.point.arm));
-        let engines = self
-            .engines
-            .iter()
-            .filter_map(|e| e.moving_mass.map(|m| (m.mass, e.point.arm - m.cg_offset)));
-        slosh.chain(engines)
+        self.mass_budget().total_mass()
     }
 
     /// Total CG, core station, m.
     pub fn total_cg_x(&self) -> f64 {
-        let moment: f64 = self.points().map(|(m, d)| m * d).sum();
-        self.structure_cg_x - moment / self.total_mass()
+        self.mass_budget().total_cg_x()
     }
 
     /// Total pitch inertia about the total CG, kg m² (moving engines' own inertia included).
     pub fn total_pitch_inertia(&self) -> f64 {
-        let shift = self.structure_cg_x - self.total_cg_x();
-        let engines: f64 = self
-            .engines
-            .iter()
-            .filter_map(|e| e.moving_mass)
-            .map(|m| m.inertia_about_cg)
-            .sum();
-        self.structure_pitch_inertia
-            + self.structure_mass * shift * shift
-            + self
-                .points()
-                .map(|(m, d)| m * (d - shift).powi(2))
-                .sum::<f64>()
-            + engines
+        self.mass_budget().total_pitch_inertia()
     }
 
     /// φᵢ and dφᵢ/dX (X positive aft) of the kept modes at station `x` (m from the body's nose) of body
     /// `body`: the modal data any independent assembly of the equations needs.
     pub fn mode_shape(&self, body: usize, x: f64) -> (Vec<f64>, Vec<f64>) {
+        self.modal_structure().mode_shape(body, x)
+    }
+
+    fn mass_budget(&self) -> MassBudget<'_> {
+        MassBudget {
+            structure_mass: self.structure_mass,
+            structure_cg_x: self.structure_cg_x,
+            structure_pitch_inertia: self.structure_pitch_inertia,
+            slosh: &self.slosh,
+            engines: &self.engines,
+        }
+    }
+
+    fn modal_structure(&self) -> ModalStructure<'_> {
+        ModalStructure {
+            beam: &self.beam,
+            basis: &self.basis,
+            n_modes: self.n_modes,
+        }
+    }
+}
+
+/// The structure in modal form while the coupled model is being built: its mesh and the kept modes.
+struct ModalStructure<'a> {
+    beam: &'a BeamModel,
+    basis: &'a ModalBasis,
+    n_modes: usize,
+}
+
+impl ModalStructure<'_> {
+    /// See [`CoupledModel::mode_shape`].
+    fn mode_shape(&self, body: usize, x: f64) -> (Vec<f64>, Vec<f64>) {
         let (w_row, slope_row) = self.beam.point_rows(body, x);
         let modes = &self.basis.modes[..self.n_modes];
         (
@@ -290,9 +297,74 @@ impl CoupledModel {
         ModalPoint {
             body,
             core_x,
-            arm: self.structure_cg_x - core_x,
+            arm: self.basis.rigid.cg_core_x - core_x,
             shape,
             slope,
+        }
+    }
+}
+
+/// The masses of the coupled model: the structure's and the points beside it (slosh masses, moving
+/// engine masses).
+struct MassBudget<'a> {
+    structure_mass: f64,
+    structure_cg_x: f64,
+    structure_pitch_inertia: f64,
+    slosh: &'a [SloshPoint],
+    engines: &'a [EnginePoint],
+}
+
+impl MassBudget<'_> {
+    fn total_mass(&self) -> f64 {
+        self.structure_mass + self.points().map(|(m, _)| m).sum::<f64>()
+    }
+
+    /// Mass points other than the structure: (mass kg, arm m of its rest position from the structure CG,
+    /// positive forward).
+    fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let slosh = self.slosh.iter().map(|s| (s.mass, s.point.arm));
+        let engines = self
+            .engines
+            .iter()
+            .filter_map(|e| e.moving_mass.map(|m| (m.mass, e.point.arm - m.cg_offset)));
+        slosh.chain(engines)
+    }
+
+    fn total_cg_x(&self) -> f64 {
+        let moment: f64 = self.points().map(|(m, d)| m * d).sum();
+        self.structure_cg_x - moment / self.total_mass()
+    }
+
+    fn total_pitch_inertia(&self) -> f64 {
+        let shift = self.structure_cg_x - self.total_cg_x();
+        let engines: f64 = self
+            .engines
+            .iter()
+            .filter_map(|e| e.moving_mass)
+            .map(|m| m.inertia_about_cg)
+            .sum();
+        self.structure_pitch_inertia
+            + self.structure_mass * shift * shift
+            + self
+                .points()
+                .map(|(m, d)| m * (d - shift).powi(2))
+                .sum::<f64>()
+            + engines
+    }
+
+    /// The rigid-body figures of the default gains: total pitch inertia, the aerodynamic and gimballed
+    /// thrust moments about the total CG.
+    fn rigid_body_plant(&self, aero: &[AeroPoint]) -> RigidBodyPlant {
+        let cg = self.total_cg_x();
+        let gimballed = self.engines.iter().filter(|e| e.gimbaled);
+        RigidBodyPlant {
+            pitch_inertia: self.total_pitch_inertia(),
+            normal_force_moment: aero
+                .iter()
+                .map(|p| p.normal_force_slope * (cg - p.point.core_x))
+                .sum(),
+            gimballed_thrust: gimballed.clone().map(|e| e.thrust).sum(),
+            gimballed_thrust_moment: gimballed.map(|e| e.thrust * (e.point.core_x - cg)).sum(),
         }
     }
 }
@@ -327,7 +399,41 @@ pub fn coupled_model(
     } else {
         0.0
     };
-    let mut cm = CoupledModel {
+    let modal = ModalStructure {
+        beam: &beam,
+        basis: &basis,
+        n_modes,
+    };
+    let connections = connection_points(&modal, options.damping);
+    let slosh = slosh_points(vehicle, &modal, &tanks, options.damping);
+    let engines = engine_points(vehicle, &modal, options);
+    let aero = if options.aero {
+        aero_points(vehicle, &modal)
+    } else {
+        Vec::new()
+    };
+    let budget = MassBudget {
+        structure_mass: basis.rigid.mass,
+        structure_cg_x: basis.rigid.cg_core_x,
+        structure_pitch_inertia: basis.rigid.pitch_inertia,
+        slosh: &slosh,
+        engines: &engines,
+    };
+    let nominal_thrust: f64 = vehicle
+        .bodies
+        .iter()
+        .flat_map(|b| &b.engines)
+        .map(|e| e.thrust)
+        .sum();
+    let total_mass = budget.total_mass();
+    let drag = if options.aero {
+        nominal_thrust - total_mass * flight.axial_acceleration
+    } else {
+        0.0
+    };
+    let thrust: f64 = engines.iter().map(|e| e.thrust).sum();
+    let control = control_law(vehicle, &budget.rigid_body_plant(&aero), options.control)?;
+    Ok(CoupledModel {
         vehicle_name: vehicle.name.clone(),
         options: options.clone(),
         body_names: vehicle.bodies.iter().map(|b| b.name.clone()).collect(),
@@ -336,93 +442,65 @@ pub fn coupled_model(
         structure_pitch_inertia: basis.rigid.pitch_inertia,
         angular_frequency: basis.modes.iter().map(|m| m.angular_frequency).collect(),
         damping_ratio: vec![zeta; n_modes],
-        beam,
-        basis,
-        n_modes,
-        deformation_inertia: Vec::new(),
-        connection_damping: vec![0.0; n_modes * n_modes],
-        slosh: Vec::new(),
-        engines: Vec::new(),
-        aero: Vec::new(),
-        noses: Vec::new(),
-        connections: Vec::new(),
-        attitude_sensor: ModalPoint {
-            body: 0,
-            core_x: 0.0,
-            arm: 0.0,
-            shape: vec![],
-            slope: vec![],
-        },
-        rate_gyro: ModalPoint {
-            body: 0,
-            core_x: 0.0,
-            arm: 0.0,
-            shape: vec![],
-            slope: vec![],
-        },
+        deformation_inertia: deformation_inertia(vehicle, &modal, &structure_options.liquid),
+        connection_damping: connection_damping(&connections, n_modes),
+        noses: (0..vehicle.bodies.len())
+            .map(|b| modal.modal_point(vehicle, b, 0.0))
+            .collect(),
+        attitude_sensor: modal.modal_point(vehicle, 0, vehicle.sensors.attitude_core_x),
+        rate_gyro: modal.modal_point(vehicle, 0, vehicle.sensors.rate_gyro_core_x),
         flight: FlightData {
             dynamic_pressure: flight.dynamic_pressure,
             velocity: flight.velocity,
-            axial_acceleration: 0.0,
-            drag: 0.0,
+            axial_acceleration: (thrust - drag) / total_mass,
+            drag,
             gravity: if options.gravity { flight.gravity } else { 0.0 },
             flight_path_angle: flight.flight_path_angle,
         },
-        control: ControlLaw::open_loop(),
-    };
-    cm.deformation_inertia = deformation_inertia(vehicle, &cm, &structure_options.liquid);
-    cm.noses = (0..vehicle.bodies.len())
-        .map(|b| cm.modal_point(vehicle, b, 0.0))
-        .collect();
-    cm.attitude_sensor = cm.modal_point(vehicle, 0, vehicle.sensors.attitude_core_x);
-    cm.rate_gyro = cm.modal_point(vehicle, 0, vehicle.sensors.rate_gyro_core_x);
-    cm.connections = connection_points(&cm, options.damping);
-    for c in &cm.connections {
+        control,
+        connections,
+        slosh,
+        engines,
+        aero,
+        beam,
+        basis,
+        n_modes,
+    })
+}
+
+/// Connection damping in modal form, Σ c Δφ Δφᵀ, `n_modes × n_modes` row-major.
+fn connection_damping(connections: &[ConnectionPoint], n_modes: usize) -> Vec<f64> {
+    let mut damping = vec![0.0; n_modes * n_modes];
+    for c in connections {
         for i in 0..n_modes {
             for j in 0..n_modes {
-                cm.connection_damping[i * n_modes + j] +=
-                    c.damping * c.relative_shape[i] * c.relative_shape[j];
+                damping[i * n_modes + j] += c.damping * c.relative_shape[i] * c.relative_shape[j];
             }
         }
     }
-    cm.slosh = tanks
+    damping
+}
+
+/// Every tank's slosh modes as point masses on springs.
+fn slosh_points(
+    vehicle: &Vehicle,
+    modal: &ModalStructure,
+    tanks: &[TankSlosh],
+    damping: bool,
+) -> Vec<SloshPoint> {
+    tanks
         .iter()
         .flat_map(|t| {
             t.model.modes.iter().enumerate().map(|(k, m)| SloshPoint {
                 tank: t.tank.clone(),
                 mode: k + 1,
-                point: cm.modal_point(vehicle, t.body, t.mode_station(k)),
+                point: modal.modal_point(vehicle, t.body, t.mode_station(k)),
                 mass: m.mass,
                 stiffness: m.stiffness,
-                damping: if options.damping {
-                    m.damping_coefficient
-                } else {
-                    0.0
-                },
+                damping: if damping { m.damping_coefficient } else { 0.0 },
             })
         })
-        .collect::<Vec<_>>();
-    cm.engines = engine_points(vehicle, &cm, options);
-    if options.aero {
-        cm.aero = aero_points(vehicle, &cm);
-    }
-    let nominal_thrust: f64 = vehicle
-        .bodies
-        .iter()
-        .flat_map(|b| &b.engines)
-        .map(|e| e.thrust)
-        .sum();
-    let total_mass = cm.total_mass();
-    let drag = if options.aero {
-        nominal_thrust - total_mass * flight.axial_acceleration
-    } else {
-        0.0
-    };
-    let thrust: f64 = cm.engines.iter().map(|e| e.thrust).sum();
-    cm.flight.drag = drag;
-    cm.flight.axial_acceleration = (thrust - drag) / total_mass;
-    cm.control = control_law(vehicle, &cm.rigid_body_plant(), options.control)?;
-    Ok(cm)
+        .collect()
 }
 
 /// The default PD gains of `cm` from its rigid-body figures (μ_α, μ_c): see [`RigidBodyGains`] and
@@ -432,32 +510,17 @@ pub fn coupled_model(
 /// [`DynamicsError::NoControlAuthority`] without gimballed thrust, or with its thrust at or ahead of
 /// the CG.
 pub fn default_gains(cm: &CoupledModel) -> Result<RigidBodyGains, DynamicsError> {
-    rigid_body_gains(&cm.rigid_body_plant())
-}
-
-impl CoupledModel {
-    /// The rigid-body figures of the default gains: total pitch inertia, the aerodynamic and gimballed
-    /// thrust moments about the total CG.
-    fn rigid_body_plant(&self) -> RigidBodyPlant {
-        let cg = self.total_cg_x();
-        let gimballed = self.engines.iter().filter(|e| e.gimbaled);
-        RigidBodyPlant {
-            pitch_inertia: self.total_pitch_inertia(),
-            normal_force_moment: self
-                .aero
-                .iter()
-                .map(|p| p.normal_force_slope * (cg - p.point.core_x))
-                .sum(),
-            gimballed_thrust: gimballed.clone().map(|e| e.thrust).sum(),
-            gimballed_thrust_moment: gimballed.map(|e| e.thrust * (e.point.core_x - cg)).sum(),
-        }
-    }
+    rigid_body_gains(&cm.mass_budget().rigid_body_plant(&cm.aero))
 }
 
 /// G = I − Σ J φ′ φ′ᵀ over every point inertia J of the structure (point masses and fixed-liquid
 /// inertias), since ΦᵀMΦ = I and M = M_translation + Σ J (slope row)(slope row)ᵀ.
-fn deformation_inertia(vehicle: &Vehicle, cm: &CoupledModel, liquid: &[LiquidLoad]) -> Vec<f64> {
-    let n = cm.n_modes;
+fn deformation_inertia(
+    vehicle: &Vehicle,
+    modal: &ModalStructure,
+    liquid: &[LiquidLoad],
+) -> Vec<f64> {
+    let n = modal.n_modes;
     let mut g = vec![0.0; n * n];
     (0..n).for_each(|i| g[i * n + i] = 1.0);
     let point_inertias = vehicle
@@ -476,7 +539,7 @@ fn deformation_inertia(vehicle: &Vehicle, cm: &CoupledModel, liquid: &[LiquidLoa
         );
     for (b, x, j) in point_inertias {
         // Point inertias sit on nodes, where the Hermite slope row is the nodal rotation DOF.
-        let (_, slope) = cm.mode_shape(b, x);
+        let (_, slope) = modal.mode_shape(b, x);
         for i in 0..n {
             for k in 0..n {
                 g[i * n + k] -= j * slope[i] * slope[k];
@@ -486,14 +549,15 @@ fn deformation_inertia(vehicle: &Vehicle, cm: &CoupledModel, liquid: &[LiquidLoa
     g
 }
 
-fn connection_points(cm: &CoupledModel, damping: bool) -> Vec<ConnectionPoint> {
-    cm.beam
+fn connection_points(modal: &ModalStructure, damping: bool) -> Vec<ConnectionPoint> {
+    modal
+        .beam
         .connections
         .iter()
-        .filter(|l| l.kind == ConnectionKind::Elastic && cm.beam.kind == BeamModelKind::Multi)
+        .filter(|l| l.kind == ConnectionKind::Elastic && modal.beam.kind == BeamModelKind::Multi)
         .map(|l| {
-            let booster = cm.mode_shape(l.booster, l.booster_x).0;
-            let core = cm.mode_shape(0, l.core_x).0;
+            let booster = modal.mode_shape(l.booster, l.booster_x).0;
+            let core = modal.mode_shape(0, l.core_x).0;
             ConnectionPoint {
                 name: l.name.clone(),
                 relative_shape: booster.iter().zip(&core).map(|(b, c)| b - c).collect(),
@@ -506,7 +570,7 @@ fn connection_points(cm: &CoupledModel, damping: bool) -> Vec<ConnectionPoint> {
 
 fn engine_points(
     vehicle: &Vehicle,
-    cm: &CoupledModel,
+    modal: &ModalStructure,
     options: &DynamicsOptions,
 ) -> Vec<EnginePoint> {
     vehicle
@@ -516,7 +580,7 @@ fn engine_points(
         .flat_map(|(b, body)| body.engines.iter().map(move |e| (b, e)))
         .map(|(b, e)| EnginePoint {
             name: e.name.clone(),
-            point: cm.modal_point(vehicle, b, e.x),
+            point: modal.modal_point(vehicle, b, e.x),
             thrust: if options.thrust { e.thrust } else { 0.0 },
             gimbaled: e.gimbaled,
             moving_mass: e
@@ -533,11 +597,11 @@ fn engine_points(
 }
 
 /// Gauss points of every aerodynamic segment, split at the mesh nodes so each piece is one element.
-fn aero_points(vehicle: &Vehicle, cm: &CoupledModel) -> Vec<AeroPoint> {
+fn aero_points(vehicle: &Vehicle, modal: &ModalStructure) -> Vec<AeroPoint> {
     let q_s = vehicle.flight.dynamic_pressure * vehicle.flight.reference_area;
     let mut points = Vec::new();
     for (b, body) in vehicle.bodies.iter().enumerate() {
-        let nodes = &cm.beam.bodies[b].nodes;
+        let nodes = &modal.beam.bodies[b].nodes;
         for seg in &body.aero {
             let mut cuts: Vec<f64> = vec![seg.x0, seg.x1];
             cuts.extend(nodes.iter().copied().filter(|&x| x > seg.x0 && x < seg.x1));
@@ -546,7 +610,7 @@ fn aero_points(vehicle: &Vehicle, cm: &CoupledModel) -> Vec<AeroPoint> {
                 let (mid, half) = (0.5 * (w[0] + w[1]), 0.5 * (w[1] - w[0]));
                 for &(xi, weight) in &GAUSS_4 {
                     points.push(AeroPoint {
-                        point: cm.modal_point(vehicle, b, mid + half * xi),
+                        point: modal.modal_point(vehicle, b, mid + half * xi),
                         normal_force_slope: q_s * seg.dcna_dx * weight * half,
                     });
                 }
