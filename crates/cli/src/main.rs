@@ -642,7 +642,28 @@ fn main() {
             // The reader has what it wanted (`| head`): end quietly, as ripgrep does.
             std::process::exit(0);
         }
-        eprintln!("error: {e:#}");
+        eprintln!("error: {e:#}{}", flag_hint(&e));
         std::process::exit(1);
+    }
+}
+
+/// The command-line flag that does what a library error asks for, if one does: the library speaks
+/// of quantities and the file, the CLI of its flags.
+fn flag_hint(error: &anyhow::Error) -> &'static str {
+    use clusterflex::dynamics::DynamicsError;
+    use clusterflex::simulate::JobError;
+    let no_authority = error.chain().any(|cause| {
+        let dynamics = cause.downcast_ref::<DynamicsError>().or_else(|| {
+            cause.downcast_ref::<JobError>().and_then(|job| match job {
+                JobError::Dynamics(inner) => Some(inner),
+                _ => None,
+            })
+        });
+        matches!(dynamics, Some(DynamicsError::NoControlAuthority { .. }))
+    });
+    if no_authority {
+        " (--control off)"
+    } else {
+        ""
     }
 }

@@ -795,3 +795,39 @@ fn timeline_writes_the_mode_table_and_report() {
     assert!(String::from_utf8_lossy(&unordered.stderr).contains("--times must increase"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn no_control_authority_names_the_control_flag() {
+    // Without gimballed engines there are no default gains: the library says so in the file's terms,
+    // the CLI adds the flag that opens the loop.
+    let text = std::fs::read_to_string(example())
+        .unwrap()
+        .replace("gimbaled = true", "gimbaled = false");
+    let dir = temp("no-authority");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("ungimballed.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = run(&["simulate", file.to_str().unwrap(), "--duration", "1"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("no gimballed thrust")
+            && stderr.contains("leave the attitude loop open")
+            && stderr.contains("(--control off)"),
+        "{stderr}"
+    );
+    let open = run(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--duration",
+        "1",
+        "--control",
+        "off",
+    ]);
+    assert!(
+        open.status.success(),
+        "{}",
+        String::from_utf8_lossy(&open.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

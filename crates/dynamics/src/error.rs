@@ -57,7 +57,7 @@ pub enum DynamicsError {
         allowed: String,
     },
     /// The default attitude gains cannot be chosen (no gimballed thrust, or the thrust acts at the CG).
-    #[error("cannot choose default attitude gains: {reason}; give control.attitude_gain and control.rate_gain or use --control off")]
+    #[error("cannot choose default attitude gains: {reason}; give control.attitude_gain and control.rate_gain, or leave the attitude loop open")]
     NoControlAuthority {
         /// Why.
         reason: &'static str,

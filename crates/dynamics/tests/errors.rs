@@ -80,7 +80,8 @@ fn scenario_and_option_combinations_are_checked() {
         simulate_nonlinear(&cm, &ok, &NonlinearSettings::with_tolerance(0.0)),
         &["relative_tolerance", "(0, 1)"],
     );
-    // No gimballed thrust: no default gains, and the message says what to do.
+    // No gimballed thrust: no default gains, and the message says what to do in the file's and the
+    // model's terms (the CLI adds its flag: crates/cli/tests/cli.rs).
     let vehicle = cluster_vehicle(&flight(30_000.0, 400.0, 12.0, 0.01), "");
     let no_thrust = DynamicsOptions {
         n_modes: 3,
@@ -91,7 +92,10 @@ fn scenario_and_option_combinations_are_checked() {
         .expect_err("no authority")
         .to_string();
     assert!(
-        err.contains("no gimballed thrust") && err.contains("--control off"),
+        err.contains("no gimballed thrust")
+            && err.contains("control.attitude_gain")
+            && err.contains("leave the attitude loop open")
+            && !err.contains("--"),
         "{err}"
     );
     // Good input runs.
