@@ -192,6 +192,8 @@ struct SimulateArgs {
     #[arg(long, requires = "loads")]
     load_stations: Option<usize>,
     #[command(flatten)]
+    span: timeline::SpanArgs,
+    #[command(flatten)]
     output: OutputArgs,
 }
 
@@ -469,22 +471,30 @@ fn slosh(args: &SloshArgs) -> Result<()> {
     })
 }
 
+/// The ODE solver's settings from `--tolerance` and `--method`.
+fn ode_settings(args: &SimulateArgs) -> Result<NonlinearSettings> {
+    let settings = match args.tolerance {
+        Some(t) if !(1e-12..=1e-2).contains(&t) => {
+            bail!("--tolerance {t:e} is outside the allowed range [1e-12, 1e-2]")
+        }
+        Some(t) => NonlinearSettings::with_tolerance(t),
+        None => NonlinearSettings::default(),
+    };
+    Ok(NonlinearSettings {
+        method: args.method.map_or(settings.method, NonlinearMethod::from),
+        ..settings
+    })
+}
+
 fn simulate(args: &SimulateArgs) -> Result<()> {
     args.output.check()?;
+    if args.span.given() {
+        return timeline::simulate_span(args);
+    }
     let (vehicle, mut options) = args.variant.load(&args.vehicle, args.control)?;
     options.gravity = args.gravity;
     let solver = if args.nonlinear {
-        let settings = match args.tolerance {
-            Some(t) if !(1e-12..=1e-2).contains(&t) => {
-                bail!("--tolerance {t:e} is outside the allowed range [1e-12, 1e-2]")
-            }
-            Some(t) => NonlinearSettings::with_tolerance(t),
-            None => NonlinearSettings::default(),
-        };
-        Solver::Nonlinear(NonlinearSettings {
-            method: args.method.map_or(settings.method, NonlinearMethod::from),
-            ..settings
-        })
+        Solver::Nonlinear(ode_settings(args)?)
     } else {
         const EXACT: &str = "the linear model is integrated exactly";
         for (flag, given, why) in [

@@ -4,6 +4,9 @@
 use crate::{check_out, failed, print_out, write_out, ControlArg, VariantArgs};
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use clusterflex::timeline::varying::{
+    run_varying, varying_files, varying_json, varying_table, VaryingRequest, DEFAULT_SLICE_STEP,
+};
 use clusterflex::timeline::{
     run_timeline, slice_times, timeline_files, timeline_json, timeline_table, TimelineRequest,
 };
@@ -94,4 +97,57 @@ pub(crate) fn timeline(args: &TimelineArgs) -> Result<()> {
             args.out.join("report.html").display()
         ))
     }
+}
+
+/// `simulate --from T0 --to T1`: the time-varying simulation across timeline slices.
+#[derive(Args)]
+pub(crate) struct SpanArgs {
+    /// Flight time of the start of a time-varying run, s: the linear model interpolated between
+    /// timeline slices (docs/timeline.md); needs --to.
+    #[arg(long, requires = "to")]
+    from: Option<f64>,
+    /// Flight time of the end of a time-varying run, s; needs --from.
+    #[arg(long, requires = "from")]
+    to: Option<f64>,
+    /// Largest spacing of the slices of a time-varying run, s (default 1).
+    #[arg(long, requires = "from")]
+    slice_step: Option<f64>,
+}
+
+impl SpanArgs {
+    /// Whether a time-varying run was asked for.
+    pub(crate) fn given(&self) -> bool {
+        self.from.is_some() || self.to.is_some()
+    }
+}
+
+pub(crate) fn simulate_span(args: &crate::SimulateArgs) -> Result<()> {
+    const SPAN: &str = "--from/--to";
+    for (flag, given, why) in [
+        ("--nonlinear", args.nonlinear, "the time-varying run interpolates the slices' linear models; the nonlinear equations are built for one slice"),
+        ("--time", args.variant.structure.time.is_some(), "the span sets the flight times"),
+        ("--duration", args.duration.is_some(), "the span sets the duration"),
+        ("--loads", args.loads, "load recovery is for one slice"),
+        ("--gravity", args.gravity, "the linear model has no gravity (docs/dynamics.md §5)"),
+    ] {
+        if given {
+            bail!("{flag} cannot be combined with {SPAN}: {why}");
+        }
+    }
+    let (vehicle, options) = args.variant.load(&args.vehicle, args.control)?;
+    let span = &args.span;
+    let request = VaryingRequest {
+        options,
+        settings: crate::ode_settings(args)?,
+        from: span.from.unwrap_or_default(),
+        to: span.to.unwrap_or_default(),
+        slice_step: span.slice_step.unwrap_or(DEFAULT_SLICE_STEP),
+    };
+    let run = run_varying(&vehicle, &request)
+        .with_context(|| failed(&args.vehicle, "time-varying simulation"))?;
+    args.output.emit(
+        &varying_json(&vehicle, &run),
+        &varying_table(&vehicle, &run),
+        || varying_files(&vehicle, &run),
+    )
 }

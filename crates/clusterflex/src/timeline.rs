@@ -3,6 +3,7 @@
 //! (CSV, JSON, figures, report). docs/timeline.md.
 
 pub mod tracking;
+pub mod varying;
 
 use crate::frequency::{
     characterize_poles, check_gimbal, margins_of, CharacterizedPole, LoopCriteria, PoleCharacter,

@@ -37,6 +37,7 @@ mod model;
 mod nonlinear;
 mod response;
 mod signals;
+mod varying;
 
 pub use clusterflex_model::{ConnectionKind, ControlKind};
 pub use clusterflex_structure::BeamModelKind;
@@ -60,3 +61,6 @@ pub use response::{
     Channel, NonlinearMethod, NonlinearSettings, SolverStats, TimeResponse,
 };
 pub use signals::{cell, Coordinate, InputKind, Invariant, OutputKind, SloshSignal, StateKind};
+pub use varying::{
+    aligned_linear_model, linear_initial, simulate_linear_varying, ModeAlignment, VaryingSlice,
+};

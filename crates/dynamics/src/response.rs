@@ -132,7 +132,7 @@ fn out_of_range(quantity: &'static str, value: f64, allowed: &str) -> DynamicsEr
 }
 
 /// Sample times of a scenario, after checking duration and step.
-fn sample_times(scenario: &Scenario) -> Result<Vec<f64>, DynamicsError> {
+pub(crate) fn sample_times(scenario: &Scenario) -> Result<Vec<f64>, DynamicsError> {
     let (duration, step) = (scenario.duration, scenario.output_step);
     if !(duration.is_finite() && duration > 0.0) {
         return Err(out_of_range("duration", duration, "(0, ∞) s"));
@@ -216,7 +216,7 @@ fn initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Initial, DynamicsEr
 }
 
 /// Scenario inputs as functions of time.
-struct ScenarioInputs<'a> {
+pub(crate) struct ScenarioInputs<'a> {
     gust: Option<&'a Gust>,
     pulse: Option<(f64, f64, f64)>,
 }
@@ -234,7 +234,7 @@ impl Inputs for ScenarioInputs<'_> {
 }
 
 impl ScenarioInputs<'_> {
-    fn of(scenario: &Scenario) -> ScenarioInputs<'_> {
+    pub(crate) fn of(scenario: &Scenario) -> ScenarioInputs<'_> {
         ScenarioInputs {
             gust: scenario.gust.as_ref(),
             pulse: scenario.gimbal_pulse,
@@ -402,6 +402,18 @@ fn linear_run(
     sys: &clusterflex_lti::StateSpace,
 ) -> Result<(Vec<f64>, Vec<Vec<f64>>), DynamicsError> {
     let t = sample_times(scenario)?;
+    let x0 = linear_initial_state(cm, scenario)?;
+    let inputs = ScenarioInputs::of(scenario);
+    let outputs = linear_outputs(sys, scenario, &inputs, &t, x0)?;
+    Ok((t, outputs))
+}
+
+/// The scenario's initial state in the linear model's states (pitch, modal and slosh conditions),
+/// checked against the model.
+pub(crate) fn linear_initial_state(
+    cm: &CoupledModel,
+    scenario: &Scenario,
+) -> Result<Vec<f64>, DynamicsError> {
     let ic = initial(cm, scenario)?;
     let lay = Layout::of(cm);
     let n_q = lay.n_q();
@@ -416,9 +428,7 @@ fn linear_run(
         x0[lay.slosh(k)] = x;
         x0[n_q + lay.slosh(k)] = v;
     }
-    let inputs = ScenarioInputs::of(scenario);
-    let outputs = linear_outputs(sys, scenario, &inputs, &t, x0)?;
-    Ok((t, outputs))
+    Ok(x0)
 }
 
 fn linear_response(
