@@ -261,10 +261,10 @@ fn track_points(run: &TimelineRun) -> impl Iterator<Item = TrackPoint<'_>> + '_ 
             let mode = &slice.model.basis.modes[mode_idx];
             TrackPoint {
                 time: slice.time,
-                track: k + 1,
+                track: tr.track_number(s, k),
                 frequency_hz: mode.frequency_hz,
                 damping_ratio: slice.mode_damping(mode_idx),
-                mac_to_previous: tr.mac_to_previous[s][k],
+                mac_to_previous: tr.reported_mac(s, k),
                 character: &mode.character,
             }
         })
@@ -408,6 +408,9 @@ pub fn timeline_json(vehicle: &Vehicle, run: &TimelineRun) -> Value {
     json!({
         "vehicle": vehicle.name,
         "mac_threshold": MAC_THRESHOLD,
+        "track_ends": track_ends(run).iter().map(|e| json!({
+            "track": e.track, "last_time_s": e.last_time, "ended_at_s": e.ended_at, "replaced_by_track": e.replaced_by,
+        })).collect::<Vec<_>>(),
         "events": run.events.iter().map(|(t, what)| json!({"time_s": t, "event": what})).collect::<Vec<_>>(),
         "slices": slices,
         "modes": modes,
@@ -426,7 +429,7 @@ pub fn frequency_figure(vehicle: &Vehicle, run: &TimelineRun) -> Figure {
             classes.push(class);
         }
     }
-    let n_tracks = run.tracking.n_tracks();
+    let n_tracks = run.tracking.n_reported_tracks();
     let series = classes
         .iter()
         .map(|&class| {
@@ -515,7 +518,7 @@ pub fn slosh_figure(vehicle: &Vehicle, run: &TimelineRun) -> Figure {
 /// Closed-loop damping ratio of each tracked mode against flight time.
 pub fn damping_figure(vehicle: &Vehicle, run: &TimelineRun) -> Figure {
     let points: Vec<TrackPoint> = track_points(run).collect();
-    let series = (1..=run.tracking.n_tracks())
+    let series = (1..=run.tracking.n_reported_tracks())
         .map(|track| {
             let mine: Vec<&TrackPoint> = points.iter().filter(|p| p.track == track).collect();
             Series {
@@ -646,6 +649,54 @@ fn figure_block(name: &str, svg: String, caption: String) -> Block {
     }
 }
 
+/// A track that ended (its mode has no successor after a body left the vehicle).
+pub struct TrackEnd {
+    /// The track, from 1.
+    pub track: usize,
+    /// Flight time of its last slice, s.
+    pub last_time: f64,
+    /// Flight time of the first slice without it, s.
+    pub ended_at: f64,
+    /// The track that the mode in its place from then on starts.
+    pub replaced_by: usize,
+}
+
+/// Every track that ended, in track order.
+pub fn track_ends(run: &TimelineRun) -> Vec<TrackEnd> {
+    let tr = &run.tracking;
+    (0..tr.n_tracks())
+        .filter_map(|k| {
+            tr.end_of(k).map(|end| TrackEnd {
+                track: k + 1,
+                last_time: run.slices[end - 1].time,
+                ended_at: run.slices[end].time,
+                replaced_by: tr.track_number(end, k),
+            })
+        })
+        .collect()
+}
+
+/// The ended tracks, in words.
+fn ends_words(run: &TimelineRun) -> String {
+    let ends: Vec<String> = track_ends(run)
+        .iter()
+        .map(|e| {
+            format!(
+                "track {} ends at {} s (no successor at {} s; its place is taken by track {})",
+                e.track, e.last_time, e.ended_at, e.replaced_by
+            )
+        })
+        .collect();
+    if ends.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " Tracks ended where a body left the vehicle (the booster separation): {}.",
+            ends.join(", ")
+        )
+    }
+}
+
 /// The matches below [`MAC_THRESHOLD`], in words.
 fn flagged_words(run: &TimelineRun) -> String {
     let flagged: Vec<String> = track_points(run)
@@ -659,7 +710,7 @@ fn flagged_words(run: &TimelineRun) -> String {
             )
         })
         .collect();
-    if flagged.is_empty() {
+    let words = if flagged.is_empty() {
         format!("Every match has a MAC of at least {MAC_THRESHOLD}.")
     } else {
         format!(
@@ -667,7 +718,8 @@ fn flagged_words(run: &TimelineRun) -> String {
              at an event such as the booster separation): {}.",
             flagged.join(", ")
         )
-    }
+    };
+    words + &ends_words(run)
 }
 
 /// The report document.

@@ -365,3 +365,54 @@ fn the_timeline_job_writes_its_products_and_the_report_renders() {
     assert!(ink > 0.01, "screenshot is nearly blank: {ink}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn booster_tracks_end_at_separation_and_the_core_modes_start_their_own() {
+    use clusterflex::dynamics::{ControlKind, DynamicsOptions};
+    use clusterflex::timeline::{modes_csv, run_timeline, timeline_json, track_ends, TimelineRequest};
+    let v = rv1_flight();
+    let request = TimelineRequest {
+        options: DynamicsOptions {
+            n_modes: 8,
+            control: ControlKind::Off,
+            ..DynamicsOptions::for_vehicle(&v)
+        },
+        criteria: Default::default(),
+        times: vec![160.0, 171.9, 172.0, 180.0],
+    };
+    let run = run_timeline(&v, &request, &|_, _| {}).unwrap();
+    let tr = &run.tracking;
+    let ends = track_ends(&run);
+    let ended: Vec<usize> = ends.iter().map(|e| e.track).collect();
+    for e in &ends {
+        assert_eq!((e.last_time, e.ended_at), (171.9, 172.0));
+    }
+    for k in 0..tr.n_tracks() {
+        let before = &run.slices[1].model.basis.modes[tr.mode[1][k]].character;
+        if matches!(before, ModeCharacter::BoosterLocal(_)) {
+            assert!(ended.contains(&(k + 1)), "booster-local track {} goes on", k + 1);
+        }
+        if !ended.contains(&(k + 1)) {
+            // A track that goes on through the separation is the same mode.
+            assert!(!tr.flagged(2, k), "track {} MAC {:?}", k + 1, tr.mac_to_previous[2][k]);
+        }
+    }
+    assert!(ended.len() >= 2, "RV-1 has booster-local modes among 8: {ended:?}");
+    // modes.csv: an ended track has no row from the separation on; the mode in its place starts a new
+    // track (no MAC at its first slice, a real match after it).
+    let csv = modes_csv(&run);
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    for e in &ends {
+        let track = e.track.to_string();
+        assert!(rows.iter().all(|r| r[1] != track || r[0].parse::<f64>().unwrap() < 172.0));
+        let new = e.replaced_by.to_string();
+        let mine: Vec<&Vec<&str>> = rows.iter().filter(|r| r[1] == new).collect();
+        assert_eq!(mine.len(), 2, "track {new} at 172 and 180 s");
+        assert_eq!((mine[0][0], mine[0][4]), ("172", ""));
+        assert!(mine[1][4].parse::<f64>().unwrap() > MAC_THRESHOLD);
+    }
+    assert_eq!(rows.len(), 4 * 8);
+    let json = timeline_json(&v, &run);
+    assert_eq!(json["track_ends"].as_array().unwrap().len(), ends.len());
+    assert_eq!(json["track_ends"][0]["ended_at_s"], 172.0);
+}

@@ -49,6 +49,11 @@ pub struct Tracking {
     pub mac_to_previous: Vec<Vec<Option<f64>>>,
     /// Per slice, per track: +1 or −1, the sign that makes the shape continue the previous slice's.
     pub sign: Vec<Vec<f64>>,
+    /// Per track: the first slice it no longer reaches, when it ended there: a body it moved on left
+    /// the vehicle (the booster separation) and its match fell below [`MAC_THRESHOLD`]. The mode the
+    /// assignment put in its place from that slice on starts a track of its own
+    /// ([`Tracking::track_number`]).
+    pub ended: Vec<Option<usize>>,
 }
 
 impl Tracking {
@@ -61,6 +66,46 @@ impl Tracking {
     pub fn flagged(&self, slice_idx: usize, track: usize) -> bool {
         self.mac_to_previous[slice_idx][track].is_some_and(|mac| mac < MAC_THRESHOLD)
     }
+
+    /// Number of tracks reported: the [`Tracking::n_tracks`] assignment columns, and one more for each
+    /// ended track (the mode that took its place).
+    pub fn n_reported_tracks(&self) -> usize {
+        self.n_tracks() + self.ended.iter().flatten().count()
+    }
+
+    /// The reported track (from 1) of assignment column `track` in slice `slice_idx`: `track + 1` until
+    /// the column's track ends; after it, the new track numbered after all columns, in the order of
+    /// the ended columns.
+    pub fn track_number(&self, slice_idx: usize, track: usize) -> usize {
+        match self.ended[track] {
+            Some(end) if slice_idx >= end => {
+                self.n_tracks() + 1 + self.ended[..track].iter().flatten().count()
+            }
+            _ => track + 1,
+        }
+    }
+
+    /// The MAC of the match into slice `slice_idx` of the reported track there: `None` where a track
+    /// starts (the first slice, and where a new track takes an ended one's place).
+    pub fn reported_mac(&self, slice_idx: usize, track: usize) -> Option<f64> {
+        match self.ended[track] {
+            Some(end) if slice_idx == end => None,
+            _ => self.mac_to_previous[slice_idx][track],
+        }
+    }
+
+    /// The flight-time slice index where `track`'s reported line ends, if it does.
+    pub fn end_of(&self, track: usize) -> Option<usize> {
+        self.ended.get(track).copied().flatten()
+    }
+}
+
+/// Whether a body of `earlier` is missing from `later` (the boosters after separation).
+fn bodies_left(earlier: &BeamModel, later: &BeamModel) -> bool {
+    earlier
+        .bodies
+        .iter()
+        .any(|b| !later.bodies.iter().any(|c| c.name == b.name))
 }
 
 /// Sampling of the earlier slice's mass: per body, the quadrature and concentrated points with weights.
@@ -206,8 +251,9 @@ pub fn track_modes(slices: &[ModeSlice]) -> Tracking {
         mode: vec![(0..n).collect()],
         mac_to_previous: vec![vec![None; n]],
         sign: vec![vec![1.0; n]],
+        ended: vec![None; n],
     };
-    for pair in slices.windows(2) {
+    for (later_idx, pair) in slices.windows(2).enumerate().map(|(i, p)| (i + 1, p)) {
         let (products, norm_a, norm_b) = cross_products(pair[0], pair[1], n);
         let previous_mode = tracking.mode.last().expect("one slice at least").clone();
         let previous_sign = tracking.sign.last().expect("one slice at least").clone();
@@ -231,6 +277,13 @@ pub fn track_modes(slices: &[ModeSlice]) -> Tracking {
                 }
             })
             .collect();
+        if bodies_left(pair[0].model, pair[1].model) {
+            for k in 0..n {
+                if tracking.ended[k].is_none() && macs[k][assignment[k]] < MAC_THRESHOLD {
+                    tracking.ended[k] = Some(later_idx);
+                }
+            }
+        }
         tracking
             .mac_to_previous
             .push((0..n).map(|k| Some(macs[k][assignment[k]])).collect());
