@@ -170,10 +170,10 @@ struct SimulateArgs {
     nonlinear: bool,
     /// Relative tolerance of the nonlinear solver, in [1e-12, 1e-2] (default 1e-6; the absolute
     /// tolerance stays 1e-9 in each state's SI unit, a modal coordinate's in metres of its largest
-    /// deflection). Applies to --nonlinear only.
+    /// deflection). Applies to --nonlinear and --from/--to only.
     #[arg(long)]
     tolerance: Option<f64>,
-    /// ODE method of the nonlinear solver (default rk4). Applies to --nonlinear only.
+    /// ODE method of the nonlinear solver (default rk4). Applies to --nonlinear and --from/--to only.
     #[arg(long, value_enum)]
     method: Option<MethodArg>,
     /// Simulated time, s (default: the file's scenario).

@@ -104,10 +104,10 @@ pub(crate) fn timeline(args: &TimelineArgs) -> Result<()> {
 pub(crate) struct SpanArgs {
     /// Flight time of the start of a time-varying run, s: the linear model interpolated between
     /// timeline slices (docs/timeline.md); needs --to.
-    #[arg(long, requires = "to")]
+    #[arg(long, requires = "to", allow_hyphen_values = true)]
     from: Option<f64>,
     /// Flight time of the end of a time-varying run, s; needs --from.
-    #[arg(long, requires = "from")]
+    #[arg(long, requires = "from", allow_hyphen_values = true)]
     to: Option<f64>,
     /// Largest spacing of the slices of a time-varying run, s (default 1).
     #[arg(long, requires = "from")]

@@ -369,7 +369,9 @@ fn the_timeline_job_writes_its_products_and_the_report_renders() {
 #[test]
 fn booster_tracks_end_at_separation_and_the_core_modes_start_their_own() {
     use clusterflex::dynamics::{ControlKind, DynamicsOptions};
-    use clusterflex::timeline::{modes_csv, run_timeline, timeline_json, track_ends, TimelineRequest};
+    use clusterflex::timeline::{
+        modes_csv, run_timeline, timeline_json, track_ends, TimelineRequest,
+    };
     let v = rv1_flight();
     let request = TimelineRequest {
         options: DynamicsOptions {
@@ -390,21 +392,39 @@ fn booster_tracks_end_at_separation_and_the_core_modes_start_their_own() {
     for k in 0..tr.n_tracks() {
         let before = &run.slices[1].model.basis.modes[tr.mode[1][k]].character;
         if matches!(before, ModeCharacter::BoosterLocal(_)) {
-            assert!(ended.contains(&(k + 1)), "booster-local track {} goes on", k + 1);
+            assert!(
+                ended.contains(&(k + 1)),
+                "booster-local track {} goes on",
+                k + 1
+            );
         }
         if !ended.contains(&(k + 1)) {
             // A track that goes on through the separation is the same mode.
-            assert!(!tr.flagged(2, k), "track {} MAC {:?}", k + 1, tr.mac_to_previous[2][k]);
+            assert!(
+                !tr.flagged(2, k),
+                "track {} MAC {:?}",
+                k + 1,
+                tr.mac_to_previous[2][k]
+            );
         }
     }
-    assert!(ended.len() >= 2, "RV-1 has booster-local modes among 8: {ended:?}");
+    assert!(
+        ended.len() >= 2,
+        "RV-1 has booster-local modes among 8: {ended:?}"
+    );
     // modes.csv: an ended track has no row from the separation on; the mode in its place starts a new
     // track (no MAC at its first slice, a real match after it).
     let csv = modes_csv(&run);
-    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
     for e in &ends {
         let track = e.track.to_string();
-        assert!(rows.iter().all(|r| r[1] != track || r[0].parse::<f64>().unwrap() < 172.0));
+        assert!(rows
+            .iter()
+            .all(|r| r[1] != track || r[0].parse::<f64>().unwrap() < 172.0));
         let new = e.replaced_by.to_string();
         let mine: Vec<&Vec<&str>> = rows.iter().filter(|r| r[1] == new).collect();
         assert_eq!(mine.len(), 2, "track {new} at 172 and 180 s");

@@ -148,8 +148,14 @@ fn the_interpolated_model_converges_to_the_model_rebuilt_at_every_step() {
     let errors: Vec<f64> = [8.0, 4.0, 2.0, 1.0, 0.5, 0.25]
         .iter()
         .map(|&step| {
-            let run = run_varying(&vehicle, &VaryingRequest { slice_step: step, ..base.clone() })
-                .unwrap();
+            let run = run_varying(
+                &vehicle,
+                &VaryingRequest {
+                    slice_step: step,
+                    ..base.clone()
+                },
+            )
+            .unwrap();
             assert_eq!(run.slice_times.len(), (8.0 / step) as usize + 1);
             assert!(run.min_mac > 0.99, "{}", run.min_mac);
             relative_difference(&run.run.response, &reference)
@@ -241,8 +247,14 @@ fn bad_spans_are_refused_with_the_reason() {
     let e = refusal(&vehicle, 62.0, 60.0);
     assert!(matches!(e, VaryingError::EmptySpan { .. }), "{e}");
     assert!(e.to_string().contains("must be before"), "{e}");
-    assert!(matches!(refusal(&vehicle, 60.0, 60.0), VaryingError::EmptySpan { .. }));
-    assert!(matches!(refusal(&vehicle, f64::NAN, 60.0), VaryingError::EmptySpan { .. }));
+    assert!(matches!(
+        refusal(&vehicle, 60.0, 60.0),
+        VaryingError::EmptySpan { .. }
+    ));
+    assert!(matches!(
+        refusal(&vehicle, f64::NAN, 60.0),
+        VaryingError::EmptySpan { .. }
+    ));
     let e = refusal(&vehicle, 245.0, 255.0);
     assert!(e.to_string().contains("outside the timeline"), "{e}");
     let e = refusal(&vehicle, 170.0, 175.0);
@@ -256,8 +268,14 @@ fn bad_spans_are_refused_with_the_reason() {
         matches!(&e, VaryingError::AcrossEvent { time, event, .. } if *time == 172.0 && event == "booster separation"),
         "{e}"
     );
-    let e = run_varying(&vehicle, &VaryingRequest { slice_step: 0.0, ..request(&vehicle, 60.0, 61.0, 1.0) })
-        .unwrap_err();
+    let e = run_varying(
+        &vehicle,
+        &VaryingRequest {
+            slice_step: 0.0,
+            ..request(&vehicle, 60.0, 61.0, 1.0)
+        },
+    )
+    .unwrap_err();
     assert!(matches!(e, VaryingError::SliceStep { .. }), "{e}");
     let no_timeline = parse_vehicle(RV1, "rv1.toml").unwrap();
     let e = refusal(&no_timeline, 0.0, 1.0);

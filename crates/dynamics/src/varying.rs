@@ -312,7 +312,9 @@ pub fn simulate_linear_varying(
 }
 
 /// Every slice's aligned model, checked to share one layout, and the outputs' kinds.
-fn aligned_models(slices: &[VaryingSlice]) -> Result<(Interpolated, Vec<OutputKind>), DynamicsError> {
+fn aligned_models(
+    slices: &[VaryingSlice],
+) -> Result<(Interpolated, Vec<OutputKind>), DynamicsError> {
     let mut models = Interpolated {
         times: Vec::new(),
         a: Vec::new(),
@@ -322,7 +324,11 @@ fn aligned_models(slices: &[VaryingSlice]) -> Result<(Interpolated, Vec<OutputKi
     };
     let mut reference: Option<(Vec<String>, Vec<OutputKind>)> = None;
     for slice in slices {
-        if models.times.last().is_some_and(|&t| !(slice.time > t)) {
+        if models
+            .times
+            .last()
+            .is_some_and(|&t| slice.time.partial_cmp(&t) != Some(std::cmp::Ordering::Greater))
+        {
             return Err(DynamicsError::OptionOutOfRange {
                 quantity: "slice time",
                 value: slice.time,
@@ -459,11 +465,21 @@ impl March<'_> {
                 let tableau = rk38_fsal();
                 let state = problem.rk_state(&tableau).map_err(fail)?;
                 let solver = problem.explicit_rk_solver(state, tableau).map_err(fail)?;
-                stop_at(solver, &stops, self.t0, "Runge–Kutta 3/8 rule 4(3) FSAL, adaptive (diffsol)")
+                stop_at(
+                    solver,
+                    &stops,
+                    self.t0,
+                    "Runge–Kutta 3/8 rule 4(3) FSAL, adaptive (diffsol)",
+                )
             }
             NonlinearMethod::ExplicitFifthOrder => {
                 let solver = problem.tsit45().map_err(fail)?;
-                stop_at(solver, &stops, self.t0, "Tsitouras 5(4), adaptive (diffsol)")
+                stop_at(
+                    solver,
+                    &stops,
+                    self.t0,
+                    "Tsitouras 5(4), adaptive (diffsol)",
+                )
             }
             NonlinearMethod::Implicit => {
                 let solver = problem.bdf::<NalgebraLU<f64>>().map_err(fail)?;

@@ -41,7 +41,9 @@ pub struct VaryingRequest {
 #[non_exhaustive]
 pub enum VaryingError {
     /// The file has no timeline.
-    #[error("the vehicle file has no [timeline]: simulate --from/--to needs one (docs/timeline.md)")]
+    #[error(
+        "the vehicle file has no [timeline]: simulate --from/--to needs one (docs/timeline.md)"
+    )]
     NoTimeline,
     /// The span is empty or reversed.
     #[error("--from {from} s must be before --to {to} s")]
@@ -57,7 +59,7 @@ pub enum VaryingError {
     /// The span contains an event or a step of the flight table.
     #[error(
         "the span {from} to {to} s crosses the {event} at {time} s, where the model changes at once \
-         (its states, or a step in its parameters): simulate up to {time} s and from {time} s on separately"
+         (its states, or a step in its parameters): end the run before {time} s, or start it at {time} s"
     )]
     AcrossEvent {
         /// Start, s.
@@ -160,7 +162,7 @@ fn first_jump(vehicle: &Vehicle, timeline: &Timeline, from: f64, to: f64) -> Opt
 fn check_span(vehicle: &Vehicle, request: &VaryingRequest) -> Result<(), VaryingError> {
     let timeline = vehicle.timeline.as_ref().ok_or(VaryingError::NoTimeline)?;
     let (from, to) = (request.from, request.to);
-    if !(from < to) {
+    if from.partial_cmp(&to) != Some(std::cmp::Ordering::Less) {
         return Err(VaryingError::EmptySpan { from, to });
     }
     for t in [from, to] {
