@@ -33,7 +33,7 @@ pub(crate) struct TimelineArgs {
     #[arg(long, value_delimiter = ',')]
     times: Option<Vec<f64>>,
     /// Output directory: report.html, report.md, modes.csv, slices.csv, slosh.csv, poles.csv,
-    /// timeline.json, figures/.
+    /// shapes.csv, timeline.json, figures/.
     #[arg(long)]
     out: PathBuf,
     /// Replace the contents of an existing non-empty --out directory.

@@ -2,6 +2,7 @@
 //! coupled poles and margins (in parallel), the modes tracked from slice to slice, and the products
 //! (CSV, JSON, figures, report). docs/timeline.md.
 
+pub mod shapes;
 pub mod tracking;
 pub mod varying;
 
@@ -845,6 +846,10 @@ pub fn timeline_files(vehicle: &Vehicle, run: &TimelineRun) -> Vec<(String, Vec<
         ("slices.csv".to_string(), slices_csv(run).into_bytes()),
         ("slosh.csv".to_string(), slosh_csv(run).into_bytes()),
         ("poles.csv".to_string(), poles_csv(run).into_bytes()),
+        (
+            "shapes.csv".to_string(),
+            shapes::shapes_csv(run).into_bytes(),
+        ),
     ];
     files.extend(figure_files(&report));
     files

@@ -435,4 +435,39 @@ fn booster_tracks_end_at_separation_and_the_core_modes_start_their_own() {
     let json = timeline_json(&v, &run);
     assert_eq!(json["track_ends"].as_array().unwrap().len(), ends.len());
     assert_eq!(json["track_ends"][0]["ended_at_s"], 172.0);
+    // shapes.csv: the sign-aligned shapes. From 160 to 171.9 s every track's shape continues the last
+    // one's sign (their product over every body's nodes, matched to the nearest station, is positive).
+    let shapes = clusterflex::timeline::shapes::shapes_csv(&run);
+    let rows: Vec<Vec<&str>> = shapes
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows[0].len(), 6);
+    let shape = |time: &str, track: usize| -> Vec<(&str, f64, f64)> {
+        rows.iter()
+            .filter(|r| r[0] == time && r[1] == track.to_string())
+            .map(|r| (r[2], r[3].parse().unwrap(), r[4].parse().unwrap()))
+            .collect()
+    };
+    for track in 1..=8 {
+        let (a, b) = (shape("160", track), shape("171.9", track));
+        assert!(a.len() > 30 && b.len() > 30);
+        let product: f64 = a
+            .iter()
+            .map(|&(body, x, w)| {
+                let nearest = b
+                    .iter()
+                    .filter(|p| p.0 == body)
+                    .min_by(|p, q| (p.1 - x).abs().total_cmp(&(q.1 - x).abs()))
+                    .unwrap();
+                w * nearest.2
+            })
+            .sum();
+        let norm: f64 = a.iter().map(|p| p.2 * p.2).sum();
+        assert!(
+            product > 0.5 * norm,
+            "track {track}: {product} against {norm}"
+        );
+    }
 }

@@ -560,18 +560,7 @@ fn nonlinear_run(
 ) -> Result<NonlinearRun, DynamicsError> {
     let t_out = sample_times(scenario)?;
     let ic = initial(cm, scenario)?;
-    for (quantity, value) in [
-        ("relative_tolerance", settings.relative_tolerance),
-        ("absolute_tolerance", settings.absolute_tolerance),
-    ] {
-        if !(value.is_finite() && value > 0.0 && value < 1.0) {
-            return Err(DynamicsError::OptionOutOfRange {
-                quantity,
-                value,
-                allowed: "(0, 1)".into(),
-            });
-        }
-    }
+    check_tolerances(settings)?;
     let y0 = initial_state(cm, &ic);
     let n_y = y0.len();
     let inputs = ScenarioInputs::of(scenario);
@@ -634,6 +623,23 @@ fn nonlinear_run(
             n_steps,
         },
     })
+}
+
+/// The settings' tolerances, each in (0, 1).
+pub(crate) fn check_tolerances(settings: &NonlinearSettings) -> Result<(), DynamicsError> {
+    for (quantity, value) in [
+        ("relative_tolerance", settings.relative_tolerance),
+        ("absolute_tolerance", settings.absolute_tolerance),
+    ] {
+        if !(value.is_finite() && value > 0.0 && value < 1.0) {
+            return Err(DynamicsError::OptionOutOfRange {
+                quantity,
+                value,
+                allowed: "(0, 1)".into(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Samples of one input segment and its end state.

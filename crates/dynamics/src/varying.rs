@@ -13,8 +13,8 @@ use crate::linear::{linear_system, CommandRate, Layout};
 use crate::model::CoupledModel;
 use crate::nonlinear::Inputs;
 use crate::response::{
-    linear_initial_state, rk38_fsal, sample_times, Channel, NonlinearMethod, NonlinearSettings,
-    ScenarioInputs, SolverStats, TimeResponse,
+    check_tolerances, linear_initial_state, rk38_fsal, sample_times, Channel, NonlinearMethod,
+    NonlinearSettings, ScenarioInputs, SolverStats, TimeResponse,
 };
 use crate::signals::OutputKind;
 use clusterflex_lti::StateSpace;
@@ -358,22 +358,6 @@ fn aligned_models(
     }
     let kinds = reference.map(|r| r.1).unwrap_or_default();
     Ok((models, kinds))
-}
-
-fn check_tolerances(settings: &NonlinearSettings) -> Result<(), DynamicsError> {
-    for (quantity, value) in [
-        ("relative_tolerance", settings.relative_tolerance),
-        ("absolute_tolerance", settings.absolute_tolerance),
-    ] {
-        if !(value.is_finite() && value > 0.0 && value < 1.0) {
-            return Err(DynamicsError::OptionOutOfRange {
-                quantity,
-                value,
-                allowed: "(0, 1)".into(),
-            });
-        }
-    }
-    Ok(())
 }
 
 /// Absolute tolerance of each linear state: `absolute_tolerance` in its SI unit, a modal coordinate
