@@ -166,7 +166,7 @@ fn out_of_range(quantity: &'static str, value: f64, allowed: &str) -> DynamicsEr
 }
 
 /// Sample times of a scenario, after checking duration and step.
-fn sample_times(scenario: &Scenario) -> Result<Vec<f64>, DynamicsError> {
+pub(crate) fn sample_times(scenario: &Scenario) -> Result<Vec<f64>, DynamicsError> {
     let (duration, step) = (scenario.duration, scenario.output_step);
     if !(duration.is_finite() && duration > 0.0) {
         return Err(out_of_range("duration", duration, "(0, ∞) s"));
@@ -256,7 +256,7 @@ fn initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Initial, DynamicsEr
 }
 
 /// Scenario inputs as functions of time.
-struct ScenarioInputs<'a> {
+pub(crate) struct ScenarioInputs<'a> {
     gust: Option<&'a Gust>,
     pulse: Option<GimbalPulse>,
 }
@@ -274,7 +274,7 @@ impl Inputs for ScenarioInputs<'_> {
 }
 
 impl ScenarioInputs<'_> {
-    fn of(scenario: &Scenario) -> ScenarioInputs<'_> {
+    pub(crate) fn of(scenario: &Scenario) -> ScenarioInputs<'_> {
         ScenarioInputs {
             gust: scenario.gust.as_ref(),
             pulse: scenario.gimbal_pulse,
@@ -442,6 +442,18 @@ fn linear_run(
     sys: &clusterflex_lti::StateSpace,
 ) -> Result<(Vec<f64>, Vec<Vec<f64>>), DynamicsError> {
     let t = sample_times(scenario)?;
+    let x0 = linear_initial_state(cm, scenario)?;
+    let inputs = ScenarioInputs::of(scenario);
+    let outputs = linear_outputs(sys, scenario, &inputs, &t, x0)?;
+    Ok((t, outputs))
+}
+
+/// The scenario's initial state in the linear model's states (pitch, modal and slosh conditions),
+/// checked against the model.
+pub(crate) fn linear_initial_state(
+    cm: &CoupledModel,
+    scenario: &Scenario,
+) -> Result<Vec<f64>, DynamicsError> {
     let ic = initial(cm, scenario)?;
     let lay = Layout::of(cm);
     let n_q = lay.n_q();
@@ -456,9 +468,7 @@ fn linear_run(
         x0[lay.slosh(k)] = x;
         x0[n_q + lay.slosh(k)] = v;
     }
-    let inputs = ScenarioInputs::of(scenario);
-    let outputs = linear_outputs(sys, scenario, &inputs, &t, x0)?;
-    Ok((t, outputs))
+    Ok(x0)
 }
 
 fn linear_response(
@@ -590,18 +600,7 @@ fn nonlinear_run(
 ) -> Result<NonlinearRun, DynamicsError> {
     let t_out = sample_times(scenario)?;
     let ic = initial(cm, scenario)?;
-    for (quantity, value) in [
-        ("relative_tolerance", settings.relative_tolerance),
-        ("absolute_tolerance", settings.absolute_tolerance),
-    ] {
-        if !(value.is_finite() && value > 0.0 && value < 1.0) {
-            return Err(DynamicsError::OptionOutOfRange {
-                quantity,
-                value,
-                allowed: "(0, 1)".into(),
-            });
-        }
-    }
+    check_tolerances(settings)?;
     let y0 = initial_state(cm, &ic);
     let n_y = y0.len();
     let inputs = ScenarioInputs::of(scenario);
@@ -663,6 +662,23 @@ fn nonlinear_run(
             n_steps,
         },
     })
+}
+
+/// The settings' tolerances, each in (0, 1).
+pub(crate) fn check_tolerances(settings: &NonlinearSettings) -> Result<(), DynamicsError> {
+    for (quantity, value) in [
+        ("relative_tolerance", settings.relative_tolerance),
+        ("absolute_tolerance", settings.absolute_tolerance),
+    ] {
+        if !(value.is_finite() && value > 0.0 && value < 1.0) {
+            return Err(DynamicsError::OptionOutOfRange {
+                quantity,
+                value,
+                allowed: "(0, 1)".into(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Samples of one input segment and its end state.
