@@ -417,18 +417,31 @@ fn fit_damped_sine(dt: f64, y: &[f64], start_hz: f64) -> Option<SineFit> {
     })
 }
 
-/// Levenberg–Marquardt iterations from `start` on the samples `y` at `u_k = −1 + k du`; returns the
-/// parameters, their cost and the start's cost (sums of squared residuals).
+/// Levenberg–Marquardt iterations from `start` on the samples `y` at `u_k = −1 + k du`, with the
+/// exact Hessian of the cost (the Gauss–Newton `JᵀJ` less the residual-weighted second derivatives
+/// of the model): one damped sine fitted to a signal of several modes leaves large residuals, on
+/// which Gauss–Newton converges only linearly along a flat valley, while Newton's step converges
+/// quadratically near the minimum. Returns the parameters, their cost and the start's cost (sums
+/// of squared residuals).
 fn levenberg_marquardt(y: &[f64], du: f64, start: Params) -> (Params, f64, f64) {
     let mut params = start;
     let mut current = evaluate_fit(y, du, &params);
     let start_cost = current.cost;
     let mut lambda = 1e-3;
-    for _ in 0..100 {
-        let mut damped = current.normal;
-        for (i, row) in damped.iter_mut().enumerate() {
-            row[i] += lambda * current.normal[i][i].max(f64::MIN_POSITIVE);
-        }
+    for _ in 0..MAX_FIT_ITERATIONS {
+        let damping = |mut matrix: [Params; 6]| {
+            for (i, row) in matrix.iter_mut().enumerate() {
+                row[i] += lambda * current.normal[i][i].max(f64::MIN_POSITIVE);
+            }
+            matrix
+        };
+        // Newton where its damped Hessian is positive definite (a descent step), else Gauss–Newton.
+        let newton = damping(current.hessian);
+        let damped = if is_positive_definite(newton) {
+            newton
+        } else {
+            damping(current.normal)
+        };
         let Some(step) = solve(damped, current.gradient) else {
             lambda *= 10.0;
             continue;
@@ -436,8 +449,8 @@ fn levenberg_marquardt(y: &[f64], du: f64, start: Params) -> (Params, f64, f64) 
         let trial: Params = std::array::from_fn(|i| params[i] + step[i]);
         let evaluation = evaluate_fit(y, du, &trial);
         if evaluation.cost.is_finite() && evaluation.cost <= current.cost && trial[4].abs() < 50.0 {
-            let converged = (step[5].abs() <= 1e-13 * trial[5].abs())
-                || current.cost - evaluation.cost <= 1e-30;
+            let converged =
+                step_converged(&step, &trial) || current.cost - evaluation.cost <= 1e-30;
             params = trial;
             current = evaluation;
             lambda = (lambda / 3.0).max(1e-12);
@@ -446,7 +459,9 @@ fn levenberg_marquardt(y: &[f64], du: f64, start: Params) -> (Params, f64, f64) 
             }
         } else {
             lambda *= 4.0;
-            if lambda > 1e12 {
+            let at_rounding =
+                (evaluation.cost - current.cost).abs() <= COST_ROUNDING * current.cost;
+            if lambda > 1e12 || at_rounding {
                 break;
             }
         }
@@ -454,12 +469,32 @@ fn levenberg_marquardt(y: &[f64], du: f64, start: Params) -> (Params, f64, f64) 
     (params, current.cost, start_cost)
 }
 
-/// The fit's cost and normal equations at one parameter set.
+/// Most Levenberg–Marquardt iterations (accepted or rejected steps) of one fit.
+const MAX_FIT_ITERATIONS: usize = 100;
+
+/// Relative size of the last accepted step in the decay rate and frequency (to the frequency)
+/// below which the fit has converged: Newton's error after a step is of the order of the step
+/// squared, so the frequency then sits within ~1e-20 of the minimum, far below rounding.
+const FIT_STEP_TOLERANCE: f64 = 1e-10;
+
+/// Relative change of the cost below which a rejected step is rounding: the sums of a fit of up to
+/// [`MAX_FIT_SAMPLES`] samples carry a relative rounding of ~1e-13, so the fit is at its minimum.
+const COST_ROUNDING: f64 = 1e-12;
+
+/// Whether the step to `trial` in `s` and `w` is below [`FIT_STEP_TOLERANCE`] of `|w|`.
+fn step_converged(step: &Params, trial: &Params) -> bool {
+    let scale = FIT_STEP_TOLERANCE * trial[5].abs();
+    step[4].abs() <= scale && step[5].abs() <= scale
+}
+
+/// The fit's cost, normal equations and Hessian at one parameter set.
 struct FitEvaluation {
     /// Sum of squared residuals `Σ (y − model)²`.
     cost: f64,
     /// `JᵀJ` (6 × 6).
     normal: [Params; 6],
+    /// Half the Hessian of the cost: `JᵀJ − Σ r ∂²model` (6 × 6).
+    hessian: [Params; 6],
     /// `Jᵀr` of the residual `r = y − model`.
     gradient: Params,
 }
@@ -471,15 +506,20 @@ const LANES: usize = 4;
 /// One value per lane.
 type Lanes = [f64; LANES];
 
-/// Partial sums per lane: the cost, `Jᵀr` (6) and the upper triangle of `JᵀJ` (21).
-type LaneSums = [Lanes; 28];
+/// Partial sums per lane: the cost, `Jᵀr` (6), the upper triangle of `JᵀJ` (21) and the four
+/// residual-weighted sums the model's second derivatives need, `Σ r u^k z` for `k = 1, 2` and
+/// `z = exp(−s u) cos wu, exp(−s u) sin wu`.
+type LaneSums = [Lanes; N_SUMS];
 
-/// Cost, `JᵀJ` and `Jᵀr` of the model `c + d u + exp(−s u) (a cos wu + b sin wu)` at `p`, in one
-/// pass over the samples `y` at `u_k = −1 + k du`.
+/// Entries of [`LaneSums`].
+const N_SUMS: usize = 32;
+
+/// Cost, `JᵀJ`, Hessian and `Jᵀr` of the model `c + d u + exp(−s u) (a cos wu + b sin wu)` at
+/// `p`, in one pass over the samples `y` at `u_k = −1 + k du`.
 fn evaluate_fit(y: &[f64], du: f64, p: &Params) -> FitEvaluation {
     let lambda = Complex64::new(-p[4], p[5]);
     let factor = (lambda * (LANES as f64 * du)).exp();
-    let mut sums: LaneSums = [[0.0; LANES]; 28];
+    let mut sums: LaneSums = [[0.0; LANES]; N_SUMS];
     let (mut z_re, mut z_im) = ([0.0; LANES], [0.0; LANES]);
     let blocks = y.chunks_exact(LANES);
     let tail = blocks.remainder();
@@ -501,7 +541,7 @@ fn evaluate_fit(y: &[f64], du: f64, p: &Params) -> FitEvaluation {
     for (k, &yi) in tail.iter().enumerate() {
         let ui = -1.0 + (y.len() - tail.len() + k) as f64 * du;
         let z = (lambda * ui).exp();
-        let mut one: LaneSums = [[0.0; LANES]; 28];
+        let mut one: LaneSums = [[0.0; LANES]; N_SUMS];
         accumulate(
             &mut one,
             p,
@@ -514,14 +554,45 @@ fn evaluate_fit(y: &[f64], du: f64, p: &Params) -> FitEvaluation {
             total[0] += part[0];
         }
     }
-    let total: [f64; 28] = std::array::from_fn(|k| sums[k].iter().sum());
+    let total: [f64; N_SUMS] = std::array::from_fn(|k| sums[k].iter().sum());
     // Row `i` of the upper triangle starts after the 6 + 5 + … entries of the rows above it.
     let upper = |i: usize, j: usize| 7 + 6 * i - i * (i.saturating_sub(1)) / 2 + (j - i);
+    let normal: [Params; 6] =
+        std::array::from_fn(|i| std::array::from_fn(|j| total[upper(i.min(j), i.max(j))]));
     FitEvaluation {
         cost: total[0],
-        normal: std::array::from_fn(|i| std::array::from_fn(|j| total[upper(i.min(j), i.max(j))])),
+        hessian: hessian(normal, p, &total[28..]),
+        normal,
         gradient: std::array::from_fn(|i| total[1 + i]),
     }
+}
+
+/// `JᵀJ − Σ r ∂²model` from `normal = JᵀJ` and the residual-weighted sums
+/// `[Σ r u zc, Σ r u zs, Σ r u² zc, Σ r u² zs]` (`zc = exp(−s u) cos wu`, `zs = exp(−s u) sin wu`).
+/// The model's second derivatives are nonzero only among `a, b, s, w`:
+/// `∂²/∂a∂s = −u zc`, `∂²/∂a∂w = −u zs`, `∂²/∂b∂s = −u zs`, `∂²/∂b∂w = u zc`,
+/// `∂²/∂s² = u² (a zc + b zs) = −∂²/∂w²`, `∂²/∂s∂w = −u² (b zc − a zs)`.
+fn hessian(normal: [Params; 6], p: &Params, weighted: &[f64]) -> [Params; 6] {
+    let (a, b) = (p[2], p[3]);
+    let [ruc, rus, ruuc, ruus] = [weighted[0], weighted[1], weighted[2], weighted[3]];
+    let oscillation = a * ruuc + b * ruus;
+    let quadrature = b * ruuc - a * ruus;
+    let mut hessian = normal;
+    for (i, j, second) in [
+        (2, 4, -ruc),
+        (2, 5, -rus),
+        (3, 4, -rus),
+        (3, 5, ruc),
+        (4, 4, oscillation),
+        (4, 5, -quadrature),
+        (5, 5, -oscillation),
+    ] {
+        hessian[i][j] -= second;
+        if i != j {
+            hessian[j][i] -= second;
+        }
+    }
+    hessian
 }
 
 /// Adds the samples `y` at `u`, with the damped oscillators `z = exp((−s + i w) u)`, to `sums`, lane by lane.
@@ -554,6 +625,13 @@ fn accumulate(sums: &mut LaneSums, p: &Params, u: &Lanes, y: &[f64], z_re: &Lane
             k += 1;
         }
     }
+    for lane in 0..LANES {
+        let ru = residual[lane] * u[lane];
+        sums[28][lane] += ru * z_re[lane];
+        sums[29][lane] += ru * z_im[lane];
+        sums[30][lane] += ru * u[lane] * z_re[lane];
+        sums[31][lane] += ru * u[lane] * z_im[lane];
+    }
 }
 
 /// Linear least squares `y ≈ Σ x_k φ_k` for `N` basis functions, given as one row `φ` per sample.
@@ -572,6 +650,27 @@ fn least_squares<const N: usize>(
         }
     }
     solve(normal, rhs)
+}
+
+/// Whether the symmetric `a` is positive definite (its Cholesky factorization exists).
+fn is_positive_definite<const N: usize>(mut a: [[f64; N]; N]) -> bool {
+    for col in 0..N {
+        for k in 0..col {
+            let factor = a[col][k];
+            for row in col..N {
+                a[row][col] -= a[row][k] * factor;
+            }
+        }
+        let pivot = a[col][col];
+        if !(pivot > 0.0) {
+            return false;
+        }
+        let root = pivot.sqrt();
+        for row in col..N {
+            a[row][col] /= root;
+        }
+    }
+    true
 }
 
 /// Gaussian elimination with partial pivoting; `None` if singular.
