@@ -5,46 +5,63 @@ fn j1_prime(x: f64) -> f64 {
     libm::j0(x) - libm::j1(x) / x
 }
 
-/// Grid step of the sign-change scan, 1. Consecutive roots of J₁′ are at least 3.4 apart (they approach π
-/// from above), so a step of 0.25 never steps over two of them.
-const SCAN_STEP: f64 = 0.25;
+/// J₁″(x) = −J₁′(x)/x − (1 − 1/x²) J₁(x) (Bessel's equation), x > 0.
+fn j1_second(x: f64, j1_prime_x: f64) -> f64 {
+    -j1_prime_x / x - (1.0 - 1.0 / (x * x)) * libm::j1(x)
+}
+
+/// McMahon's asymptotic estimate of the `s`-th root of J₁′ (Abramowitz & Stegun 9.5.13):
+/// β − 7/(8β) with β = (s − 1/4)π; within 0.15 of the root for s = 1, closer above.
+fn mcmahon_estimate(s: usize) -> f64 {
+    let beta = (s as f64 - 0.25) * std::f64::consts::PI;
+    beta - 7.0 / (8.0 * beta)
+}
+
+/// Half-width of the bracket about [`mcmahon_estimate`]: larger than the estimate's error (≤ 0.15)
+/// and smaller than half the spacing of consecutive roots (> 3.1), so it holds exactly one root.
+const BRACKET_HALF_WIDTH: f64 = 1.0;
 
 /// The first `n_roots` positive roots ξ₁ < ξ₂ < … of J₁′(ξ) = 0 (1.8412, 5.3314, 8.5363, …).
 ///
-/// Found by scanning J₁′ on a grid for sign changes and bisecting each bracket to adjacent floating-point
-/// numbers, with J₀ and J₁ from `libm` (full double precision). Cost is O(n_roots) Bessel evaluations.
+/// Each root is bracketed about McMahon's asymptotic estimate and found by Newton's iteration kept
+/// inside the bracket (a bisection step whenever Newton's would leave it), until the bracket or
+/// the step reaches the spacing of adjacent floating-point numbers, with J₀ and J₁ from `libm`
+/// (full double precision). Cost is a few Bessel evaluations per root.
 pub fn j1_prime_roots(n_roots: usize) -> Vec<f64> {
-    let mut roots = Vec::with_capacity(n_roots);
-    let mut lo = 0.5; // J₁′ > 0 on (0, ξ₁) with ξ₁ ≈ 1.84
-    let mut f_lo = j1_prime(lo);
-    while roots.len() < n_roots {
-        let hi = lo + SCAN_STEP;
-        let f_hi = j1_prime(hi);
-        if f_lo * f_hi <= 0.0 {
-            roots.push(bisect(lo, hi, f_lo));
-        }
-        lo = hi;
-        f_lo = f_hi;
-    }
-    roots
+    (1..=n_roots)
+        .map(|s| {
+            let estimate = mcmahon_estimate(s);
+            safeguarded_newton(estimate - BRACKET_HALF_WIDTH, estimate + BRACKET_HALF_WIDTH)
+        })
+        .collect()
 }
 
-/// Root of J₁′ in [lo, hi] with a sign change, `f_lo` = J₁′(lo); halves until the bracket cannot shrink.
-fn bisect(mut lo: f64, mut hi: f64, mut f_lo: f64) -> f64 {
-    loop {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            return mid;
+/// Root of J₁′ in [lo, hi] (a sign change): Newton steps from the midpoint, bisection when a step
+/// leaves the bracket, until the step is below 2 ulp of the root or the bracket cannot shrink.
+fn safeguarded_newton(mut lo: f64, mut hi: f64) -> f64 {
+    let f_lo = j1_prime(lo);
+    let mut x = 0.5 * (lo + hi);
+    for _ in 0..100 {
+        let f = j1_prime(x);
+        if f == 0.0 {
+            return x;
         }
-        let f_mid = j1_prime(mid);
-        if f_mid == 0.0 {
-            return mid;
-        }
-        if f_lo * f_mid < 0.0 {
-            hi = mid;
+        if (f < 0.0) == (f_lo < 0.0) {
+            lo = x;
         } else {
-            lo = mid;
-            f_lo = f_mid;
+            hi = x;
+        }
+        let newton = x - f / j1_second(x, f);
+        let next = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        let converged = (next - x).abs() <= 2.0 * f64::EPSILON * x.abs();
+        x = next;
+        if converged || hi - lo <= 2.0 * f64::EPSILON * x.abs() {
+            return x;
         }
     }
+    x
 }
