@@ -657,17 +657,17 @@ fn is_positive_definite<const N: usize>(mut a: [[f64; N]; N]) -> bool {
     for col in 0..N {
         for k in 0..col {
             let factor = a[col][k];
-            for row in col..N {
-                a[row][col] -= a[row][k] * factor;
+            for row in a.iter_mut().skip(col) {
+                row[col] -= row[k] * factor;
             }
         }
         let pivot = a[col][col];
-        if !(pivot > 0.0) {
+        if pivot.is_nan() || pivot <= 0.0 {
             return false;
         }
         let root = pivot.sqrt();
-        for row in col..N {
-            a[row][col] /= root;
+        for row in a.iter_mut().skip(col) {
+            row[col] /= root;
         }
     }
     true
