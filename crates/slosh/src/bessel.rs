@@ -5,11 +5,6 @@ fn j1_prime(x: f64) -> f64 {
     libm::j0(x) - libm::j1(x) / x
 }
 
-/// J₁″(x) = −J₁′(x)/x − (1 − 1/x²) J₁(x) (Bessel's equation), x > 0.
-fn j1_second(x: f64, j1_prime_x: f64) -> f64 {
-    -j1_prime_x / x - (1.0 - 1.0 / (x * x)) * libm::j1(x)
-}
-
 /// McMahon's asymptotic estimate of the `s`-th root of J₁′ (Abramowitz & Stegun 9.5.13):
 /// β − 7/(8β) with β = (s − 1/4)π; within 0.15 of the root for s = 1, closer above.
 fn mcmahon_estimate(s: usize) -> f64 {
@@ -36,13 +31,16 @@ pub fn j1_prime_roots(n_roots: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Root of J₁′ in [lo, hi] (a sign change): Newton steps from the midpoint, bisection when a step
-/// leaves the bracket, until the step is below 2 ulp of the root or the bracket cannot shrink.
+/// Root of J₁′ in [lo, hi] (a sign change): Newton steps from the midpoint, with
+/// J₁″(x) = −J₁′(x)/x − (1 − 1/x²) J₁(x) from Bessel's equation, and a bisection step whenever
+/// Newton's would leave the bracket; done when Newton's step is below 2 ulp of the root or the
+/// bracket cannot shrink.
 fn safeguarded_newton(mut lo: f64, mut hi: f64) -> f64 {
     let f_lo = j1_prime(lo);
     let mut x = 0.5 * (lo + hi);
     for _ in 0..100 {
-        let f = j1_prime(x);
+        let j1 = libm::j1(x);
+        let f = libm::j0(x) - j1 / x;
         if f == 0.0 {
             return x;
         }
@@ -51,15 +49,17 @@ fn safeguarded_newton(mut lo: f64, mut hi: f64) -> f64 {
         } else {
             hi = x;
         }
-        let newton = x - f / j1_second(x, f);
-        let next = if newton > lo && newton < hi {
+        let second = -f / x - (1.0 - 1.0 / (x * x)) * j1;
+        let newton = x - f / second;
+        if (newton - x).abs() <= 2.0 * f64::EPSILON * x.abs() {
+            return newton;
+        }
+        x = if newton > lo && newton < hi {
             newton
         } else {
             0.5 * (lo + hi)
         };
-        let converged = (next - x).abs() <= 2.0 * f64::EPSILON * x.abs();
-        x = next;
-        if converged || hi - lo <= 2.0 * f64::EPSILON * x.abs() {
+        if hi - lo <= 2.0 * f64::EPSILON * x.abs() {
             return x;
         }
     }
