@@ -48,7 +48,8 @@ pub use frequency::{
 };
 pub use interconnect::{feedback, series};
 pub use margins::{
-    margins, GainMargin, GainMarginKind, LoopMargins, PhaseMargin, CROSSING_TOLERANCE,
+    margins, margins_sampled, GainMargin, GainMarginKind, LoopMargins, PhaseMargin,
+    CROSSING_TOLERANCE,
 };
 pub use num_complex::Complex64;
 pub use nyquist::{

@@ -65,6 +65,25 @@ pub fn margins(
     omegas: &[f64],
 ) -> Result<LoopMargins, LtiError> {
     check_grid(omegas, 0.0)?;
+    let response = omegas
+        .iter()
+        .map(|&omega| open_loop(omega))
+        .collect::<Result<Vec<_>, _>>()?;
+    margins_sampled(open_loop, omegas, &response)
+}
+
+/// As [`margins`], with `L` on the grid already evaluated: `response[k] = open_loop(omegas[k])`
+/// (the caller's own samples, so that the grid is not evaluated twice).
+///
+/// # Panics
+/// When `response` and `omegas` differ in length (a caller's bug).
+pub fn margins_sampled(
+    open_loop: impl Fn(f64) -> Result<Complex64, LtiError>,
+    omegas: &[f64],
+    response: &[Complex64],
+) -> Result<LoopMargins, LtiError> {
+    check_grid(omegas, 0.0)?;
+    assert_eq!(omegas.len(), response.len(), "one response per frequency");
     let mut grid = Vec::with_capacity(omegas.len() + 1);
     if omegas[0] > 0.0 {
         match open_loop(0.0) {
@@ -73,9 +92,7 @@ pub fn margins(
             Err(error) => return Err(error),
         }
     }
-    for &omega in omegas {
-        grid.push((omega, open_loop(omega)?));
-    }
+    grid.extend(omegas.iter().copied().zip(response.iter().copied()));
     let phase_function = |omega: f64| open_loop(omega).map(sine_of_phase);
     let gain_function = |omega: f64| open_loop(omega).map(log_gain);
     let mut result = LoopMargins::default();

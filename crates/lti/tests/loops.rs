@@ -3,8 +3,8 @@
 mod common;
 
 use clusterflex_lti::{
-    adaptive_grid, feedback, margins, nyquist_closed_loop_unstable_count, poles, series, siso,
-    GainMarginKind, LoopMargins, StateSpace,
+    adaptive_grid, feedback, margins, margins_sampled, nyquist_closed_loop_unstable_count, poles,
+    series, siso, GainMarginKind, LoopMargins, StateSpace,
 };
 use common::{pd, polynomial, relative_error, rocket, Bending};
 
@@ -19,10 +19,17 @@ fn coarse_grid() -> Vec<f64> {
 /// ~1e-12 relative and margins to |d margin/dω|·1e-12·ω; 1e-9 is the bound used below.
 const CROSSING_TOLERANCE: f64 = 1e-9;
 
+/// The margins of `numerator/denominator` on the coarse grid, by [`margins`] and by
+/// [`margins_sampled`] from the caller's samples, which must be the same to the bit.
 fn loop_margins(numerator: &[f64], denominator: &[f64]) -> LoopMargins {
     let open_loop = StateSpace::from_transfer_function(numerator, denominator, "e", "y").unwrap();
     let channel = siso(&open_loop, 0, 0).unwrap();
-    margins(|omega| channel.response(omega), &coarse_grid()).unwrap()
+    let grid = coarse_grid();
+    let result = margins(|omega| channel.response(omega), &grid).unwrap();
+    let samples: Vec<_> = grid.iter().map(|&w| channel.response(w).unwrap()).collect();
+    let sampled = margins_sampled(|omega| channel.response(omega), &grid, &samples).unwrap();
+    assert_eq!(sampled, result);
+    result
 }
 
 #[test]

@@ -9,9 +9,9 @@ use crate::error::DynamicsError;
 use crate::linear::linear_model;
 use crate::model::CoupledModel;
 use clusterflex_lti::{
-    adaptive_grid, margins, nyquist_closed_loop_unstable_count, poles, resonance_peak_within, siso,
-    Complex64, GainMargin, GainMarginKind, LoopMargins, NyquistCount, PhaseMargin, Pole,
-    ResonancePeak, Siso, AXIS_TOLERANCE,
+    adaptive_grid, margins_sampled, nyquist_closed_loop_unstable_count, poles,
+    resonance_peak_within, siso, Complex64, GainMargin, GainMarginKind, LoopMargins, NyquistCount,
+    PhaseMargin, Pole, ResonancePeak, Siso, AXIS_TOLERANCE,
 };
 
 /// Pass/fail criteria of the attitude loop and the size of its frequency grid.
@@ -341,7 +341,7 @@ pub fn margins_of(
         .iter()
         .map(|&w| channel.response(w))
         .collect::<Result<Vec<_>, _>>()?;
-    let crossings = margins(|w| channel.response(w), &grid)?;
+    let crossings = margins_sampled(|w| channel.response(w), &grid, &response)?;
     let mut mode_poles: Vec<&CharacterizedPole> = open_loop_poles
         .iter()
         .filter(|p| p.pole.im > 0.0 && p.character.is_mode())
