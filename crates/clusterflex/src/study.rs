@@ -466,31 +466,40 @@ pub fn run_study(
             })
             .collect::<Result<Vec<_>, JobError>>()
     };
+    let vibration_bands = || {
+        VARIANTS
+            .par_iter()
+            .map(|v| {
+                let (variant_vehicle, options) = variant_setup(vehicle, v);
+                Ok(VibrationBand::of(&run_poles(&variant_vehicle, &options)?))
+            })
+            .collect::<Result<Vec<_>, JobError>>()
+    };
     // Every task at once: the pool takes the next of them whenever a thread is free.
-    let ((runs, modes), margins) =
-        rayon::join(|| rayon::join(simulations, modal_analyses), margin_analyses);
-    let (load_runs, margins) = (runs?, margins?);
+    let ((runs, modes), (margins, bands)) = rayon::join(
+        || rayon::join(simulations, modal_analyses),
+        || rayon::join(margin_analyses, vibration_bands),
+    );
+    let (load_runs, margins, bands) = (runs?, margins?, bands?);
     let (runs, histories): (Vec<SimulationRun>, Vec<LoadHistory>) =
         load_runs.into_iter().map(|r| (r.run, r.loads)).unzip();
-    // The core-only model is another vehicle: its loads are not the vehicle's.
-    let loads = study_loads_section(
-        vehicle,
-        VARIANTS
-            .iter()
-            .zip(histories)
-            .filter(|(v, _)| !v.core_only)
-            .map(|(v, h)| (v.label, v.key, h)),
-    );
     let [modes_rigid, modes_elastic, modes_single, modes_chord]: [ModesRun; 4] =
         modes?.try_into().expect("four modal analyses");
-    let bands = VARIANTS
-        .par_iter()
-        .map(|v| {
-            let (variant_vehicle, options) = variant_setup(vehicle, v);
-            Ok(VibrationBand::of(&run_poles(&variant_vehicle, &options)?))
-        })
-        .collect::<Result<Vec<_>, JobError>>()?;
-    let metrics = metrics_document(vehicle, &runs, &modes_rigid, &bands);
+    // The loads section beside the comparisons' metrics. The core-only model is another vehicle: its
+    // loads are not the vehicle's.
+    let (loads, metrics) = rayon::join(
+        || {
+            study_loads_section(
+                vehicle,
+                VARIANTS
+                    .iter()
+                    .zip(histories)
+                    .filter(|(v, _)| !v.core_only)
+                    .map(|(v, h)| (v.label, v.key, h)),
+            )
+        },
+        || metrics_document(vehicle, &runs, &modes_rigid, &bands),
+    );
     Ok(StudyRun {
         duration,
         modes_rigid,
