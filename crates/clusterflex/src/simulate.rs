@@ -203,7 +203,7 @@ pub fn simulation_json(vehicle: &Vehicle, run: &SimulationRun) -> Value {
         "output_step": run.scenario.output_step,
         "gravity_m_s2": run.model.flight.gravity,
         "solver": {
-            "method": stats.method.name(),
+            "method": stats.method.to_string(),
             "n_states": stats.n_states,
             "n_rhs_evaluations": stats.n_rhs_evaluations,
             "n_steps": stats.n_steps,

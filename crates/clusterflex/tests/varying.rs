@@ -135,7 +135,12 @@ fn rebuilt_every_step(vehicle: &Vehicle, request: &VaryingRequest) -> TimeRespon
                 kind: kind.clone(),
             })
             .collect(),
-        stats: Default::default(),
+        stats: clusterflex::dynamics::SolverStats {
+            method: clusterflex::dynamics::SolverMethod::MatrixExponential,
+            n_states: 0,
+            n_rhs_evaluations: 0,
+            n_steps,
+        },
     }
 }
 

@@ -45,6 +45,13 @@ pub enum SolverMethod {
     MatrixExponential,
     /// The nonlinear equations integrated by this ODE method.
     Ode(NonlinearMethod),
+    /// A linear model interpolated between timeline slices, integrated by this ODE method.
+    InterpolatedLinear {
+        /// The ODE method.
+        method: NonlinearMethod,
+        /// How many slices the model is interpolated between.
+        slices: usize,
+    },
 }
 
 impl SolverMethod {
@@ -52,23 +59,32 @@ impl SolverMethod {
     pub fn name(self) -> &'static str {
         match self {
             SolverMethod::MatrixExponential => "matrix exponential (first-order hold)",
-            SolverMethod::Ode(NonlinearMethod::ExplicitFifthOrder) => {
-                "Tsitouras 5(4), adaptive (diffsol)"
-            }
-            SolverMethod::Ode(NonlinearMethod::Explicit) => {
-                "Runge–Kutta 3/8 rule 4(3) FSAL, adaptive (diffsol)"
-            }
-            SolverMethod::Ode(NonlinearMethod::Implicit) => "BDF 1-5, adaptive (diffsol)",
-            SolverMethod::Ode(NonlinearMethod::ImplicitRungeKutta) => {
-                "ESDIRK 3(4), adaptive (diffsol)"
+            SolverMethod::Ode(method) | SolverMethod::InterpolatedLinear { method, .. } => {
+                ode_name(method)
             }
         }
     }
 }
 
+/// An ODE method in words.
+fn ode_name(method: NonlinearMethod) -> &'static str {
+    match method {
+        NonlinearMethod::ExplicitFifthOrder => "Tsitouras 5(4), adaptive (diffsol)",
+        NonlinearMethod::Explicit => "Runge–Kutta 3/8 rule 4(3) FSAL, adaptive (diffsol)",
+        NonlinearMethod::Implicit => "BDF 1-5, adaptive (diffsol)",
+        NonlinearMethod::ImplicitRungeKutta => "ESDIRK 3(4), adaptive (diffsol)",
+    }
+}
+
 impl std::fmt::Display for SolverMethod {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+        f.write_str(self.name())?;
+        match self {
+            SolverMethod::InterpolatedLinear { slices, .. } => {
+                write!(f, ", linear model interpolated between {slices} slices")
+            }
+            _ => Ok(()),
+        }
     }
 }
 

@@ -14,7 +14,7 @@ use crate::model::CoupledModel;
 use crate::nonlinear::Inputs;
 use crate::response::{
     check_tolerances, linear_initial_state, rk38_fsal, sample_times, Channel, NonlinearMethod,
-    NonlinearSettings, ScenarioInputs, SolverStats, TimeResponse,
+    NonlinearSettings, ScenarioInputs, SolverMethod, SolverStats, TimeResponse,
 };
 use crate::signals::OutputKind;
 use clusterflex_lti::StateSpace;
@@ -232,7 +232,7 @@ pub fn simulate_linear_varying(
     let inputs = ScenarioInputs::of(scenario);
     let edges: Vec<f64> = scenario
         .gimbal_pulse
-        .map(|(start, duration, _)| vec![start, start + duration])
+        .map(|pulse| vec![pulse.start, pulse.end()])
         .unwrap_or_default()
         .into_iter()
         .filter(|&e| e > 0.0 && e < tau_end)
@@ -253,12 +253,11 @@ pub fn simulate_linear_varying(
     segments.push(tau_end);
     let (mut x, mut tau_start) = (x0, 0.0);
     let mut states: Vec<(f64, Vec<f64>)> = vec![(0.0, x.clone())];
-    let (mut n_steps, mut method) = (0, "");
+    let mut n_steps = 0;
     for &stop in &segments {
         let command = inputs.command(0.5 * (tau_start + stop));
         let run = march.segment(tau_start, stop, command, &x)?;
         n_steps += run.n_steps;
-        method = run.method;
         x = run.states.last().map_or(x, |s| s.1.clone());
         states.extend(run.states);
         tau_start = stop;
@@ -300,10 +299,10 @@ pub fn simulate_linear_varying(
         t: tau_out.iter().map(|tau| t0 + tau).collect(),
         channels,
         stats: SolverStats {
-            method: format!(
-                "{method}, linear model interpolated between {} slices",
-                slices.len()
-            ),
+            method: SolverMethod::InterpolatedLinear {
+                method: settings.method,
+                slices: slices.len(),
+            },
             n_states: models.a[0].nrows(),
             n_rhs_evaluations: march.evaluations.get(),
             n_steps,
@@ -391,7 +390,6 @@ struct March<'a> {
 struct MarchRun {
     states: Vec<(f64, Vec<f64>)>,
     n_steps: usize,
-    method: &'static str,
 }
 
 impl March<'_> {
@@ -449,41 +447,26 @@ impl March<'_> {
                 let tableau = rk38_fsal();
                 let state = problem.rk_state(&tableau).map_err(fail)?;
                 let solver = problem.explicit_rk_solver(state, tableau).map_err(fail)?;
-                stop_at(
-                    solver,
-                    &stops,
-                    self.t0,
-                    "Runge–Kutta 3/8 rule 4(3) FSAL, adaptive (diffsol)",
-                )
+                stop_at(solver, &stops, self.t0)
             }
             NonlinearMethod::ExplicitFifthOrder => {
                 let solver = problem.tsit45().map_err(fail)?;
-                stop_at(
-                    solver,
-                    &stops,
-                    self.t0,
-                    "Tsitouras 5(4), adaptive (diffsol)",
-                )
+                stop_at(solver, &stops, self.t0)
             }
             NonlinearMethod::Implicit => {
                 let solver = problem.bdf::<NalgebraLU<f64>>().map_err(fail)?;
-                stop_at(solver, &stops, self.t0, "BDF 1-5, adaptive (diffsol)")
+                stop_at(solver, &stops, self.t0)
             }
             NonlinearMethod::ImplicitRungeKutta => {
                 let solver = problem.esdirk34::<NalgebraLU<f64>>().map_err(fail)?;
-                stop_at(solver, &stops, self.t0, "ESDIRK 3(4), adaptive (diffsol)")
+                stop_at(solver, &stops, self.t0)
             }
         }
     }
 }
 
 /// Steps `solver` to each of `stops` in turn (the solver lands on each), recording the state there.
-fn stop_at<'a, Eqn, S>(
-    mut solver: S,
-    stops: &[f64],
-    t0: f64,
-    method: &'static str,
-) -> Result<MarchRun, DynamicsError>
+fn stop_at<'a, Eqn, S>(mut solver: S, stops: &[f64], t0: f64) -> Result<MarchRun, DynamicsError>
 where
     Eqn: diffsol::OdeEquations<T = f64, V = diffsol::NalgebraVec<f64>> + 'a,
     S: OdeSolverMethod<'a, Eqn>,
@@ -513,9 +496,5 @@ where
         }
         states.push((stop, x));
     }
-    Ok(MarchRun {
-        states,
-        n_steps,
-        method,
-    })
+    Ok(MarchRun { states, n_steps })
 }
