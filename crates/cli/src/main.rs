@@ -15,10 +15,12 @@ use clusterflex::simulate::{scenario_of, JobError, DURATION};
 use clusterflex::structure::BeamModelKind;
 use clusterflex::study::{run_study, run_summary, study_files, Provenance};
 use clusterflex::tanks::{run_slosh, slosh_csv, slosh_json, slosh_table};
+use formulation::FormulationArgs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 mod bench;
+mod formulation;
 mod frequency;
 mod sweep;
 mod timeline;
@@ -80,6 +82,8 @@ pub(crate) struct StructureArgs {
     /// Finite elements per metre of body length (overrides the file's mesh setting).
     #[arg(long)]
     elements_per_metre: Option<f64>,
+    #[command(flatten)]
+    formulation: FormulationArgs,
     /// Flight time of the file's [timeline] to analyse, s (default: the file as written).
     #[arg(long)]
     time: Option<f64>,
@@ -341,6 +345,7 @@ impl StructureArgs {
         if matches!(self.model, ModelArg::CoreOnly) {
             *vehicle = vehicle.core_only();
         }
+        self.formulation.apply(vehicle)?;
         if let Some(e) = self.elements_per_metre {
             if !(e.is_finite() && e > 0.0 && e <= 1000.0) {
                 bail!("--elements-per-metre {e} is outside the allowed range (0, 1000] 1/m");

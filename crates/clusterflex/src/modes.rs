@@ -1,9 +1,9 @@
 //! The `modes` job: vehicle → structure → free–free modes, and its products (table, JSON, CSV, SVG).
 
-use clusterflex_model::{BoosterKinematics, ConnectionKind, Vehicle};
+use clusterflex_model::{BoosterKinematics, ConnectionKind, Formulation, Vehicle};
 use clusterflex_report::figure::{panel_figure_svg, Figure, PanelFigure, Series, Style};
 use clusterflex_structure::{
-    build_structure, free_free_modes, quadratic_form, BeamModel, BeamModelKind, BoosterMotion,
+    build_structure, quadratic_form, structure_modes, BeamModel, BeamModelKind, BoosterMotion,
     ModalBasis, ModeCharacter, StructureError, StructureOptions,
 };
 use serde_json::{json, Value};
@@ -41,7 +41,7 @@ pub fn run_modes(vehicle: &Vehicle, request: ModesRequest) -> Result<ModesRun, S
         ..StructureOptions::frozen(vehicle, request.kind)
     };
     let model = build_structure(vehicle, &options)?;
-    let basis = free_free_modes(vehicle, &model, request.n_modes)?;
+    let basis = structure_modes(vehicle, &model, request.n_modes)?;
     Ok(ModesRun {
         request,
         model,
@@ -106,16 +106,41 @@ pub fn kinematics_summary(run: &ModesRun) -> String {
     }
 }
 
+/// The structural formulation in words: "finite-element modes" or "component modes (N = 64 core, M = 32
+/// per booster)".
+pub fn formulation_summary(formulation: &Formulation) -> String {
+    match formulation {
+        Formulation::FiniteElement => "finite-element modes".to_string(),
+        Formulation::ComponentModes(c) => format!(
+            "component modes (N = {} core, M = {} per booster)",
+            c.core_modes, c.booster_modes
+        ),
+    }
+}
+
+/// `modes --json`'s `formulation`: its name, and N and M for component modes.
+fn formulation_json(formulation: &Formulation) -> Value {
+    match formulation {
+        Formulation::FiniteElement => json!({"name": formulation.name()}),
+        Formulation::ComponentModes(c) => json!({
+            "name": formulation.name(),
+            "core_modes": c.core_modes,
+            "booster_modes": c.booster_modes,
+        }),
+    }
+}
+
 /// A plain-text table: mode, Hz, character, modal mass, energy share per body.
 pub fn modes_table(vehicle: &Vehicle, run: &ModesRun) -> String {
     let r = &run.basis.rigid;
     let mut out = format!(
-        "{}: {}-beam model, connections {}, booster kinematics {}, {} DOFs\nmass {:.1} kg, CG at core station {:.4} m, pitch inertia {:.6e} kg m²\n\n",
+        "{}: {}-beam model, connections {}, booster kinematics {}, {} DOFs, {}\nmass {:.1} kg, CG at core station {:.4} m, pitch inertia {:.6e} kg m²\n\n",
         vehicle.name,
         kind_name(run.request.kind),
         connection_name(run.request.connection),
         kinematics_summary(run),
         run.model.n_dof,
+        formulation_summary(&vehicle.formulation),
         r.mass,
         r.cg_core_x,
         r.pitch_inertia
@@ -198,6 +223,7 @@ pub fn modes_json(vehicle: &Vehicle, run: &ModesRun) -> Value {
             .map(|(name, k)| (name.to_string(), json!(k)))
             .collect::<serde_json::Map<String, Value>>(),
         "n_dof": run.model.n_dof,
+        "formulation": formulation_json(&vehicle.formulation),
         "rigid_body": {"mass": r.mass, "cg_core_x": r.cg_core_x, "pitch_inertia": r.pitch_inertia},
         "modes": modes,
     })

@@ -6,7 +6,7 @@ use crate::error::DynamicsError;
 use clusterflex_liquid::{fixed_liquid, vehicle_slosh};
 use clusterflex_model::{BoosterKinematics, ConnectionKind, ControlKind, Vehicle};
 use clusterflex_structure::{
-    build_structure, eval_row, free_free_modes, frozen_liquid, BeamModel, BeamModelKind,
+    build_structure, eval_row, frozen_liquid, structure_modes, BeamModel, BeamModelKind,
     LiquidLoad, ModalBasis, StructureOptions,
 };
 
@@ -319,7 +319,7 @@ pub fn coupled_model(
         liquid,
     };
     let beam = build_structure(vehicle, &structure_options)?;
-    let basis = free_free_modes(vehicle, &beam, options.n_modes)?;
+    let basis = structure_modes(vehicle, &beam, options.n_modes)?;
     let n_modes = options.n_modes;
     let flight = &vehicle.flight;
     let zeta = if options.damping {

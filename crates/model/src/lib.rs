@@ -5,12 +5,14 @@
 //! (see `docs/vehicle-format.md`).
 #![deny(missing_docs)]
 
+mod formulation;
 pub mod mass;
 pub mod spec;
 mod timeline;
 mod validate;
 mod vehicle;
 
+pub use formulation::{ComponentModeCounts, Formulation};
 pub use mass::{liquid_section_inertia, mass_properties, MassProperties};
 pub use spec::VehicleSpec;
 pub use timeline::{

@@ -7,7 +7,9 @@
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
+mod formulation;
 mod timeline;
+pub use formulation::*;
 pub use timeline::*;
 
 /// The whole input file.
@@ -59,6 +61,9 @@ pub struct VehicleSpec {
     /// The whole flight as time slices (docs/timeline.md).
     #[serde(default)]
     pub timeline: Option<TimelineSpec>,
+    /// The structural formulation (finite-element or the paper's component modes).
+    #[serde(default)]
+    pub model: Option<ModelSpec>,
 }
 
 /// One body: the core or a booster.

@@ -5,6 +5,7 @@ use crate::spec::*;
 use crate::vehicle::*;
 use std::collections::BTreeSet;
 
+mod formulation;
 mod timeline;
 
 /// One problem found in the input, with the path of the field.
@@ -254,6 +255,7 @@ pub fn validate(spec: &VehicleSpec, file: &str) -> Result<Vehicle, ModelError> {
         (Some(t), Some(b)) => timeline::check_timeline(&mut ck, t, b),
         _ => None,
     };
+    let formulation = formulation::check_formulation(&mut ck, spec.model.as_ref());
     if !ck.problems.is_empty() {
         return Err(ModelError {
             file: file.to_string(),
@@ -271,6 +273,7 @@ pub fn validate(spec: &VehicleSpec, file: &str) -> Result<Vehicle, ModelError> {
         control,
         actuator,
         timeline,
+        formulation,
     })
 }
 

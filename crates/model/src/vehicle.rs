@@ -27,6 +27,8 @@ pub struct Vehicle {
     pub actuator: ActuatorSettings,
     /// The flight as time slices, if the file has a `[timeline]` ([`crate::vehicle_at`]).
     pub timeline: Option<crate::Timeline>,
+    /// The structural formulation of `[model]` (finite-element when absent).
+    pub formulation: crate::Formulation,
 }
 
 impl Vehicle {

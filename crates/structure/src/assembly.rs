@@ -289,10 +289,21 @@ pub enum StructureError {
     },
     /// The component-mode formulation needs the paper's kinematics.
     #[error(
-        "the component-mode formulation needs the multi-beam model with chord kinematics on every booster \
-         and rigid connections (--model multi --kinematics chord --connection rigid)"
+        "the component-mode formulation needs chord kinematics on every booster (bodies[].kinematics = \
+         \"chord\" or --kinematics chord): its booster modes have zero displacement and slope at B and H"
     )]
     ComponentModesNeedChord,
+    /// The component-mode basis is smaller than the modes asked for.
+    #[error(
+        "{requested} elastic modes asked for, but the component-mode basis has only {available}: raise \
+         model.core_modes or model.booster_modes (--core-modes, --booster-modes), or ask for fewer modes"
+    )]
+    TooFewComponentModes {
+        /// Requested.
+        requested: usize,
+        /// Available (the basis size less the two rigid-body modes).
+        available: usize,
+    },
     /// The eigensolver failed.
     #[error("numerical failure of the eigensolver (shift-invert Lanczos on K + sM): {cause}")]
     Eigen {
@@ -429,7 +440,7 @@ fn merged(points: impl Iterator<Item = (f64, bool)>, tol: f64) -> Vec<f64> {
     kept.into_iter().map(|(x, _)| x).collect()
 }
 
-fn node_index(nodes: &[f64], x: f64) -> usize {
+pub(crate) fn node_index(nodes: &[f64], x: f64) -> usize {
     let (idx, _) = nodes
         .iter()
         .enumerate()

@@ -21,6 +21,8 @@ pub use assembly::{
     LiquidPoint, StructureError, StructureOptions, Triplets,
 };
 pub use character::{BoosterMotion, ModeCharacter};
-pub use component::{component_mode_system, ComponentModeSystem};
+pub use component::{
+    component_mode_basis, component_mode_system, structure_modes, ComponentModeSystem,
+};
 pub use kernels::dot;
 pub use modes::{dense, free_free_modes, rigid_body, ElasticMode, ModalBasis, RigidBody};

@@ -163,6 +163,17 @@ pub fn free_free_modes(
             found: 2 + n_extra_zero,
         });
     }
+    basis_from_pairs(vehicle, model, rigid, pairs)
+}
+
+/// The modal basis from eigenpairs (λ, φ) of `model`'s elastic modes, increasing: each φ freed of its
+/// rigid-body parts, M-normalized, sign-fixed and characterized.
+pub(crate) fn basis_from_pairs(
+    vehicle: &Vehicle,
+    model: &BeamModel,
+    rigid: RigidBody,
+    pairs: Vec<(f64, Vec<f64>)>,
+) -> Result<ModalBasis, StructureError> {
     let rigid_images: Vec<(&[f64], Vec<f64>)> = [&rigid.translation, &rigid.rotation]
         .into_iter()
         .map(|r| (r.as_slice(), mat_vec(&model.mass, r)))
