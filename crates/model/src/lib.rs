@@ -5,6 +5,7 @@
 //! (see `docs/vehicle-format.md`).
 #![deny(missing_docs)]
 
+pub mod component_modes;
 mod formulation;
 pub mod mass;
 pub mod spec;
@@ -12,6 +13,10 @@ mod timeline;
 mod validate;
 mod vehicle;
 
+pub use component_modes::{
+    component_modes_json, parse_component_modes, BoosterComponentModes, ComponentModeTable,
+    ComponentModes,
+};
 pub use formulation::{ComponentModeCounts, Formulation};
 pub use mass::{liquid_section_inertia, mass_properties, MassProperties};
 pub use spec::VehicleSpec;

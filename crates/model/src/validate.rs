@@ -5,6 +5,7 @@ use crate::spec::*;
 use crate::vehicle::*;
 use std::collections::BTreeSet;
 
+pub(crate) mod component_modes;
 mod formulation;
 mod timeline;
 

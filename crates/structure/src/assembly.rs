@@ -293,6 +293,14 @@ pub enum StructureError {
          \"chord\" or --kinematics chord): its booster modes have zero displacement and slope at B and H"
     )]
     ComponentModesNeedChord,
+    /// Component-mode data that does not fit the vehicle.
+    #[error("component modes, {field}: {cause}")]
+    ComponentModesMismatch {
+        /// Field path in the component-modes data.
+        field: String,
+        /// What does not fit.
+        cause: String,
+    },
     /// The component-mode basis is smaller than the modes asked for.
     #[error(
         "{requested} elastic modes asked for, but the component-mode basis has only {available}: raise \

@@ -49,13 +49,13 @@ struct ComponentBasis {
 
 /// A chord booster's B and H: their nodes (forward first) and the core DOF rows of the core's lateral
 /// displacement under them (the core nodes the connections are tied to).
-struct ChordEnds {
-    node_b: usize,
-    node_h: usize,
-    core_b: usize,
-    core_h: usize,
-    elastic_b: bool,
-    elastic_h: bool,
+pub(crate) struct ChordEnds {
+    pub(crate) node_b: usize,
+    pub(crate) node_h: usize,
+    pub(crate) core_b: usize,
+    pub(crate) core_h: usize,
+    pub(crate) elastic_b: bool,
+    pub(crate) elastic_h: bool,
 }
 
 /// Paper eqs. (2)–(3), (20), (28)–(29): the component-mode system of `model` (multi-beam, every booster
@@ -191,13 +191,7 @@ fn component_basis(
                 n_connection += 1;
             }
         }
-        let w_at = |node: usize| match mesh.dofs[node][0][..] {
-            [(d, _)] => Some(d),
-            _ => None,
-        };
-        let (w_b, w_h) = (w_at(end.node_b), w_at(end.node_h));
-        let dofs = own_dofs(model, b, |d| is_core[d] || Some(d) == w_b || Some(d) == w_h);
-        let (values, modes) = generalized_eigen(&model.stiffness, &model.body_mass[b], &dofs)?;
+        let (dofs, values, modes) = booster_modes(model, b, end, &is_core)?;
         for k in 0..n_booster.min(dofs.len()) {
             let mut v = vec![0.0; n];
             for (i, &d) in dofs.iter().enumerate() {
@@ -216,8 +210,28 @@ fn component_basis(
     })
 }
 
+/// Paper eq. (20): booster `b`'s modes clamped at B and H relative to the chord: its own DOFs (`dofs`,
+/// increasing) with the core's (`is_core`) and its displacements at B and H held at zero (the slopes
+/// there are chord slopes, so zero too); eigenvalues increasing, M_b-orthonormal vectors over `dofs`.
+pub(crate) fn booster_modes(
+    model: &BeamModel,
+    b: usize,
+    end: &ChordEnds,
+    is_core: &[bool],
+) -> Result<(Vec<usize>, Vec<f64>, Mat<f64>), StructureError> {
+    let mesh = &model.bodies[b];
+    let w_at = |node: usize| match mesh.dofs[node][0][..] {
+        [(d, _)] => Some(d),
+        _ => None,
+    };
+    let (w_b, w_h) = (w_at(end.node_b), w_at(end.node_h));
+    let dofs = own_dofs(model, b, |d| is_core[d] || Some(d) == w_b || Some(d) == w_h);
+    let (values, modes) = generalized_eigen(&model.stiffness, &model.body_mass[b], &dofs)?;
+    Ok((dofs, values, modes))
+}
+
 /// The paper's formulation as built here needs the multi-beam model and the chord on every booster.
-fn check_paper_kinematics(model: &BeamModel) -> Result<(), StructureError> {
+pub(crate) fn check_paper_kinematics(model: &BeamModel) -> Result<(), StructureError> {
     let chord = model
         .bodies
         .iter()
@@ -232,7 +246,7 @@ fn check_paper_kinematics(model: &BeamModel) -> Result<(), StructureError> {
 
 /// B and H of a chord booster (`None` for the core): its nodes whose slope rows are chord slopes, and
 /// the core nodes its forward- and aft-most connections tie to.
-fn chord_ends(model: &BeamModel, mesh: &BodyMesh) -> Option<ChordEnds> {
+pub(crate) fn chord_ends(model: &BeamModel, mesh: &BodyMesh) -> Option<ChordEnds> {
     if mesh.body == 0 {
         return None;
     }
@@ -266,12 +280,16 @@ fn chord_ends(model: &BeamModel, mesh: &BodyMesh) -> Option<ChordEnds> {
 }
 
 /// Frequency in Hz of an eigenvalue ω² (a rounding-negative one as 0).
-fn hz(lambda: f64) -> f64 {
+pub(crate) fn hz(lambda: f64) -> f64 {
     lambda.max(0.0).sqrt() / std::f64::consts::TAU
 }
 
 /// The global DOFs of body `b`'s own rows (single-entry rows; not `excluded`), increasing.
-fn own_dofs(model: &BeamModel, b: usize, excluded: impl Fn(usize) -> bool) -> Vec<usize> {
+pub(crate) fn own_dofs(
+    model: &BeamModel,
+    b: usize,
+    excluded: impl Fn(usize) -> bool,
+) -> Vec<usize> {
     let mut dofs: Vec<usize> = model.bodies[b]
         .dofs
         .iter()
@@ -319,7 +337,14 @@ fn chord_extension(
 /// Paper eqs. (2)–(3), (28)–(29): the booster's own DOFs of `v` set to the chord through lateral
 /// displacements `wb` at B and `wh` at H (m), linear in the booster station; DOFs shared with the core
 /// (`is_core`) are left alone, and the slope rows at B and H (chord slopes) follow by themselves.
-fn set_chord(mesh: &BodyMesh, end: &ChordEnds, wb: f64, wh: f64, is_core: &[bool], v: &mut [f64]) {
+pub(crate) fn set_chord(
+    mesh: &BodyMesh,
+    end: &ChordEnds,
+    wb: f64,
+    wh: f64,
+    is_core: &[bool],
+    v: &mut [f64],
+) {
     let (sb, sh) = (mesh.nodes[end.node_b], mesh.nodes[end.node_h]);
     let slope = (wh - wb) / (sh - sb);
     for (x, [w, th]) in mesh.nodes.iter().zip(&mesh.dofs) {
@@ -363,7 +388,7 @@ const COMPONENT_SHIFT: f64 = 1.0;
 /// Eigenvalues (increasing) and M-orthonormal eigenvectors (columns, over `dofs`) of K φ = λ M φ restricted
 /// to `dofs`: Cholesky K + σM = C Cᵀ, the symmetric eigenproblem of C⁻¹ M C⁻ᵀ (eigenvalues μ = 1/(λ + σ)),
 /// φ = C⁻ᵀ y / √μ.
-fn generalized_eigen(
+pub(crate) fn generalized_eigen(
     k: &Triplets,
     m: &Triplets,
     dofs: &[usize],

@@ -10,6 +10,7 @@
 mod assembly;
 mod character;
 mod component;
+mod component_file;
 pub mod element;
 mod kernels;
 mod lanczos;
@@ -24,5 +25,6 @@ pub use character::{BoosterMotion, ModeCharacter};
 pub use component::{
     component_mode_basis, component_mode_system, structure_modes, ComponentModeSystem,
 };
+pub use component_file::{component_modes_of, system_from_component_modes};
 pub use kernels::dot;
 pub use modes::{dense, free_free_modes, rigid_body, ElasticMode, ModalBasis, RigidBody};
