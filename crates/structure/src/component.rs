@@ -210,6 +210,9 @@ fn component_basis(
     })
 }
 
+/// A component's DOFs (increasing), eigenvalues (increasing) and M-orthonormal vectors over the DOFs.
+pub(crate) type ClampedModes = (Vec<usize>, Vec<f64>, Mat<f64>);
+
 /// Paper eq. (20): booster `b`'s modes clamped at B and H relative to the chord: its own DOFs (`dofs`,
 /// increasing) with the core's (`is_core`) and its displacements at B and H held at zero (the slopes
 /// there are chord slopes, so zero too); eigenvalues increasing, M_b-orthonormal vectors over `dofs`.
@@ -218,7 +221,7 @@ pub(crate) fn booster_modes(
     b: usize,
     end: &ChordEnds,
     is_core: &[bool],
-) -> Result<(Vec<usize>, Vec<f64>, Mat<f64>), StructureError> {
+) -> Result<ClampedModes, StructureError> {
     let mesh = &model.bodies[b];
     let w_at = |node: usize| match mesh.dofs[node][0][..] {
         [(d, _)] => Some(d),

@@ -156,7 +156,7 @@ fn check_table(
             "m",
         );
     }
-    if let Some(i) = stations.windows(2).position(|w| !(w[1] > w[0])) {
+    if let Some(i) = stations.windows(2).position(|w| w[1] <= w[0]) {
         ck.fail(
             format!("{path}.stations[{}]", i + 1),
             format!(
