@@ -30,6 +30,8 @@ use clusterflex_report::schema::{
 };
 use rayon::prelude::*;
 
+mod paper;
+
 /// One model variant of the study.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Variant {
@@ -1099,6 +1101,7 @@ pub fn study_report(vehicle: &Vehicle, study: &StudyRun, provenance: &Provenance
         )), Block::Paragraph(connection_models_words(vehicle)), provenance_table(provenance)],
     };
     let mut sections = vec![intro, modes_section(vehicle, study)];
+    sections.push(paper::paper_formulation_section(vehicle, study));
     for (spec, record) in COMPARISONS.iter().zip(&study.metrics.comparisons) {
         sections.push(comparison_section(vehicle, spec, record, &study.runs));
     }

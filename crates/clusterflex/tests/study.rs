@@ -111,6 +111,44 @@ fn expected_outputs(vehicle: &Vehicle, outputs: Outputs) -> Vec<String> {
 
 /// Every comparison names every body, tank or elastic connection of the vehicle, and its figure has a panel
 /// for each; every table cell of the report is filled.
+/// The paper-formulation section: the core's and each booster's component modes apart, and the coupled
+/// system from them beside the finite-element chord model's, agreeing to the table's 3 decimals in the first
+/// four modes (the truncation error at N = 64, M = 32 is below 4e-6 relative on RV-1, docs/component-modes.md)
+/// and never below it (a Ritz basis).
+fn check_paper_formulation(vehicle: &Vehicle, study: &StudyRun) {
+    let report = study_report(vehicle, study, &provenance(vehicle));
+    let section = report
+        .sections
+        .iter()
+        .find(|s| s.heading.starts_with("The paper's formulation"))
+        .expect("a paper-formulation section");
+    let Some(Block::Table { header, rows }) = section
+        .blocks
+        .iter()
+        .find(|b| matches!(b, Block::Table { .. }))
+    else {
+        panic!("{}: no table", section.heading);
+    };
+    assert_eq!(
+        header.len(),
+        2 + (vehicle.bodies.len() - 1) + 2,
+        "{header:?}"
+    );
+    let hz = |cell: &str| cell.parse::<f64>().unwrap_or_else(|_| panic!("{cell}"));
+    for row in rows.iter().take(4) {
+        let (component, global) = (hz(&row[row.len() - 2]), hz(&row[row.len() - 1]));
+        assert!(hz(&row[1]) > 0.0 && hz(&row[2]) > 0.0, "{row:?}");
+        assert!(
+            component >= global && component - global <= 1.5e-3,
+            "{row:?}"
+        );
+    }
+    assert!(section
+        .blocks
+        .iter()
+        .any(|b| matches!(b, Block::Figure { name, .. } if name == "fig4_component_modes")));
+}
+
 fn check_names_and_tables(vehicle: &Vehicle, study: &StudyRun) {
     let report = study_report(vehicle, study, &provenance(vehicle));
     for (spec, c) in COMPARISONS.iter().zip(&study.metrics.comparisons) {
@@ -249,6 +287,7 @@ fn check_study(text: &str, file: &str) -> StudyRun {
         "Table 1 has at least four modes"
     );
     check_names_and_tables(&vehicle, &study);
+    check_paper_formulation(&vehicle, &study);
     check_duration_and_findings(&study);
 
     let json = serde_json::to_value(&study.metrics).unwrap();
@@ -284,9 +323,12 @@ fn check_study(text: &str, file: &str) -> StudyRun {
             .clone(),
     )
     .unwrap();
-    // One inline SVG per comparison, the two mode-shape figures, Bode and Nichols charts of two loops,
-    // and the loads section's core moment envelopes.
-    assert_eq!(html.matches("<svg").count(), COMPARISONS.len() + 2 + 4 + 1);
+    // One inline SVG per comparison, the two mode-shape figures, the component modes (the paper's
+    // formulation), Bode and Nichols charts of two loops, and the loads section's core moment envelopes.
+    assert_eq!(
+        html.matches("<svg").count(),
+        COMPARISONS.len() + 2 + 1 + 4 + 1
+    );
     assert!(names.contains(&"figures/loads_core_moment.svg"));
     assert_eq!(study.margins.len(), 2);
     for name in [
