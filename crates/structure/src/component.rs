@@ -148,8 +148,9 @@ fn reduced_modes(
     generalized_eigen(&reduced_k, &reduced_m, &all)
 }
 
-/// The paper's coordinates as Ritz vectors: N core free–free modes with chord followers, per booster
-/// the elastic connections' deflections at B and H, and M booster modes clamped at B and H.
+/// Paper eqs. (2)–(3), (20), (28)–(29): the paper's coordinates as Ritz vectors: N core free–free
+/// modes with chord followers, per booster the elastic connections' deflections at B and H, and M booster
+/// modes clamped at B and H.
 fn component_basis(
     model: &BeamModel,
     n_core: usize,

@@ -92,8 +92,8 @@ fn table(model: &BeamModel, b: usize, values: &[f64], vectors: &[Vec<f64>]) -> C
     }
 }
 
-/// One booster's place in the coupled system: its coordinates' first index, its chord ends' booster
-/// stations (s_B < s_H, m) and core stations' indices in the core table.
+/// One booster's place in the coupled system: its component modes, the index of its first coordinate,
+/// and whether its connections at B and H are elastic (each then has a deflection coordinate).
 struct BoosterPlace<'a> {
     modes: &'a BoosterComponentModes,
     first: usize,

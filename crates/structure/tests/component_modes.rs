@@ -49,7 +49,12 @@ fn check_convergence(connection: ConnectionKind) -> Vec<f64> {
                 k + 1
             );
         }
-        assert!(error <= previous, "N {n} M {m}: {error} after {previous}");
+        // Never worse, to the eigensolvers' rounding (1e-12): where M = 32 limits the error, raising N
+        // leaves it on a plateau (elastic: 4.778692e-9 at N = 96 and N = 112, equal to 1e-15).
+        assert!(
+            error <= previous + 1e-12,
+            "N {n} M {m}: {error} after {previous}"
+        );
         previous = error;
         errors.push(error);
     }
