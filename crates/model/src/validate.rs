@@ -5,6 +5,8 @@ use crate::spec::*;
 use crate::vehicle::*;
 use std::collections::BTreeSet;
 
+pub(crate) mod component_modes;
+mod formulation;
 mod range;
 mod timeline;
 
@@ -281,6 +283,7 @@ pub fn validate(spec: &VehicleSpec, file: &str) -> Result<Vehicle, ModelError> {
         (Some(t), Some(b)) => timeline::check_timeline(&mut ck, t, b),
         _ => None,
     };
+    let formulation = formulation::check_formulation(&mut ck, spec.model.as_ref());
     if !ck.problems.is_empty() {
         return Err(ModelError {
             file: file.to_string(),
@@ -298,6 +301,7 @@ pub fn validate(spec: &VehicleSpec, file: &str) -> Result<Vehicle, ModelError> {
         control,
         actuator,
         timeline,
+        formulation,
     })
 }
 
