@@ -31,20 +31,20 @@ pub struct Filter {
     pub numerator: Vec<f64>,
     /// Denominator coefficients as given, highest power of s first.
     pub denominator: Vec<f64>,
-    /// A, n_f × n_f row-major, 1/s.
-    pub a: Vec<f64>,
-    /// B, n_f.
-    pub b: Vec<f64>,
-    /// C, n_f.
-    pub c: Vec<f64>,
-    /// D.
-    pub d: f64,
+    /// The realization: input `pd` (the PD output, rad), output `gimbal_command` (rad); A in 1/s,
+    /// n_f × n_f.
+    pub realization: StateSpace,
 }
 
 impl Filter {
     /// Number of filter states.
     pub fn n_states(&self) -> usize {
-        self.b.len()
+        self.realization.n_states()
+    }
+
+    /// The feedthrough D.
+    pub fn feedthrough(&self) -> f64 {
+        self.realization.d[(0, 0)]
     }
 }
 
@@ -199,15 +199,10 @@ pub(crate) fn control_law(
         }
     }
     if let Some((num, den)) = &settings.filter {
-        let ss = StateSpace::from_transfer_function(num, den, "pd", "gimbal_command")?;
-        let n = ss.n_states();
         law.filter = Some(Filter {
             numerator: num.clone(),
             denominator: den.clone(),
-            a: (0..n * n).map(|k| ss.a[(k / n, k % n)]).collect(),
-            b: (0..n).map(|i| ss.b[(i, 0)]).collect(),
-            c: (0..n).map(|i| ss.c[(0, i)]).collect(),
-            d: ss.d[(0, 0)],
+            realization: StateSpace::from_transfer_function(num, den, "pd", "gimbal_command")?,
         });
     }
     Ok(law)

@@ -122,7 +122,7 @@ fn second_order(cm: &CoupledModel, lay: &Layout) -> SecondOrder {
         so.k[(ii, ii)] = cm.angular_frequency[i].powi(2);
         so.c[(ii, ii)] = 2.0 * cm.damping_ratio[i] * cm.angular_frequency[i];
         for j in 0..n {
-            so.c[(ii, lay.eta(j))] += cm.connection_damping[i * n + j];
+            so.c[(ii, lay.eta(j))] += cm.connection_damping[(i, j)];
         }
     }
     // Slosh masses: point mass in the accelerating vehicle, moving along the local tank normal.
@@ -256,18 +256,19 @@ pub(crate) fn actuator_rows(cm: &CoupledModel, lay: &Layout) -> ActuatorRows {
     let mut d_f = 1.0;
     match law.filter.as_ref().filter(|_| law.closed()) {
         Some(f) => {
-            d_f = f.d;
+            let ss = &f.realization;
+            d_f = f.feedthrough();
             for i in 0..n_f {
-                let mut row = f.b[i] * &u_pd;
+                let mut row = ss.b[(i, 0)] * &u_pd;
                 for j in 0..n_f {
-                    row[lay.filter(j)] += f.a[i * n_f + j];
+                    row[lay.filter(j)] += ss.a[(i, j)];
                 }
                 filter_x.set_row(i, &row.transpose());
-                command_x[lay.filter(i)] = f.c[i];
-                command_rate_x += f.c[i] * row;
+                command_x[lay.filter(i)] = ss.c[(0, i)];
+                command_rate_x += ss.c[(0, i)] * row;
             }
-            command_x += f.d * &u_pd;
-            command_rate_x += f.d * &u_pd_rate;
+            command_x += d_f * &u_pd;
+            command_rate_x += d_f * &u_pd_rate;
         }
         None => {
             command_x += &u_pd;
@@ -348,6 +349,10 @@ pub(crate) fn linear_system(
     let mut rhs_u = DMatrix::zeros(n_q, 2);
     rhs_u.column_mut(0).copy_from(&so.f_wind);
     rhs_u -= &so.e * act.accel_u.transpose();
+    // nalgebra's LU, not faer's: faer's partial-pivot LU changes A by round-off (1e-11 absolute on
+    // entries that are round-off themselves), and that moves RV-1's poles by up to 7e-8 relative and
+    // swaps the booster1/booster2 labels of the symmetric boosters' slosh poles, whose participations
+    // tie. The assembly here is nalgebra's too (issue 10, finding 6: left for a later change).
     let lu = m_tilde.lu();
     let singular = || DynamicsError::SingularMass { n_coordinates: n_q };
     let qdd_x = lu.solve(&rhs_x).ok_or_else(singular)?;

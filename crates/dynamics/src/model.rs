@@ -9,6 +9,7 @@ use clusterflex_structure::{
     build_structure, eval_row, free_free_modes, frozen_liquid, BeamModel, BeamModelKind,
     LiquidLoad, ModalBasis, StructureOptions,
 };
+use faer::Mat;
 
 /// Default number of elastic modes kept.
 pub const DEFAULT_N_MODES: usize = 20;
@@ -204,11 +205,11 @@ pub struct CoupledModel {
     pub angular_frequency: Vec<f64>,
     /// Modal damping ratio ζᵢ (0 with damping off).
     pub damping_ratio: Vec<f64>,
-    /// G = Φᵀ M_translation Φ, n_modes × n_modes row-major: ∫ w² dm = ηᵀ G η (the change of pitch inertia
-    /// with deformation; the point inertias J are excluded).
-    pub deformation_inertia: Vec<f64>,
-    /// Connection damping in modal form, Σ c Δφ Δφᵀ, n_modes × n_modes row-major, N s/m per (√kg)².
-    pub connection_damping: Vec<f64>,
+    /// G = Φᵀ M_translation Φ, n_modes × n_modes: ∫ w² dm = ηᵀ G η (the change of pitch inertia with
+    /// deformation; the point inertias J are excluded).
+    pub deformation_inertia: Mat<f64>,
+    /// Connection damping in modal form, Σ c Δφ Δφᵀ, n_modes × n_modes, N s/m per (√kg)².
+    pub connection_damping: Mat<f64>,
     /// Slosh masses (empty with slosh off).
     pub slosh: Vec<SloshPoint>,
     /// Engines.
@@ -468,13 +469,13 @@ pub fn coupled_model(
     })
 }
 
-/// Connection damping in modal form, Σ c Δφ Δφᵀ, `n_modes × n_modes` row-major.
-fn connection_damping(connections: &[ConnectionPoint], n_modes: usize) -> Vec<f64> {
-    let mut damping = vec![0.0; n_modes * n_modes];
+/// Connection damping in modal form, Σ c Δφ Δφᵀ, `n_modes × n_modes`.
+fn connection_damping(connections: &[ConnectionPoint], n_modes: usize) -> Mat<f64> {
+    let mut damping = Mat::zeros(n_modes, n_modes);
     for c in connections {
         for i in 0..n_modes {
             for j in 0..n_modes {
-                damping[i * n_modes + j] += c.damping * c.relative_shape[i] * c.relative_shape[j];
+                damping[(i, j)] += c.damping * c.relative_shape[i] * c.relative_shape[j];
             }
         }
     }
@@ -519,10 +520,9 @@ fn deformation_inertia(
     vehicle: &Vehicle,
     modal: &ModalStructure,
     liquid: &[LiquidLoad],
-) -> Vec<f64> {
+) -> Mat<f64> {
     let n = modal.n_modes;
-    let mut g = vec![0.0; n * n];
-    (0..n).for_each(|i| g[i * n + i] = 1.0);
+    let mut g = Mat::identity(n, n);
     let point_inertias = vehicle
         .bodies
         .iter()
@@ -542,7 +542,7 @@ fn deformation_inertia(
         let (_, slope) = modal.mode_shape(b, x);
         for i in 0..n {
             for k in 0..n {
-                g[i * n + k] -= j * slope[i] * slope[k];
+                g[(i, k)] -= j * slope[i] * slope[k];
             }
         }
     }

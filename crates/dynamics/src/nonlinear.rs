@@ -4,6 +4,7 @@
 
 use crate::model::{CoupledModel, ModalPoint};
 use clusterflex_structure::{element, eval_row};
+use faer::Mat;
 use kernels::{cholesky_solve, lanes, madd, mat_vec};
 use nalgebra::{DMatrix, DVector};
 pub(crate) use series::{angle_of, small_sin_cos};
@@ -291,13 +292,16 @@ pub(crate) fn actuator(cm: &CoupledModel, k: &Kinematics, command_input: f64) ->
         match &law.filter {
             Some(f) => {
                 let x = &k.y[lay.filter()..lay.filter() + lay.n_filter];
-                let n = lay.n_filter;
-                filter_rate = (0..n)
-                    .map(|i| dot(&f.a[i * n..(i + 1) * n], x) + f.b[i] * u)
+                let (ss, d) = (&f.realization, f.feedthrough());
+                let c = row_major(&ss.c);
+                filter_rate = row_major(&ss.a)
+                    .chunks_exact(x.len().max(1))
+                    .enumerate()
+                    .map(|(i, row)| dot(row, x) + ss.b[(i, 0)] * u)
                     .collect();
-                command += dot(&f.c, x) + f.d * u;
-                known = dot(&f.c, &filter_rate) + f.d * u_rate_known;
-                per_gyro = f.d * law.rate_gain;
+                command += dot(&c, x) + d * u;
+                known = dot(&c, &filter_rate) + d * u_rate_known;
+                per_gyro = d * law.rate_gain;
             }
             None => {
                 command += u;
@@ -353,6 +357,13 @@ pub(crate) struct RhsTables {
     connection_damping: Vec<f64>,
     /// A moving engine mass makes the system matrix M + e κᵀ unsymmetric.
     any_rotary: bool,
+}
+
+/// The entries of `m` row by row: the storage of the right-hand side's row kernels ([`mat_vec`], [`dot`]).
+pub(crate) fn row_major(m: &Mat<f64>) -> Vec<f64> {
+    (0..m.nrows())
+        .flat_map(|i| (0..m.ncols()).map(move |j| m[(i, j)]))
+        .collect()
 }
 
 /// Slots per block of the product of the nodal modal values with η and η̇ (the block's partial sums
@@ -446,8 +457,8 @@ impl RhsTables {
             slot_modes,
             n_slots,
             groups,
-            deformation_inertia: cm.deformation_inertia.clone(),
-            connection_damping: cm.connection_damping.clone(),
+            deformation_inertia: row_major(&cm.deformation_inertia),
+            connection_damping: row_major(&cm.connection_damping),
             any_rotary: cm.engines.iter().any(|e| e.moving_mass.is_some()),
         }
     }
@@ -881,6 +892,9 @@ pub(crate) fn rhs(
                 kappa[3 + i] = -c * cm.rate_gyro.slope[i];
             }
         }
+        // nalgebra's LU, not faer's: with faer's partial-pivot LU the round-off of q̈ changes the adaptive
+        // steps (RV-1 with a 3 t gimballed mass: 56 more right-hand sides in 17,800, output extremes of
+        // 1e-13 moved by 50 %, dominant frequencies by 6e-7 relative), more than round-off in the results.
         let full = DMatrix::from_fn(n_q, n_q, |r, c| {
             ws.m[r.min(c) * ws.ld + r.max(c)] + ws.e[r] * kappa[c]
         });

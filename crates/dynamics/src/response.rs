@@ -7,7 +7,8 @@ use crate::loads::{
 };
 use crate::model::CoupledModel;
 use crate::nonlinear::{
-    actuator, angle_of, dot, point_bodies, rhs, Inputs, Kinematics, NlLayout, RhsTables, Workspace,
+    actuator, angle_of, dot, point_bodies, rhs, row_major, Inputs, Kinematics, NlLayout, RhsTables,
+    Workspace,
 };
 use crate::signals::{Invariant, OutputKind, SloshSignal};
 use clusterflex_model::{GimbalPulse, Gust, InitialModal, Scenario};
@@ -1031,8 +1032,9 @@ fn sample_outputs(
     if invariants {
         let eta_rate = k.eta_rate();
         let n = lay.n_modes;
-        let g_eta: Vec<f64> = (0..n)
-            .map(|i| dot(&cm.deformation_inertia[i * n..(i + 1) * n], eta))
+        let g_eta: Vec<f64> = row_major(&cm.deformation_inertia)
+            .chunks_exact(n.max(1))
+            .map(|row| dot(row, eta))
             .collect();
         let inertia = cm.structure_pitch_inertia + dot(eta, &g_eta);
         let th_rate = k.pitch_rate();

@@ -112,12 +112,12 @@ fn loop_controller(law: &ControlLaw) -> Result<StateSpace, DynamicsError> {
     let gains = [law.attitude_gain, law.rate_gain];
     let (a, b, c, d) = match &law.filter {
         Some(f) => {
-            let n = f.n_states();
+            let (ss, n) = (&f.realization, f.n_states());
             (
-                Mat::from_fn(n, n, |i, j| f.a[i * n + j]),
-                Mat::from_fn(n, 2, |i, j| f.b[i] * gains[j]),
-                Mat::from_fn(1, n, |_, j| -f.c[j]),
-                Mat::from_fn(1, 2, |_, j| -f.d * gains[j]),
+                ss.a.clone(),
+                Mat::from_fn(n, 2, |i, j| ss.b[(i, 0)] * gains[j]),
+                Mat::from_fn(1, n, |_, j| -ss.c[(0, j)]),
+                Mat::from_fn(1, 2, |_, j| -f.feedthrough() * gains[j]),
             )
         }
         None => (

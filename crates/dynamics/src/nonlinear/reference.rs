@@ -27,12 +27,12 @@ pub(crate) fn reference_rhs(
     let mut f = DVector::<f64>::zeros(n_q);
     let mut e = DVector::<f64>::zeros(n_q);
     // Structure.
-    let g_eta = DMatrix::from_row_slice(n, n, &cm.deformation_inertia) * &eta;
+    let g_eta = DMatrix::from_fn(n, n, |i, j| cm.deformation_inertia[(i, j)]) * &eta;
     m[(0, 0)] = cm.structure_mass;
     m[(1, 1)] = cm.structure_mass;
     m[(2, 2)] = cm.structure_pitch_inertia + eta.dot(&g_eta);
     f[2] -= 2.0 * th_rate * g_eta.dot(&eta_rate);
-    let conn_rate = DMatrix::from_row_slice(n, n, &cm.connection_damping) * &eta_rate;
+    let conn_rate = DMatrix::from_fn(n, n, |i, j| cm.connection_damping[(i, j)]) * &eta_rate;
     for i in 0..n {
         let w = cm.angular_frequency[i];
         m[(3 + i, 3 + i)] = 1.0;
