@@ -1,5 +1,6 @@
 //! The `modes` job: vehicle → structure → free–free modes, and its products (table, JSON, CSV, SVG).
 
+use clusterflex_liquid::frozen_liquid;
 use clusterflex_model::{BoosterKinematics, ConnectionKind, Vehicle};
 use clusterflex_report::figure::{panel_figure_svg, Figure, PanelFigure, Series, Style};
 use clusterflex_structure::{
@@ -38,7 +39,7 @@ pub fn run_modes(vehicle: &Vehicle, request: ModesRequest) -> Result<ModesRun, S
     let options = StructureOptions {
         connection: request.connection,
         kinematics: request.kinematics,
-        ..StructureOptions::frozen(vehicle, request.kind)
+        ..StructureOptions::with_liquid(request.kind, frozen_liquid(vehicle))
     };
     let model = build_structure(vehicle, &options)?;
     let basis = free_free_modes(vehicle, &model, request.n_modes)?;

@@ -7,7 +7,7 @@ use clusterflex::dynamics::{
     coupled_model, simulate_linear, simulate_nonlinear, DynamicsOptions, NonlinearSettings,
 };
 use clusterflex::invariant::{check_input, Depth, Outcome};
-use clusterflex::liquid::{fixed_liquid, vehicle_slosh};
+use clusterflex::liquid::{fixed_liquid, frozen_liquid, vehicle_slosh};
 use clusterflex::model::{parse_vehicle, Gust, Vehicle};
 use clusterflex::structure::{
     build_structure, free_free_modes, quadratic_form, rigid_body, shortest_element, BeamModelKind,
@@ -149,7 +149,7 @@ proptest! {
     #[test]
     fn modes_are_mass_orthonormal_and_rigid_modes_strain_free(d in design()) {
         let v = d.vehicle();
-        let model = build_structure(&v, &StructureOptions::frozen(&v, BeamModelKind::Multi)).unwrap();
+        let model = build_structure(&v, &StructureOptions::with_liquid(BeamModelKind::Multi, frozen_liquid(&v))).unwrap();
         let basis = free_free_modes(&v, &model, 6).unwrap();
         let images: Vec<Vec<f64>> = basis.modes.iter().map(|m| mat_vec(&model.mass, &m.shape)).collect();
         for (i, mi) in basis.modes.iter().enumerate() {
@@ -180,7 +180,7 @@ proptest! {
     #[test]
     fn the_slosh_split_preserves_mass_cg_and_inertia(d in design()) {
         let v = d.vehicle();
-        let frozen = rigid_body(&v, &build_structure(&v, &StructureOptions::frozen(&v, BeamModelKind::Multi)).unwrap());
+        let frozen = rigid_body(&v, &build_structure(&v, &StructureOptions::with_liquid(BeamModelKind::Multi, frozen_liquid(&v))).unwrap());
         let slosh = vehicle_slosh(&v).unwrap();
         let options = StructureOptions {
             kind: BeamModelKind::Multi,

@@ -3,11 +3,11 @@
 
 use crate::control::{control_law, rigid_body_gains, ControlLaw, RigidBodyGains, RigidBodyPlant};
 use crate::error::DynamicsError;
-use clusterflex_liquid::{fixed_liquid, vehicle_slosh, TankSlosh};
+use clusterflex_liquid::{fixed_liquid, frozen_liquid, vehicle_slosh, TankSlosh};
 use clusterflex_model::{BoosterKinematics, ConnectionKind, ControlKind, Vehicle};
 use clusterflex_structure::{
-    build_structure, eval_row, free_free_modes, frozen_liquid, BeamModel, BeamModelKind,
-    LiquidLoad, ModalBasis, StructureOptions,
+    build_structure, eval_row, free_free_modes, BeamModel, BeamModelKind, LiquidLoad, ModalBasis,
+    StructureOptions,
 };
 use faer::Mat;
 

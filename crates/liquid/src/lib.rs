@@ -5,6 +5,10 @@
 //! vehicles, `clusterflex-structure` nothing of slosh.
 #![deny(missing_docs)]
 
+mod frozen;
+
+pub use frozen::frozen_liquid;
+
 use clusterflex_model::{
     LiquidPitchInertia, RingBaffle, Tank, TankShape as VehicleTankShape, Vehicle,
 };

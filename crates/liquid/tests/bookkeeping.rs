@@ -2,7 +2,7 @@
 //! their stations, the vehicle's mass and CG are those of the frozen vehicle, and its pitch inertia that of
 //! the frozen vehicle less each tank's potential-flow reduction (none with `liquid_inertia = "frozen"`).
 
-use clusterflex_liquid::{fixed_liquid, vehicle_slosh};
+use clusterflex_liquid::{fixed_liquid, frozen_liquid, vehicle_slosh};
 use clusterflex_model::{parse_vehicle, LiquidPitchInertia, Vehicle};
 use clusterflex_structure::{build_structure, rigid_body, BeamModelKind, StructureOptions};
 
@@ -12,7 +12,11 @@ fn rv1() -> Vehicle {
 
 #[track_caller]
 fn check_split(v: &Vehicle) -> f64 {
-    let frozen = build_structure(v, &StructureOptions::frozen(v, BeamModelKind::Multi)).unwrap();
+    let frozen = build_structure(
+        v,
+        &StructureOptions::with_liquid(BeamModelKind::Multi, frozen_liquid(v)),
+    )
+    .unwrap();
     let frozen = rigid_body(v, &frozen);
     let slosh = vehicle_slosh(v).unwrap();
     let options = StructureOptions {

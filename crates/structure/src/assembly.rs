@@ -8,9 +8,7 @@
 //! `Tᵀ M_local T`, assembled from triplets.
 
 use crate::element;
-use clusterflex_model::{
-    liquid_section_inertia, mass_properties, BoosterKinematics, ConnectionKind, TankShape, Vehicle,
-};
+use clusterflex_model::{mass_properties, BoosterKinematics, ConnectionKind, Vehicle};
 
 /// Which structural idealization.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -37,13 +35,14 @@ pub struct StructureOptions {
 }
 
 impl StructureOptions {
-    /// Multi- or single-beam with every tank's liquid frozen and the connections as in the file.
-    pub fn frozen(vehicle: &Vehicle, kind: BeamModelKind) -> StructureOptions {
+    /// Multi- or single-beam carrying `liquid` (`clusterflex_liquid::frozen_liquid`, say), the
+    /// connections as in the file.
+    pub fn with_liquid(kind: BeamModelKind, liquid: Vec<LiquidLoad>) -> StructureOptions {
         StructureOptions {
             kind,
             connection: None,
             kinematics: None,
-            liquid: frozen_liquid(vehicle),
+            liquid,
         }
     }
 }
@@ -72,55 +71,8 @@ pub struct LiquidPoint {
     pub pitch_inertia: f64,
 }
 
-/// Every tank's liquid frozen: settled aft, uniformly spread over its column (cylinder), or following the
-/// sphere's section π(R² − z²) in 8 linear pieces rescaled to the exact liquid mass; plus the
-/// cross-sections' own pitch inertia (m_L R²/4 for a cylinder) at the column's centroid, so the frozen
-/// liquid has the rigid-liquid inertia that the slosh split preserves.
-pub fn frozen_liquid(vehicle: &Vehicle) -> Vec<LiquidLoad> {
-    let shortest = shortest_element(vehicle);
-    vehicle
-        .tanks()
-        .map(|(body, t)| {
-            let top = t.liquid_surface_station();
-            let profile = match t.shape {
-                TankShape::Cylinder if t.bottom <= top => vec![(t.bottom, 0.0), (t.bottom, 0.0)],
-                TankShape::Cylinder => {
-                    let d = t.liquid_mass / (t.bottom - top);
-                    vec![(top, d), (t.bottom, d)]
-                }
-                TankShape::Sphere => {
-                    // One piece per element of the mesh (at least 8), so that the frozen sphere's CG and
-                    // inertia converge to the exact ones of `mass_properties` as the mesh is refined
-                    // (second order: a linear interpolant of the quadratic section); no piece shorter
-                    // than two of the shortest elements, so that the pieces' ends stay nodes.
-                    let piece = element_target(vehicle, body).max(2.0 * shortest);
-                    let n_pieces = (((t.bottom - top) / piece).ceil() as usize).max(8);
-                    sphere_profile(t.radius, t.density, top, t.bottom, t.liquid_mass, n_pieces)
-                }
-            };
-            let centroid = profile_centroid(&profile);
-            // A column too short for its ends to differ is carried as a point mass.
-            let point_mass = if profile_span(&profile) > 0.0 {
-                0.0
-            } else {
-                t.liquid_mass
-            };
-            LiquidLoad {
-                body,
-                tank: t.name.clone(),
-                profile,
-                point: Some(LiquidPoint {
-                    station: centroid,
-                    mass: point_mass,
-                    pitch_inertia: liquid_section_inertia(t),
-                }),
-            }
-        })
-        .collect()
-}
-
-/// Station of the centroid of a piecewise-linear line density, m.
-fn profile_centroid(profile: &[(f64, f64)]) -> f64 {
+/// Station of the centroid of a piecewise-linear line density (a [`LiquidLoad::profile`]), m.
+pub fn profile_centroid(profile: &[(f64, f64)]) -> f64 {
     let (mut m0, mut m1) = (0.0, 0.0);
     for w in profile.windows(2) {
         let ((a, da), (b, db)) = (w[0], w[1]);
@@ -135,44 +87,20 @@ fn profile_centroid(profile: &[(f64, f64)]) -> f64 {
     }
 }
 
-/// Length of a profile, m.
-fn profile_span(profile: &[(f64, f64)]) -> f64 {
+/// Length of a profile (a [`LiquidLoad::profile`]), m.
+pub fn profile_span(profile: &[(f64, f64)]) -> f64 {
     match (profile.first(), profile.last()) {
         (Some(first), Some(last)) => last.0 - first.0,
         _ => 0.0,
     }
 }
 
-/// Mass of a piecewise-linear line density, kg.
-fn profile_mass(profile: &[(f64, f64)]) -> f64 {
+/// Mass of a piecewise-linear line density (a [`LiquidLoad::profile`]), kg.
+pub fn profile_mass(profile: &[(f64, f64)]) -> f64 {
     profile
         .windows(2)
         .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
         .sum()
-}
-
-fn sphere_profile(
-    radius: f64,
-    density: f64,
-    top: f64,
-    bottom: f64,
-    mass: f64,
-    n_pieces: usize,
-) -> Vec<(f64, f64)> {
-    let centre = bottom - radius;
-    let mut rows: Vec<(f64, f64)> = (0..=n_pieces)
-        .map(|i| {
-            let x = top + (bottom - top) * i as f64 / n_pieces as f64;
-            let d =
-                density * std::f64::consts::PI * (radius * radius - (x - centre).powi(2)).max(0.0);
-            (x, d)
-        })
-        .collect();
-    let approx = profile_mass(&rows);
-    if approx > 0.0 {
-        rows.iter_mut().for_each(|r| r.1 *= mass / approx);
-    }
-    rows
 }
 
 /// A sparse linear combination of global DOFs: (dof index, coefficient).
@@ -359,7 +287,7 @@ pub fn shortest_element(vehicle: &Vehicle) -> f64 {
 }
 
 /// Target element length of body `b` from the mesh settings, m.
-fn element_target(vehicle: &Vehicle, b: usize) -> f64 {
+pub fn element_target(vehicle: &Vehicle, b: usize) -> f64 {
     let mesh = vehicle.mesh;
     (1.0 / mesh.elements_per_metre)
         .min(vehicle.bodies[b].length / mesh.min_elements_per_body as f64)

@@ -16,9 +16,10 @@ mod lanczos;
 mod modes;
 
 pub use assembly::{
-    build_structure, difference, eval_row, frozen_liquid, quadratic_form, shortest_element,
-    BeamModel, BeamModelKind, BodyMesh, ConcentratedMass, ConnectionLink, DofRow, LiquidLoad,
-    LiquidPoint, StructureError, StructureOptions, Triplets,
+    build_structure, difference, element_target, eval_row, profile_centroid, profile_mass,
+    profile_span, quadratic_form, shortest_element, BeamModel, BeamModelKind, BodyMesh,
+    ConcentratedMass, ConnectionLink, DofRow, LiquidLoad, LiquidPoint, StructureError,
+    StructureOptions, Triplets,
 };
 pub use character::{BoosterMotion, ModeCharacter};
 pub use component::{component_mode_system, ComponentModeSystem};

@@ -2,6 +2,7 @@
 //! modes, the Rayleigh-quotient ordering on RV-1, the constraint in the mode shapes, rigid modes, and
 //! convergence under mesh refinement.
 
+use clusterflex_liquid::frozen_liquid;
 use clusterflex_model::{parse_vehicle, BoosterKinematics, ConnectionKind, Vehicle};
 use clusterflex_structure::*;
 mod common;
@@ -20,7 +21,7 @@ fn modes_of(
     kinematics: BoosterKinematics,
     n: usize,
 ) -> (BeamModel, ModalBasis) {
-    let mut options = StructureOptions::frozen(v, BeamModelKind::Multi);
+    let mut options = StructureOptions::with_liquid(BeamModelKind::Multi, frozen_liquid(v));
     options.connection = connection;
     options.kinematics = Some(kinematics);
     let model = build_structure(v, &options).expect("structure builds");
@@ -60,7 +61,7 @@ fn a_booster_on_a_rigid_massive_core_is_clamped_clamped_with_chord_and_pinned_wi
     let v = booster_on_a_rigid_core(l, m, ei);
     assert_eq!(v.bodies[1].kinematics, BoosterKinematics::Chord);
     let omega = |beta_l: f64| beta_l * beta_l * (ei / (m * l.powi(4))).sqrt();
-    let mut chord_options = StructureOptions::frozen(&v, BeamModelKind::Multi);
+    let mut chord_options = StructureOptions::with_liquid(BeamModelKind::Multi, frozen_liquid(&v));
     chord_options.kinematics = None;
     let chord_model = build_structure(&v, &chord_options).unwrap();
     let chord = free_free_modes(&v, &chord_model, 5).unwrap();
@@ -219,7 +220,7 @@ fn chord_kinematics_without_two_connection_stations_is_a_typed_error() {
     let mut v = booster_on_a_rigid_core(10.0, 1.0, 1.0e4);
     v.connections.truncate(1);
     v.connections[0].rotational_stiffness = 1.0e6;
-    let mut options = StructureOptions::frozen(&v, BeamModelKind::Multi);
+    let mut options = StructureOptions::with_liquid(BeamModelKind::Multi, frozen_liquid(&v));
     options.kinematics = Some(BoosterKinematics::Chord);
     let error = build_structure(&v, &options).unwrap_err();
     assert!(

@@ -1,6 +1,7 @@
 //! The paper's component-mode formulation (core modes S_i, booster modes K_pi with zero displacement and
 //! slope at B and H) converges to the global finite-element model with chord kinematics.
 
+use clusterflex_liquid::frozen_liquid;
 use clusterflex_model::{BoosterKinematics, ConnectionKind};
 use clusterflex_structure::*;
 mod common;
@@ -13,7 +14,7 @@ use common::rv1;
 #[test]
 fn component_modes_converge_to_the_global_chord_model() {
     let v = rv1();
-    let mut options = StructureOptions::frozen(&v, BeamModelKind::Multi);
+    let mut options = StructureOptions::with_liquid(BeamModelKind::Multi, frozen_liquid(&v));
     options.connection = Some(ConnectionKind::Rigid);
     options.kinematics = Some(BoosterKinematics::Chord);
     let model = build_structure(&v, &options).unwrap();
@@ -63,7 +64,7 @@ fn component_modes_converge_to_the_global_chord_model() {
 #[test]
 fn component_modes_have_the_paper_boundary_conditions() {
     let v = rv1();
-    let mut options = StructureOptions::frozen(&v, BeamModelKind::Multi);
+    let mut options = StructureOptions::with_liquid(BeamModelKind::Multi, frozen_liquid(&v));
     options.kinematics = Some(BoosterKinematics::Chord);
     options.connection = Some(ConnectionKind::Rigid);
     let model = build_structure(&v, &options).unwrap();

@@ -1,5 +1,6 @@
 //! Free–free modes against analytic beams, matrix properties, connections, and RV-1.
 
+use clusterflex_liquid::frozen_liquid;
 use clusterflex_model::{parse_vehicle, ConnectionKind, Vehicle};
 use clusterflex_structure::*;
 mod common;
@@ -22,7 +23,7 @@ fn modes_of(
     connection: Option<ConnectionKind>,
     n: usize,
 ) -> (BeamModel, ModalBasis) {
-    let mut options = StructureOptions::frozen(v, kind);
+    let mut options = StructureOptions::with_liquid(kind, frozen_liquid(v));
     options.connection = connection;
     let model = build_structure(v, &options).expect("structure builds");
     let basis = free_free_modes(v, &model, n).expect("modes solve");
@@ -423,8 +424,11 @@ fn a_mechanism_is_told_from_a_soft_connection() {
             connection("H", l)
         );
         let v = parse_vehicle(&text, "twin.toml").unwrap();
-        let model =
-            build_structure(&v, &StructureOptions::frozen(&v, BeamModelKind::Multi)).unwrap();
+        let model = build_structure(
+            &v,
+            &StructureOptions::with_liquid(BeamModelKind::Multi, frozen_liquid(&v)),
+        )
+        .unwrap();
         free_free_modes(&v, &model, 3)
     };
     assert!(
@@ -576,8 +580,11 @@ fn a_spherical_tank_frozen_in_the_structure_converges_to_the_exact_mass_properti
     let errors = |density: f64| {
         let v = parse_vehicle(&text(density), "ball.toml").unwrap();
         let exact = clusterflex_model::mass_properties(&v);
-        let model =
-            build_structure(&v, &StructureOptions::frozen(&v, BeamModelKind::Multi)).unwrap();
+        let model = build_structure(
+            &v,
+            &StructureOptions::with_liquid(BeamModelKind::Multi, frozen_liquid(&v)),
+        )
+        .unwrap();
         let rigid = rigid_body(&v, &model);
         // The total mass is rescaled to the exact one: equal to round-off.
         assert!((rigid.mass - exact.mass).abs() < 1e-9 * exact.mass);
