@@ -352,7 +352,7 @@ pub(crate) fn linear_system(
     // nalgebra's LU, not faer's: faer's partial-pivot LU changes A by round-off (1e-11 absolute on
     // entries that are round-off themselves), and that moves RV-1's poles by up to 7e-8 relative and
     // swaps the booster1/booster2 labels of the symmetric boosters' slosh poles, whose participations
-    // tie. The assembly here is nalgebra's too (issue 10, finding 6: left for a later change).
+    // tie. The LU stays with the nalgebra assembly around it.
     let lu = m_tilde.lu();
     let singular = || DynamicsError::SingularMass { n_coordinates: n_q };
     let qdd_x = lu.solve(&rhs_x).ok_or_else(singular)?;
