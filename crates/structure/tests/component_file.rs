@@ -2,6 +2,7 @@
 //! file format and read back give the same coupled system, which with every component mode kept is the
 //! global finite-element chord model; bad files and data that do not fit the vehicle are refused.
 
+use clusterflex_liquid::frozen_liquid;
 use clusterflex_model::{
     component_modes_json, parse_component_modes, BoosterKinematics, ConnectionKind, Vehicle,
 };
@@ -10,7 +11,7 @@ mod common;
 use common::rv1;
 
 fn chord_model(v: &Vehicle, connection: ConnectionKind) -> BeamModel {
-    let mut options = StructureOptions::frozen(v, BeamModelKind::Multi);
+    let mut options = StructureOptions::with_liquid(BeamModelKind::Multi, frozen_liquid(v));
     options.connection = Some(connection);
     options.kinematics = Some(BoosterKinematics::Chord);
     build_structure(v, &options).unwrap()
@@ -167,7 +168,7 @@ fn component_modes_that_do_not_fit_the_vehicle_are_refused() {
         error.to_string().contains("core.stations: no station at"),
         "{error}"
     );
-    let mut pin = StructureOptions::frozen(&v, BeamModelKind::Multi);
+    let mut pin = StructureOptions::with_liquid(BeamModelKind::Multi, frozen_liquid(&v));
     pin.kinematics = Some(BoosterKinematics::Pin);
     let error = component_modes_of(&build_structure(&v, &pin).unwrap(), 4, 2).unwrap_err();
     assert!(
