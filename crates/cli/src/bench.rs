@@ -18,7 +18,7 @@ use clusterflex::simulate::{
     run_simulation, simulation_json, simulation_table, SimulateRequest, Solver,
 };
 use clusterflex::structure::BeamModelKind;
-use clusterflex::study::run_study;
+use clusterflex::study::{run_study, MODAL_ANALYSES, VARIANTS};
 use clusterflex::timeline::{run_timeline, slice_times, TimelineRequest};
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -289,13 +289,14 @@ fn parallel_case(
 
 /// `study` in process with one thread and with all cores, and the parallel efficiency.
 fn study(vehicle: &Vehicle) -> Result<()> {
-    parallel_case(
-        "study: 3 modal analyses, 6 simulations, margins",
-        3,
-        Duration::from_millis(500),
-        85.0,
-        || Ok(run_study(vehicle, &|_, _| {}).map(|_| ())?),
-    )
+    let what = format!(
+        "study: {} modal analyses, {} simulations, margins",
+        MODAL_ANALYSES.len(),
+        VARIANTS.len()
+    );
+    parallel_case(&what, 3, Duration::from_millis(500), 85.0, || {
+        Ok(run_study(vehicle, &|_, _| {}).map(|_| ())?)
+    })
 }
 
 /// Slices of issue 15's timeline case.

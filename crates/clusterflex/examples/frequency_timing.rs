@@ -43,7 +43,7 @@ fn main() {
         t_margins.as_secs_f64() * 1e3
     );
     println!(
-        "poles + margins:                         {:8.2} ms (target 50 ms)",
+        "poles + margins:                         {:8.2} ms (target 10 ms)",
         (t_poles + t_margins).as_secs_f64() * 1e3
     );
 }

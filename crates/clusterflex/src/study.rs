@@ -250,7 +250,7 @@ pub const COMPARISONS: [ComparisonSpec; 10] = [
 /// The study's modal analyses, in [`StudyRun`] order: multi-beam rigid and elastic (pin kinematics, the
 /// file's default), single-beam, and multi-beam rigid with the paper's chord kinematics (`None`: as in the
 /// file).
-const MODAL_ANALYSES: [(BeamModelKind, ConnectionKind, Option<BoosterKinematics>); 4] = [
+pub const MODAL_ANALYSES: [(BeamModelKind, ConnectionKind, Option<BoosterKinematics>); 4] = [
     (BeamModelKind::Multi, ConnectionKind::Rigid, None),
     (BeamModelKind::Multi, ConnectionKind::Elastic, None),
     (BeamModelKind::Single, ConnectionKind::Rigid, None),
@@ -390,7 +390,7 @@ fn duration_words(d: &StudyDuration) -> String {
     }
 }
 
-/// Run the study: 3 modal analyses and one simulation per entry of [`VARIANTS`], in parallel; `progress(done, total)` is called after
+/// Run the study: the [`MODAL_ANALYSES`] and one simulation per entry of [`VARIANTS`], in parallel; `progress(done, total)` is called after
 /// each finished task (from worker threads).
 pub fn run_study(
     vehicle: &Vehicle,
