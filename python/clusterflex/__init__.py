@@ -181,10 +181,13 @@ class Vehicle:
         """Mass (kg), CG (core station, m), pitch inertia (kg m²) and counts."""
         return json.loads(_call(_native.check, self._json, self.file))
 
-    def modes(self, model: str = "multi", connection: Optional[str] = None, n: int = 10) -> Modes:
-        """Free–free modes: ``model`` "multi" or "single", ``connection`` None (as in the file), "rigid"
-        or "elastic", ``n`` elastic modes."""
-        text, shapes_csv = _call(_native.modes, self._json, self.file, model, connection, n)
+    def modes(self, model: str = "multi", connection: Optional[str] = None, n: int = 10,
+              **structure: Any) -> Modes:
+        """Free–free modes: ``model`` "multi", "single" or "core-only", ``connection`` None (as in the
+        file), "rigid" or "elastic", ``n`` elastic modes; ``kinematics``, ``formulation``, ``core_modes``,
+        ``booster_modes`` as the structural flags (docs/python.md)."""
+        text, shapes_csv = _call(_native.modes, self._json, self.file, _structure(model, connection, **structure),
+                                 n)
         doc = json.loads(text)
         elastic = [m for m in doc["modes"] if m["kind"] == "elastic"]
         bodies = list(elastic[0]["energy_share"]) if elastic else []
@@ -203,13 +206,13 @@ class Vehicle:
         """Each tank's spring–mass slosh modes (the ``slosh --json`` document)."""
         return json.loads(_call(_native.slosh, self._json, self.file, n))
 
-    def _variant(self, model, connection, slosh, n_modes):
-        return (self._json, self.file, model, connection, slosh, n_modes)
+    def _variant(self, model, connection, slosh, n_modes, structure):
+        return (self._json, self.file, _structure(model, connection, **structure), slosh, n_modes)
 
     def linearize(self, model: str = "multi", connection: Optional[str] = None, slosh: bool = True,
-                  n_modes: int = DEFAULT_N_MODES, control: str = "pd") -> LinearModel:
+                  n_modes: int = DEFAULT_N_MODES, control: str = "pd", **structure: Any) -> LinearModel:
         """The linear model of the time slice (``clusterflex linearize``)."""
-        doc = json.loads(_call(_native.linearize, *self._variant(model, connection, slosh, n_modes), control))
+        doc = json.loads(_call(_native.linearize, *self._variant(model, connection, slosh, n_modes, structure), control))
         n, m, p = doc["n_states"], doc["n_inputs"], doc["n_outputs"]
         return LinearModel(
             A=np.array(doc["a"], dtype=float).reshape(n, n),
@@ -226,25 +229,25 @@ class Vehicle:
         )
 
     def poles(self, model: str = "multi", connection: Optional[str] = None, slosh: bool = True,
-              n_modes: int = DEFAULT_N_MODES, control: str = "pd") -> dict:
+              n_modes: int = DEFAULT_N_MODES, control: str = "pd", **structure: Any) -> dict:
         """Open- and closed-loop poles (the ``poles --json`` document) with ``open_loop`` and
         ``closed_loop`` also as complex arrays under ``"open_loop_array"``/``"closed_loop_array"``."""
-        doc = json.loads(_call(_native.poles, *self._variant(model, connection, slosh, n_modes), control))
+        doc = json.loads(_call(_native.poles, *self._variant(model, connection, slosh, n_modes, structure), control))
         for key in ("open_loop", "closed_loop"):
             if doc[key] is not None:
                 doc[key + "_array"] = np.array([p["re"] + 1j * p["im"] for p in doc[key]])
         return doc
 
     def margins(self, model: str = "multi", connection: Optional[str] = None, slosh: bool = True,
-                n_modes: int = DEFAULT_N_MODES, points: int = 1000) -> dict:
+                n_modes: int = DEFAULT_N_MODES, points: int = 1000, **structure: Any) -> dict:
         """Attitude-loop margins with flex and slosh (the ``margins --json`` document)."""
-        return json.loads(_call(_native.margins, *self._variant(model, connection, slosh, n_modes), points))
+        return json.loads(_call(_native.margins, *self._variant(model, connection, slosh, n_modes, structure), points))
 
     def simulate(self, model: str = "multi", connection: Optional[str] = None, slosh: bool = True,
                  n_modes: int = DEFAULT_N_MODES, control: str = "pd",
-                 duration: Optional[float] = None) -> Simulation:
+                 duration: Optional[float] = None, **structure: Any) -> Simulation:
         """The linear model's exact response to the file's scenario: time and every channel."""
-        summary, text = _call(_native.simulate, *self._variant(model, connection, slosh, n_modes), control,
+        summary, text = _call(_native.simulate, *self._variant(model, connection, slosh, n_modes, structure), control,
                               duration)
         columns = _columns(text)
         time_key = next(iter(columns))
@@ -253,6 +256,16 @@ class Vehicle:
     def study(self, out: str | os.PathLike, force: bool = False) -> str:
         """The paper's whole study into directory ``out`` (report.html …); returns the run summary."""
         return _call(_native.study, self._json, self.file, os.fspath(out), force)
+
+
+def _structure(model: str, connection: Optional[str], kinematics: Optional[str] = None,
+               formulation: Optional[str] = None, core_modes: Optional[int] = None,
+               booster_modes: Optional[int] = None) -> tuple:
+    """The structural flags of every command that takes ``--connection``, in the compiled module's order:
+    ``model`` "multi" | "single" | "core-only", ``connection`` None | "rigid" | "elastic", ``kinematics``
+    None | "pin" | "chord", ``formulation`` None | "finite-element" | "component-modes", ``core_modes`` and
+    ``booster_modes`` (component modes only); None is "as in the file". A bad value raises ValueError."""
+    return (model, connection, kinematics, formulation, core_modes, booster_modes)
 
 
 def _shapes(text: str, n_modes: int) -> dict[str, dict[str, np.ndarray]]:

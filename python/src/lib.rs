@@ -10,7 +10,9 @@ use clusterflex::frequency::{
     linear_model_files, margins_json, poles_json, run_linearize, run_margins, run_poles,
     LoopCriteria,
 };
-use clusterflex::model::{parse_document, spec_from_document, validate, ModelError, Vehicle};
+use clusterflex::model::{
+    parse_document, spec_from_document, validate, BoosterKinematics, ModelError, Vehicle,
+};
 use clusterflex::modes::{mode_shapes_csv, modes_json, run_modes, ModesRequest};
 use clusterflex::report::write::write_tree;
 use clusterflex::simulate::{
@@ -21,7 +23,7 @@ use clusterflex::study::{run_study, study_files, Provenance};
 use clusterflex::sweep::statistics::summary_text_files;
 use clusterflex::sweep::{parse_rows, plan_sweep, rows_csv, run_chunk, CaseRow, SweepPlan};
 use clusterflex::tanks::{run_slosh, slosh_json};
-use pyo3::exceptions::PyException;
+use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use serde_json::Value;
@@ -88,48 +90,161 @@ fn check(py: Python<'_>, doc: &str, file: &str) -> PyResult<String> {
     .to_string())
 }
 
-fn kind(model: &str) -> PyResult<BeamModelKind> {
-    match model {
-        "multi" => Ok(BeamModelKind::Multi),
-        "single" => Ok(BeamModelKind::Single),
-        other => Err(AnalysisError::new_err((format!(
-            "model = {other:?}: allowed \"multi\" or \"single\""
-        ),))),
+/// The value named `value` among `allowed` (name, value) pairs, else a `ValueError` naming the argument
+/// and the allowed values (`None` among them when `optional`).
+fn choice<T: Copy>(name: &str, value: &str, allowed: &[(&str, T)], optional: bool) -> PyResult<T> {
+    if let Some(&(_, t)) = allowed.iter().find(|(text, _)| *text == value) {
+        return Ok(t);
     }
+    let mut names: Vec<String> = allowed
+        .iter()
+        .map(|(text, _)| format!("{text:?}"))
+        .collect();
+    if optional {
+        names.push("None".into());
+    }
+    let last = names.pop().unwrap_or_default();
+    Err(PyValueError::new_err(format!(
+        "{name} = {value:?}: allowed {} or {last}",
+        names.join(", ")
+    )))
 }
 
-fn connection(connection: Option<&str>) -> PyResult<Option<ConnectionKind>> {
-    match connection {
-        None => Ok(None),
-        Some("rigid") => Ok(Some(ConnectionKind::Rigid)),
-        Some("elastic") => Ok(Some(ConnectionKind::Elastic)),
-        Some(other) => Err(AnalysisError::new_err((format!(
-            "connection = {other:?}: allowed \"rigid\", \"elastic\" or None"
-        ),))),
+/// [`choice`] for an override (`None`: as in the file).
+fn override_choice<T: Copy>(
+    name: &str,
+    value: &Option<String>,
+    allowed: &[(&str, T)],
+) -> PyResult<Option<T>> {
+    value
+        .as_deref()
+        .map(|v| choice(name, v, allowed, true))
+        .transpose()
+}
+
+/// The structural variant, as the flags of every command that takes `--connection`: `--model`,
+/// `--connection`, `--kinematics`, `--formulation`, `--core-modes`, `--booster-modes` (a tuple in that
+/// order from the Python layer; `None` is "as in the file").
+#[derive(FromPyObject)]
+struct Structure(
+    String,
+    Option<String>,
+    Option<String>,
+    Option<String>,
+    Option<i64>,
+    Option<i64>,
+);
+
+/// The structural choices of a [`Structure`] that the analyses take besides the vehicle.
+struct Variant {
+    kind: BeamModelKind,
+    connection: Option<ConnectionKind>,
+    kinematics: Option<BoosterKinematics>,
+}
+
+impl Structure {
+    /// The vehicle of the document with the structure's overrides, as the CLI applies them, and the
+    /// analyses' choices. `"core-only"` is the single-beam model of the core alone (`Vehicle::core_only`).
+    fn vehicle(&self, doc: &str, file: &str) -> PyResult<(Vehicle, Variant)> {
+        let Structure(model, connection, kinematics, ..) = self;
+        let (kind, core_only) = choice(
+            "model",
+            model,
+            &[
+                ("multi", (BeamModelKind::Multi, false)),
+                ("single", (BeamModelKind::Single, false)),
+                ("core-only", (BeamModelKind::Single, true)),
+            ],
+            false,
+        )?;
+        let connection = override_choice(
+            "connection",
+            connection,
+            &[
+                ("rigid", ConnectionKind::Rigid),
+                ("elastic", ConnectionKind::Elastic),
+            ],
+        )?;
+        let kinematics = override_choice(
+            "kinematics",
+            kinematics,
+            &[
+                ("pin", BoosterKinematics::Pin),
+                ("chord", BoosterKinematics::Chord),
+            ],
+        )?;
+        let mut document = document(doc, file)?;
+        self.override_model_table(&mut document)?;
+        let vehicle = vehicle_of(&document.to_string(), file)?;
+        let vehicle = if core_only {
+            vehicle.core_only()
+        } else {
+            vehicle
+        };
+        let variant = Variant {
+            kind,
+            connection,
+            kinematics,
+        };
+        Ok((vehicle, variant))
+    }
+
+    /// The formulation and its counts over the document's `[model]` table, as `--formulation`,
+    /// `--core-modes` and `--booster-modes` override it (finite-element drops the file's counts); the
+    /// validation of the file then checks them (a count out of range is `model.core_modes`' problem).
+    fn override_model_table(&self, document: &mut Value) -> PyResult<()> {
+        let Structure(_, _, _, formulation, core_modes, booster_modes) = self;
+        let formulation = override_choice(
+            "formulation",
+            formulation,
+            &[("finite-element", false), ("component-modes", true)],
+        )?;
+        let Some(Value::Object(table)) = document
+            .as_object_mut()
+            .map(|d| d.entry("model").or_insert_with(|| serde_json::json!({})))
+        else {
+            return Ok(()); // not a table: the validation says so
+        };
+        if let Some(component) = formulation {
+            let name = if component {
+                "component-modes"
+            } else {
+                "finite-element"
+            };
+            table.insert("formulation".into(), name.into());
+            if !component {
+                table.remove("core_modes");
+                table.remove("booster_modes");
+            }
+        }
+        for (name, count) in [("core_modes", core_modes), ("booster_modes", booster_modes)] {
+            if let Some(n) = count {
+                table.insert(name.into(), (*n).into());
+            }
+        }
+        Ok(())
     }
 }
 
 /// Modes: the `modes --json` document and the `mode_shapes.csv` text.
 #[pyfunction]
-#[pyo3(signature = (doc, file, model, connection_kind, n))]
 fn modes(
     py: Python<'_>,
     doc: &str,
     file: &str,
-    model: &str,
-    connection_kind: Option<&str>,
+    structure: Structure,
     n: usize,
 ) -> PyResult<(String, String)> {
-    let vehicle = vehicle_of(doc, file)?;
+    let (vehicle, variant) = structure.vehicle(doc, file)?;
     if n == 0 {
-        return Err(AnalysisError::new_err((
-            "n = 0: ask for at least one elastic mode".to_string(),
-        )));
+        return Err(PyValueError::new_err(
+            "n = 0: ask for at least one elastic mode",
+        ));
     }
     let request = ModesRequest {
-        kind: kind(model)?,
-        connection: connection(connection_kind)?,
-        kinematics: None,
+        kind: variant.kind,
+        connection: variant.connection,
+        kinematics: variant.kinematics,
         n_modes: n,
     };
     let run = py
@@ -153,27 +268,23 @@ fn slosh(py: Python<'_>, doc: &str, file: &str, n: Option<usize>) -> PyResult<St
 }
 
 /// Dynamics options as the commands' variant flags make them.
-#[allow(clippy::too_many_arguments)]
 fn options(
     vehicle: &Vehicle,
-    model: &str,
-    connection_kind: Option<&str>,
+    variant: Variant,
     slosh: bool,
     n_modes: usize,
     control: &str,
 ) -> PyResult<DynamicsOptions> {
-    let control = match control {
-        "pd" => ControlKind::Pd,
-        "off" => ControlKind::Off,
-        other => {
-            return Err(AnalysisError::new_err((format!(
-                "control = {other:?}: allowed \"pd\" or \"off\""
-            ),)))
-        }
-    };
+    let control = choice(
+        "control",
+        control,
+        &[("pd", ControlKind::Pd), ("off", ControlKind::Off)],
+        false,
+    )?;
     Ok(DynamicsOptions {
-        kind: kind(model)?,
-        connection: connection(connection_kind)?,
+        kind: variant.kind,
+        connection: variant.connection,
+        kinematics: variant.kinematics,
         slosh,
         control,
         n_modes,
@@ -183,20 +294,19 @@ fn options(
 
 /// The linear model: `linear_model.json` of `linearize --out` (A, B, C, D, names, units).
 #[pyfunction]
-#[pyo3(signature = (doc, file, model, connection_kind, slosh, n_modes, control))]
+#[pyo3(signature = (doc, file, structure, slosh, n_modes, control))]
 #[allow(clippy::too_many_arguments)]
 fn linearize(
     py: Python<'_>,
     doc: &str,
     file: &str,
-    model: &str,
-    connection_kind: Option<&str>,
+    structure: Structure,
     slosh: bool,
     n_modes: usize,
     control: &str,
 ) -> PyResult<String> {
-    let vehicle = vehicle_of(doc, file)?;
-    let options = options(&vehicle, model, connection_kind, slosh, n_modes, control)?;
+    let (vehicle, variant) = structure.vehicle(doc, file)?;
+    let options = options(&vehicle, variant, slosh, n_modes, control)?;
     let files = py
         .detach(|| {
             run_linearize(&vehicle, &options).and_then(|run| linear_model_files(&run.system))
@@ -211,20 +321,19 @@ fn linearize(
 
 /// Poles: the `poles --json` document.
 #[pyfunction]
-#[pyo3(signature = (doc, file, model, connection_kind, slosh, n_modes, control))]
+#[pyo3(signature = (doc, file, structure, slosh, n_modes, control))]
 #[allow(clippy::too_many_arguments)]
 fn poles(
     py: Python<'_>,
     doc: &str,
     file: &str,
-    model: &str,
-    connection_kind: Option<&str>,
+    structure: Structure,
     slosh: bool,
     n_modes: usize,
     control: &str,
 ) -> PyResult<String> {
-    let vehicle = vehicle_of(doc, file)?;
-    let options = options(&vehicle, model, connection_kind, slosh, n_modes, control)?;
+    let (vehicle, variant) = structure.vehicle(doc, file)?;
+    let options = options(&vehicle, variant, slosh, n_modes, control)?;
     let run = py
         .detach(|| run_poles(&vehicle, &options))
         .map_err(|e| analysis_error("pole analysis")(e.to_string()))?;
@@ -233,20 +342,19 @@ fn poles(
 
 /// Margins: the `margins --json` document (default criteria but the grid's points).
 #[pyfunction]
-#[pyo3(signature = (doc, file, model, connection_kind, slosh, n_modes, points))]
+#[pyo3(signature = (doc, file, structure, slosh, n_modes, points))]
 #[allow(clippy::too_many_arguments)]
 fn margins(
     py: Python<'_>,
     doc: &str,
     file: &str,
-    model: &str,
-    connection_kind: Option<&str>,
+    structure: Structure,
     slosh: bool,
     n_modes: usize,
     points: usize,
 ) -> PyResult<String> {
-    let vehicle = vehicle_of(doc, file)?;
-    let options = options(&vehicle, model, connection_kind, slosh, n_modes, "pd")?;
+    let (vehicle, variant) = structure.vehicle(doc, file)?;
+    let options = options(&vehicle, variant, slosh, n_modes, "pd")?;
     let criteria = LoopCriteria {
         n_points: points,
         ..LoopCriteria::default()
@@ -259,22 +367,21 @@ fn margins(
 
 /// A linear simulation of the file's scenario: (`simulate --json` summary, `simulate.csv` text).
 #[pyfunction]
-#[pyo3(signature = (doc, file, model, connection_kind, slosh, n_modes, control, duration=None))]
+#[pyo3(signature = (doc, file, structure, slosh, n_modes, control, duration=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
     doc: &str,
     file: &str,
-    model: &str,
-    connection_kind: Option<&str>,
+    structure: Structure,
     slosh: bool,
     n_modes: usize,
     control: &str,
     duration: Option<f64>,
 ) -> PyResult<(String, String)> {
-    let vehicle = vehicle_of(doc, file)?;
+    let (vehicle, variant) = structure.vehicle(doc, file)?;
     let request = SimulateRequest {
-        options: options(&vehicle, model, connection_kind, slosh, n_modes, control)?,
+        options: options(&vehicle, variant, slosh, n_modes, control)?,
         solver: Solver::Linear,
         duration,
     };

@@ -90,8 +90,8 @@ def test_errors_carry_field_paths(rv1):
     assert error.value.paths == ["flight.colour"] and "unknown field" in str(error.value)
 
 
-def test_bad_arguments_are_analysis_errors(rv1):
-    with pytest.raises(cf.AnalysisError, match="allowed"):
+def test_bad_arguments_are_value_errors(rv1):
+    with pytest.raises(ValueError, match="allowed"):
         rv1.modes(model="triple")
 
 
