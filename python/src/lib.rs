@@ -7,7 +7,7 @@
 
 use clusterflex::dynamics::{ConnectionKind, ControlKind, DynamicsOptions};
 use clusterflex::frequency::{
-    linear_model_files, margins_json, poles_json, run_linearize, run_margins, run_poles,
+    linear_model_json, margins_json, poles_json, run_linearize, run_margins, run_poles,
     LoopCriteria,
 };
 use clusterflex::model::{
@@ -307,16 +307,8 @@ fn linearize(
 ) -> PyResult<String> {
     let (vehicle, variant) = structure.vehicle(doc, file)?;
     let options = options(&vehicle, variant, slosh, n_modes, control)?;
-    let files = py
-        .detach(|| {
-            run_linearize(&vehicle, &options).and_then(|run| linear_model_files(&run.system))
-        })
-        .map_err(|e| analysis_error("linear model")(e.to_string()))?;
-    let (_, bytes) = files
-        .into_iter()
-        .find(|(name, _)| name == "linear_model.json")
-        .expect("linear_model.json is one of the files");
-    Ok(String::from_utf8(bytes).expect("JSON is UTF-8"))
+    py.detach(|| run_linearize(&vehicle, &options).and_then(|run| linear_model_json(&run)))
+        .map_err(|e| analysis_error("linear model")(e.to_string()))
 }
 
 /// Poles: the `poles --json` document.

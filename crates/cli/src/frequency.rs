@@ -74,7 +74,7 @@ pub(crate) fn linearize(args: &LinearizeArgs) -> Result<()> {
     let run =
         run_linearize(&vehicle, &options).with_context(|| failed(&args.vehicle, "linear model"))?;
     print_out(&linear_model_summary(&vehicle, &run.system))?;
-    write_out(&args.out, &linear_model_files(&run.system)?, args.force)
+    write_out(&args.out, &linear_model_files(&run)?, args.force)
 }
 
 pub(crate) fn poles(args: &PolesArgs) -> Result<()> {

@@ -12,8 +12,8 @@ pub use clusterflex_dynamics::analysis::{
     COUPLED_SHARE, GIMBAL_COMMAND, MAX_BAND_FRACTION, MODE_BAND, RATE_GYRO,
 };
 use clusterflex_dynamics::{
-    coupled_model, linear_model, signal_unit, ControlKind, CoupledModel, DynamicsError,
-    DynamicsOptions, StateKind,
+    coupled_model, linear_system, CommandRate, ControlKind, CoupledModel, DynamicsError,
+    DynamicsOptions, InputKind, OutputKind, StateKind,
 };
 use clusterflex_lti::{
     to_csv_files_with_units, to_json, to_json_with_units, Complex64, GainMargin, LtiError,
@@ -57,13 +57,15 @@ fn job_error(error: DynamicsError) -> JobError {
 // ---------------------------------------------------------------------------------------------
 // linearize
 
-/// The linear model of one variant: the coupled model and its state space ([`linear_model`]).
+/// The linear model of one variant: the coupled model and its state space ([`clusterflex_dynamics::linear_model`]).
 #[derive(Debug, Clone)]
 pub struct LinearizeRun {
     /// The coupled model.
     pub model: CoupledModel,
     /// ẋ = A x + B u, y = C x + D u with the named states, inputs and outputs of docs/dynamics.md §7.
     pub system: StateSpace,
+    /// The kind of each output row of `system`.
+    pub outputs: Vec<OutputKind>,
 }
 
 /// Builds the coupled model of `options` and its linear model.
@@ -73,33 +75,52 @@ pub fn run_linearize(
 ) -> Result<LinearizeRun, JobError> {
     crate::use_sequential_kernels();
     let model = coupled_model(vehicle, options)?;
-    let system = linear_model(&model)?;
-    Ok(LinearizeRun { model, system })
+    let (system, outputs) = linear_system(&model, CommandRate::Held)?;
+    Ok(LinearizeRun {
+        model,
+        system,
+        outputs,
+    })
 }
 
 /// Files of `linearize --out DIR`: `linear_model.json` (lti JSON with `state_units`, `input_units`,
 /// `output_units`) and `A.csv`, `B.csv`, `C.csv`, `D.csv`, and `states.csv`, `inputs.csv`, `outputs.csv` with
 /// one `name,unit` per line (docs/linear-systems.md §9).
-pub fn linear_model_files(system: &StateSpace) -> Result<Vec<(String, Vec<u8>)>, JobError> {
-    let units_of = |names: &[String]| names.iter().map(|n| signal_unit(n)).collect();
-    let units = SignalUnits {
-        states: units_of(&system.state_names),
-        inputs: units_of(&system.input_names),
-        outputs: units_of(&system.output_names),
-    };
+pub fn linear_model_files(run: &LinearizeRun) -> Result<Vec<(String, Vec<u8>)>, JobError> {
+    let units = signal_units(run);
     let mut files = vec![(
         "linear_model.json".to_string(),
-        to_json_with_units(system, &units)
+        to_json_with_units(&run.system, &units)
             .map_err(lti)?
             .into_bytes(),
     )];
     files.extend(
-        to_csv_files_with_units(system, &units)
+        to_csv_files_with_units(&run.system, &units)
             .map_err(lti)?
             .into_iter()
             .map(|(name, text)| (name, text.into_bytes())),
     );
     Ok(files)
+}
+
+/// `linear_model.json` of [`linear_model_files`] alone.
+pub fn linear_model_json(run: &LinearizeRun) -> Result<String, JobError> {
+    to_json_with_units(&run.system, &signal_units(run)).map_err(lti)
+}
+
+/// The units of the states, inputs and outputs of `run.system`, from their kinds.
+fn signal_units(run: &LinearizeRun) -> SignalUnits {
+    SignalUnits {
+        states: StateKind::of_model(&run.model)
+            .iter()
+            .map(StateKind::unit)
+            .collect(),
+        inputs: InputKind::ALL
+            .iter()
+            .map(|i| i.unit().to_string())
+            .collect(),
+        outputs: run.outputs.iter().map(|o| o.unit().to_string()).collect(),
+    }
 }
 
 /// A one-paragraph summary of a linear model: dimensions and signal names.

@@ -103,7 +103,7 @@ fn pipeline(vehicle: &Vehicle, refusals: &mut Vec<String>) -> Result<(), String>
         ..DynamicsOptions::for_vehicle(vehicle)
     };
     match run_linearize(vehicle, &options) {
-        Ok(run) => match linear_model_files(&run.system) {
+        Ok(run) => match linear_model_files(&run) {
             Ok(files) => finite_files("linearize", &files, &names)?,
             Err(e) => refused("linearize files", e.to_string())?,
         },

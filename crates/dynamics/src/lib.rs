@@ -46,7 +46,7 @@ pub use control::{
     DEFAULT_LOOP_DAMPING_RATIO, DEFAULT_LOOP_FREQUENCY_FACTOR, MIN_LOOP_FREQUENCY,
 };
 pub use error::DynamicsError;
-pub use linear::{linear_model, linear_model_with, signal_unit, CommandRate, INPUTS};
+pub use linear::{linear_model, linear_model_with, linear_system, CommandRate, INPUTS};
 pub use loads::{
     line_load, load_model, ConnectionLoads, EnvelopeRow, Extremes, LoadHistory, LoadModel,
     LoadStations, PlaneConnectionLoads, PlaneLoads, SectionLoads, DEFAULT_STATIONS_PER_BODY,

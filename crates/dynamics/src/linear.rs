@@ -48,27 +48,6 @@ impl Layout {
     }
 }
 
-/// The SI unit of a state, input or output of [`linear_model`] (and of a time-response channel), by its
-/// name (docs/dynamics.md §7); `filter_<k>` is the controllable-canonical state x_k of the bending filter,
-/// rad s^k. For names read back from a model's files: the stages take units from the signal kinds
-/// ([`crate::StateKind::unit`], [`crate::OutputKind::unit`]), never from a name.
-pub fn signal_unit(name: &str) -> String {
-    let unit = match name {
-        "pitch" | "angle_of_attack" | "gimbal" | "attitude_sensor" | "gimbal_command" => "rad",
-        "pitch_rate" | "rate_gyro" => "rad/s",
-        "wind" | "drift_rate" => "m/s",
-        n if n.starts_with("modal_rate_") => "√kg m/s",
-        n if n.starts_with("modal_") => "√kg m",
-        n if n.starts_with("slosh_rate_") => "m/s",
-        n if n.starts_with("filter_") => return format!("rad s^{}", &n["filter_".len()..]),
-        n if n.starts_with("energy_") => "J",
-        "momentum_x" | "momentum_y" => "kg m/s",
-        "angular_momentum" => "kg m²/s",
-        _ => "m",
-    };
-    unit.to_string()
-}
-
 /// Second-order form M q̈ + C q̇ + K q + k_δ δ + e δ̈ = f_w w.
 struct SecondOrder {
     m: DMatrix<f64>,
@@ -330,8 +309,12 @@ pub fn linear_model_with(
     Ok(linear_system(cm, command_rate)?.0)
 }
 
-/// [`linear_model_with`] and the kind of each output row.
-pub(crate) fn linear_system(
+/// [`linear_model_with`] and the kind of each output row (the states' kinds are
+/// [`crate::StateKind::of_model`], the inputs' [`crate::InputKind::ALL`]).
+///
+/// # Errors
+/// As [`linear_model`].
+pub fn linear_system(
     cm: &CoupledModel,
     command_rate: CommandRate,
 ) -> Result<(StateSpace, Vec<OutputKind>), DynamicsError> {

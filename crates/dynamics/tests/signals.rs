@@ -43,6 +43,11 @@ fn kinds_give_the_names_and_units_of_every_signal() {
         ..NonlinearSettings::default()
     };
     let nonlinear = simulate_nonlinear(&cm, &scenario, &settings).unwrap();
+    let (_, outputs) = linear_system(&cm, CommandRate::Held).unwrap();
+    for (kind, name) in outputs.iter().zip(&sys.output_names) {
+        assert_eq!(&kind.name(), name);
+        assert_eq!(kind.unit(), signal_unit(name));
+    }
     let linear_names: Vec<&str> = linear.channels.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(linear_names, sys.output_names);
     for channel in linear.channels.iter().chain(&nonlinear.channels) {
@@ -54,4 +59,26 @@ fn kinds_give_the_names_and_units_of_every_signal() {
         .channels
         .iter()
         .any(|c| c.kind == OutputKind::Invariant(Invariant::AngularMomentum)));
+}
+
+/// The SI unit of a state, input or output of the linear model (and of a time-response channel), by its
+/// name: the name parser the stages used before the signal kinds, kept here as the reference the kinds
+/// must reproduce (docs/dynamics.md §7); `filter_<k>` is the controllable-canonical state x_k of the bending filter,
+/// rad s^k. For names read back from a model's files: the stages take units from the signal kinds
+/// ([`crate::StateKind::unit`], [`crate::OutputKind::unit`]), never from a name.
+fn signal_unit(name: &str) -> String {
+    let unit = match name {
+        "pitch" | "angle_of_attack" | "gimbal" | "attitude_sensor" | "gimbal_command" => "rad",
+        "pitch_rate" | "rate_gyro" => "rad/s",
+        "wind" | "drift_rate" => "m/s",
+        n if n.starts_with("modal_rate_") => "√kg m/s",
+        n if n.starts_with("modal_") => "√kg m",
+        n if n.starts_with("slosh_rate_") => "m/s",
+        n if n.starts_with("filter_") => return format!("rad s^{}", &n["filter_".len()..]),
+        n if n.starts_with("energy_") => "J",
+        "momentum_x" | "momentum_y" => "kg m/s",
+        "angular_momentum" => "kg m²/s",
+        _ => "m",
+    };
+    unit.to_string()
 }
