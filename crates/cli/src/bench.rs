@@ -7,11 +7,11 @@
 //! `DEFAULT_N_MODES` elastic modes, PD control).
 
 use crate::{load_vehicle, Cli, Command};
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::Parser;
 use clusterflex::dynamics::{simulate_linear, simulate_nonlinear, DynamicsOptions};
 use clusterflex::dynamics::{ConnectionKind, NonlinearSettings};
-use clusterflex::frequency::{margins_of, poles_of, LoopCriteria};
+use clusterflex::frequency::{margins_with_closed_poles, poles_of, LoopCriteria};
 use clusterflex::model::Vehicle;
 use clusterflex::modes::{run_modes, ModesRequest};
 use clusterflex::simulate::{
@@ -249,8 +249,13 @@ fn frequency_domain(path: &Path) -> Result<()> {
     let (vehicle, options) = command_defaults(&["simulate", "--control", "pd"], path)?;
     let model = clusterflex::dynamics::coupled_model(&vehicle, &options)?;
     let t = best_of(5, || {
-        poles_of(&model)?;
-        Ok(margins_of(&model, &LoopCriteria::default())?)
+        let (_, closed_loop) = poles_of(&model)?;
+        let closed_loop = closed_loop.context("PD control has closed-loop poles")?;
+        Ok(margins_with_closed_poles(
+            &model,
+            &LoopCriteria::default(),
+            &closed_loop,
+        )?)
     })?;
     report(
         "poles + margins: 1000-point grid, in process",

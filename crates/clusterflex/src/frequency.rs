@@ -16,7 +16,7 @@ use clusterflex_dynamics::{
     DynamicsOptions, InputKind, OutputKind, StateKind,
 };
 use clusterflex_lti::{
-    to_csv_files_with_units, to_json, to_json_with_units, Complex64, GainMargin, LtiError,
+    to_csv_files_with_units, to_json, to_json_with_units, Complex64, GainMargin, LtiError, Pole,
     SignalUnits, StateSpace,
 };
 use clusterflex_model::Vehicle;
@@ -308,6 +308,18 @@ pub fn attitude_loop(cm: &CoupledModel) -> Result<AttitudeLoop, JobError> {
 /// ([`analysis::margins_of`]).
 pub fn margins_of(cm: &CoupledModel, criteria: &LoopCriteria) -> Result<MarginsRun, JobError> {
     analysis::margins_of(cm, criteria).map_err(job_error)
+}
+
+/// As [`margins_of`], with the closed loop's poles already computed: those of `cm`'s linear model
+/// with PD control, e.g. from [`poles_of`] or [`characterize_poles`] of `linear_model(cm)`
+/// ([`analysis::margins_with_closed_poles`]).
+pub fn margins_with_closed_poles(
+    cm: &CoupledModel,
+    criteria: &LoopCriteria,
+    closed_loop: &[CharacterizedPole],
+) -> Result<MarginsRun, JobError> {
+    let closed: Vec<Pole> = closed_loop.iter().map(|p| p.pole.clone()).collect();
+    analysis::margins_with_closed_poles(cm, criteria, &closed).map_err(job_error)
 }
 
 /// Builds the coupled model of `options` with PD control and computes its loop margins.

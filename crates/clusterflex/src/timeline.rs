@@ -7,7 +7,7 @@ pub mod tracking;
 pub mod varying;
 
 use crate::frequency::{
-    characterize_poles, check_gimbal, margins_of, CharacterizedPole, LoopCriteria, PoleCharacter,
+    characterize_poles, check_gimbal, margins_with_closed_poles, CharacterizedPole, LoopCriteria, PoleCharacter,
 };
 use crate::simulate::JobError;
 use crate::tanks::run_slosh;
@@ -163,7 +163,7 @@ fn run_slice(
     let model = coupled_model(&slice, &request.options).map_err(|e| failed(e.into()))?;
     let system = linear_model(&model).map_err(|e| failed(e.into()))?;
     let poles = characterize_poles(&system, &model).map_err(failed)?;
-    let margins = slice_margins(&slice, &model, &request.criteria);
+    let margins = slice_margins(&slice, &model, &poles, &request.criteria);
     Ok(SliceRun {
         time,
         mass: mass_properties(&slice),
@@ -175,16 +175,20 @@ fn run_slice(
     })
 }
 
+/// The slice's margins; `closed_loop` are the poles of `model`'s linear model (PD control), shared
+/// with the margins' stability count.
 fn slice_margins(
     vehicle: &Vehicle,
     model: &CoupledModel,
+    closed_loop: &[CharacterizedPole],
     criteria: &LoopCriteria,
 ) -> Result<SliceMargins, String> {
     if model.options.control != ControlKind::Pd {
         return Err("control off".to_string());
     }
     check_gimbal(vehicle, &model.options).map_err(|e| e.to_string())?;
-    let run = margins_of(model, criteria).map_err(|e| e.to_string())?;
+    let run =
+        margins_with_closed_poles(model, criteria, closed_loop).map_err(|e| e.to_string())?;
     Ok(SliceMargins {
         low_gain_margin_db: run.rigid.low_gain_margin.map(|m| m.margin_db),
         high_gain_margin_db: run.rigid.high_gain_margin.map(|m| m.margin_db),

@@ -111,17 +111,21 @@ impl Siso {
     }
 
     /// `G(s)` by bordered elimination, or None at an exactly singular pivot. Rows are kept as
-    /// separate real and imaginary parts so that the row updates vectorize.
+    /// separate real and imaginary parts so that the row updates vectorize; the three rows share one
+    /// allocation.
     #[inline(always)]
     fn eliminate(&self, s: Complex64) -> Option<Complex64> {
         let n = self.n_states;
-        let mut pivot = SplitRow::zeros(n);
-        let mut next = SplitRow::zeros(n);
-        let mut border = SplitRow {
-            re: self.output.clone(),
-            im: vec![0.0; n],
-            rhs: Complex64::new(0.0, 0.0),
-        };
+        let mut scratch = vec![0.0; 6 * n];
+        let (pivot_re, rest) = scratch.split_at_mut(n);
+        let (pivot_im, rest) = rest.split_at_mut(n);
+        let (next_re, rest) = rest.split_at_mut(n);
+        let (next_im, rest) = rest.split_at_mut(n);
+        let (border_re, border_im) = rest.split_at_mut(n);
+        border_re.copy_from_slice(&self.output);
+        let mut pivot = SplitRow::new(pivot_re, pivot_im);
+        let mut next = SplitRow::new(next_re, next_im);
+        let mut border = SplitRow::new(border_re, border_im);
         self.fill_row(0, s, &mut pivot);
         for k in 0..n {
             if k + 1 < n {
@@ -150,7 +154,7 @@ impl Siso {
     /// Row `row_idx` of `sI − H` with right-hand side `(Qᵀb)_row`; only columns ≥ `row_idx − 1`
     /// are written (the others are never read).
     #[inline(always)]
-    fn fill_row(&self, row_idx: usize, s: Complex64, row: &mut SplitRow) {
+    fn fill_row(&self, row_idx: usize, s: Complex64, row: &mut SplitRow<'_>) {
         let n = self.n_states;
         let first = row_idx.saturating_sub(1);
         let h_row = &self.hessenberg[row_idx * n + first..(row_idx + 1) * n];
@@ -183,18 +187,19 @@ impl pulp::WithSimd for Eliminate<'_> {
     }
 }
 
-/// A complex row with its right-hand side, real and imaginary parts stored apart.
-struct SplitRow {
-    re: Vec<f64>,
-    im: Vec<f64>,
+/// A complex row with its right-hand side, real and imaginary parts stored apart (borrowed from the
+/// elimination's scratch).
+struct SplitRow<'a> {
+    re: &'a mut [f64],
+    im: &'a mut [f64],
     rhs: Complex64,
 }
 
-impl SplitRow {
-    fn zeros(n: usize) -> SplitRow {
+impl<'a> SplitRow<'a> {
+    fn new(re: &'a mut [f64], im: &'a mut [f64]) -> SplitRow<'a> {
         SplitRow {
-            re: vec![0.0; n],
-            im: vec![0.0; n],
+            re,
+            im,
             rhs: Complex64::new(0.0, 0.0),
         }
     }
@@ -206,7 +211,7 @@ impl SplitRow {
 
     /// `self −= factor·other` over columns `from ..` and on the right-hand side.
     #[inline(always)]
-    fn subtract(&mut self, factor: Complex64, other: &SplitRow, from: usize) {
+    fn subtract(&mut self, factor: Complex64, other: &SplitRow<'_>, from: usize) {
         let (f_re, f_im) = (factor.re, factor.im);
         for (((re, im), o_re), o_im) in self.re[from..]
             .iter_mut()

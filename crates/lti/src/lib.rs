@@ -53,7 +53,8 @@ pub use margins::{
 };
 pub use num_complex::Complex64;
 pub use nyquist::{
-    nyquist_closed_loop_unstable_count, NyquistCount, AXIS_TOLERANCE, ORIGIN_TOLERANCE,
+    nyquist_closed_loop_unstable_count, nyquist_closed_loop_unstable_count_sampled, AxisSamples,
+    NyquistCount, AXIS_TOLERANCE, ORIGIN_TOLERANCE,
 };
 pub use poles::{poles, Pole};
 pub use state_space::{SignalNames, StateSpace};

@@ -57,7 +57,59 @@ pub fn nyquist_closed_loop_unstable_count(
     open_loop_poles: &[Pole],
     omegas: &[f64],
 ) -> Result<NyquistCount, LtiError> {
+    nyquist_closed_loop_unstable_count_sampled(
+        open_loop,
+        open_loop_poles,
+        omegas,
+        AxisSamples {
+            omegas: &[],
+            values: &[],
+        },
+    )
+}
+
+/// Values of `L(jω)` the caller already has (e.g. the margins grid's response): `values[i]` at
+/// `omegas[i]` (rad/s, strictly increasing), the same length.
+#[derive(Clone, Copy, Debug)]
+pub struct AxisSamples<'a> {
+    /// Frequencies, rad/s, strictly increasing.
+    pub omegas: &'a [f64],
+    /// `L(jω)` at each.
+    pub values: &'a [Complex64],
+}
+
+impl AxisSamples<'_> {
+    /// The known `L(jω)` at exactly `omega`, if any.
+    fn at(&self, omega: f64) -> Option<Complex64> {
+        self.omegas
+            .binary_search_by(|probe| probe.total_cmp(&omega))
+            .ok()
+            .map(|idx| self.values[idx])
+    }
+}
+
+/// As [`nyquist_closed_loop_unstable_count`], taking `L(jω)` from `known` wherever a contour sample
+/// on the imaginary axis is one of its frequencies instead of evaluating it again; the count is the
+/// same as when every sample is evaluated.
+///
+/// # Errors
+/// As [`nyquist_closed_loop_unstable_count`]; [`LtiError::LengthMismatch`] when `known` has
+/// not one value per frequency.
+pub fn nyquist_closed_loop_unstable_count_sampled(
+    open_loop: impl Fn(Complex64) -> Result<Complex64, LtiError>,
+    open_loop_poles: &[Pole],
+    omegas: &[f64],
+    known: AxisSamples<'_>,
+) -> Result<NyquistCount, LtiError> {
     check_grid(omegas, 0.0)?;
+    if known.values.len() != known.omegas.len() {
+        return Err(LtiError::LengthMismatch {
+            what: "known axis values",
+            index: 0,
+            found: known.values.len(),
+            expected: known.omegas.len(),
+        });
+    }
     let omega_top = omegas[omegas.len() - 1];
     let scale = open_loop_poles
         .iter()
@@ -107,7 +159,17 @@ pub fn nyquist_closed_loop_unstable_count(
     let mut phase_change = 0.0;
     let mut value_start = one_plus_loop(pieces[0].at(0.0))?;
     for piece in &pieces {
-        let value_end = one_plus_loop(piece.at(1.0))?;
+        let value_end = match piece.axis_end().and_then(|omega| known.at(omega)) {
+            Some(value) => 1.0 + value,
+            None => one_plus_loop(piece.at(1.0))?,
+        };
+        if value_end == Complex64::new(0.0, 0.0) {
+            let end = piece.at(1.0);
+            return Err(LtiError::ClosedLoopPoleOnContour {
+                re: end.re,
+                im: end.im,
+            });
+        }
         phase_change += piece_phase_change(
             &one_plus_loop,
             piece,
@@ -194,6 +256,14 @@ enum Piece {
 }
 
 impl Piece {
+    /// The top frequency of an axis piece (rad/s), None for an arc.
+    fn axis_end(&self) -> Option<f64> {
+        match *self {
+            Piece::Axis { high, .. } => Some(high),
+            Piece::Arc { .. } => None,
+        }
+    }
+
     fn at(&self, t: f64) -> Complex64 {
         match *self {
             Piece::Axis { low, high } => {

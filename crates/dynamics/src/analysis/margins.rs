@@ -9,9 +9,9 @@ use crate::error::DynamicsError;
 use crate::linear::linear_model;
 use crate::model::CoupledModel;
 use clusterflex_lti::{
-    adaptive_grid, margins_sampled, nyquist_closed_loop_unstable_count, poles,
-    resonance_peak_within, siso, Complex64, GainMargin, GainMarginKind, LoopMargins, NyquistCount,
-    PhaseMargin, Pole, ResonancePeak, Siso, AXIS_TOLERANCE,
+    adaptive_grid, margins_sampled, nyquist_closed_loop_unstable_count_sampled, poles,
+    resonance_peak_within, siso, AxisSamples, Complex64, GainMargin, GainMarginKind, LoopMargins,
+    NyquistCount, PhaseMargin, Pole, ResonancePeak, Siso, AXIS_TOLERANCE,
 };
 
 /// Pass/fail criteria of the attitude loop and the size of its frequency grid.
@@ -330,6 +330,26 @@ pub fn margins_of(
     cm: &CoupledModel,
     criteria: &LoopCriteria,
 ) -> Result<AttitudeMargins, DynamicsError> {
+    margins_given(cm, criteria, None)
+}
+
+/// As [`margins_of`], with the closed loop's poles given: `poles(&linear_model(cm))` (every pole
+/// of `cm`'s linear model with PD control, as the caller computed them for other uses), so they are
+/// not computed again.
+pub fn margins_with_closed_poles(
+    cm: &CoupledModel,
+    criteria: &LoopCriteria,
+    closed_poles: &[Pole],
+) -> Result<AttitudeMargins, DynamicsError> {
+    margins_given(cm, criteria, Some(closed_poles))
+}
+
+/// [`margins_with_closed_poles`], computing the closed-loop poles when they are not given.
+fn margins_given(
+    cm: &CoupledModel,
+    criteria: &LoopCriteria,
+    closed_poles: Option<&[Pole]>,
+) -> Result<AttitudeMargins, DynamicsError> {
     criteria.check()?;
     let attitude_loop = attitude_loop(cm)?;
     let open = &attitude_loop.open_loop;
@@ -416,9 +436,24 @@ pub fn margins_of(
     } else {
         grid.clone()
     };
-    let nyquist =
-        nyquist_closed_loop_unstable_count(|s| channel.transfer(s), &plain, &nyquist_grid)?;
-    let closed_poles = poles(&linear_model(cm)?)?;
+    let known = AxisSamples {
+        omegas: &grid,
+        values: &response,
+    };
+    let nyquist = nyquist_closed_loop_unstable_count_sampled(
+        |s| channel.transfer(s),
+        &plain,
+        &nyquist_grid,
+        known,
+    )?;
+    let computed;
+    let closed_poles = match closed_poles {
+        Some(given) => given,
+        None => {
+            computed = poles(&linear_model(cm)?)?;
+            &computed
+        }
+    };
     let scale = closed_poles
         .iter()
         .map(|p| p.natural_frequency)
