@@ -305,8 +305,8 @@ pub struct ResonancePeak {
 }
 
 /// Finds the peak of `|G(jω)|` within 5 half-bandwidths `σ = max(|re|, 10⁻⁴ im)` of `pole.im`:
-/// 41 samples, then golden-section search between the neighbours of the best sample to a
-/// relative frequency tolerance of 1e-10.
+/// 41 samples, then Brent's search (parabolic steps safeguarded by golden sections) between the
+/// neighbours of the best sample until that bracket is at most [`PEAK_TOLERANCE`]` · im` wide.
 ///
 /// For a loop transfer function this is the bending- or slosh-mode peak: a mode is gain-stabilized
 /// when `gain_db` is below the required attenuation (e.g. −6 dB), otherwise phase-stabilized, and
@@ -341,46 +341,114 @@ pub fn resonance_peak_within(
     let high = (pole.im + 5.0 * sigma).min(high_limit.max(pole.im));
     const N_SAMPLES: usize = 41;
     let sample = |idx: usize| low + (high - low) * idx as f64 / (N_SAMPLES - 1) as f64;
-    let gain = |omega: f64| response(omega).map(|value| value.norm());
     let mut best_idx = 0;
+    let mut best_value = Complex64::new(f64::NEG_INFINITY, 0.0);
     let mut best_gain = f64::NEG_INFINITY;
     for idx in 0..N_SAMPLES {
-        let value = gain(sample(idx))?;
-        if value > best_gain {
-            best_gain = value;
+        let value = response(sample(idx))?;
+        if value.norm() > best_gain {
+            best_gain = value.norm();
+            best_value = value;
             best_idx = idx;
         }
     }
-    let mut left = sample(best_idx.saturating_sub(1));
-    let mut right = sample((best_idx + 1).min(N_SAMPLES - 1));
-    let golden = (5.0_f64.sqrt() - 1.0) / 2.0;
-    let mut inner_left = right - golden * (right - left);
-    let mut inner_right = left + golden * (right - left);
-    let mut gain_left = gain(inner_left)?;
-    let mut gain_right = gain(inner_right)?;
-    while right - left > 1e-10 * pole.im {
-        if gain_left > gain_right {
-            right = inner_right;
-            inner_right = inner_left;
-            gain_right = gain_left;
-            inner_left = right - golden * (right - left);
-            gain_left = gain(inner_left)?;
-        } else {
-            left = inner_left;
-            inner_left = inner_right;
-            gain_left = gain_right;
-            inner_right = left + golden * (right - left);
-            gain_right = gain(inner_right)?;
-        }
-    }
-    let omega = 0.5 * (left + right);
-    let value = response(omega)?;
+    let left = sample(best_idx.saturating_sub(1));
+    let right = sample((best_idx + 1).min(N_SAMPLES - 1));
+    let (omega, value) = brent_maximum(
+        &response,
+        (left, right),
+        (sample(best_idx), best_value),
+        0.25 * PEAK_TOLERANCE * pole.im,
+    )?;
     Ok(ResonancePeak {
         omega,
         response: value,
         gain_db: 20.0 * value.norm().log10(),
         phase_deg: value.arg().to_degrees(),
     })
+}
+
+/// Width of the bracket at which [`resonance_peak`] stops, relative to the pole's frequency.
+pub const PEAK_TOLERANCE: f64 = 1e-10;
+
+/// The maximum of `|response|` on `[low, high]` by Brent's method (R. P. Brent, *Algorithms for
+/// Minimization without Derivatives*, 1973, ch. 5, procedure `localmin`), from the point `start`
+/// inside with its value: it stops when the bracket around the best point is at most `4 · tol` wide
+/// (tol rad/s) and returns that point with its response.
+fn brent_maximum(
+    response: &impl Fn(f64) -> Result<Complex64, LtiError>,
+    (mut low, mut high): (f64, f64),
+    (start, start_value): (f64, Complex64),
+    tol: f64,
+) -> Result<(f64, Complex64), LtiError> {
+    let golden = 0.5 * (3.0 - 5.0_f64.sqrt());
+    // Brent minimizes; f = −|G|. x is the best point, w the second best, v the previous w.
+    let (mut x, mut x_value) = (start, start_value);
+    let (mut f_x, mut f_w, mut f_v) = (-start_value.norm(), -start_value.norm(), -start_value.norm());
+    let (mut w, mut v) = (start, start);
+    let (mut step, mut previous_step) = (0.0_f64, 0.0_f64);
+    loop {
+        let middle = 0.5 * (low + high);
+        if (x - middle).abs() <= 2.0 * tol - 0.5 * (high - low) {
+            return Ok((x, x_value));
+        }
+        let toward_far_end = if x < middle { high - x } else { low - x };
+        let mut golden_step = true;
+        if previous_step.abs() > tol {
+            let r = (x - w) * (f_x - f_v);
+            let q = (x - v) * (f_x - f_w);
+            let mut p = (x - v) * q - (x - w) * r;
+            let mut q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            } else {
+                q = -q;
+            }
+            let older_step = previous_step;
+            previous_step = step;
+            if p.abs() < (0.5 * q * older_step).abs() && p > q * (low - x) && p < q * (high - x) {
+                step = p / q;
+                let u = x + step;
+                if u - low < 2.0 * tol || high - u < 2.0 * tol {
+                    step = tol.copysign(middle - x);
+                }
+                golden_step = false;
+            }
+        }
+        if golden_step {
+            previous_step = toward_far_end;
+            step = golden * previous_step;
+        }
+        let u = if step.abs() >= tol {
+            x + step
+        } else {
+            x + tol.copysign(step)
+        };
+        let u_value = response(u)?;
+        let f_u = -u_value.norm();
+        if f_u <= f_x {
+            if u < x {
+                high = x;
+            } else {
+                low = x;
+            }
+            (v, f_v) = (w, f_w);
+            (w, f_w) = (x, f_x);
+            (x, f_x, x_value) = (u, f_u, u_value);
+        } else {
+            if u < x {
+                low = u;
+            } else {
+                high = u;
+            }
+            if f_u <= f_w || w == x {
+                (v, f_v) = (w, f_w);
+                (w, f_w) = (u, f_u);
+            } else if f_u <= f_v || v == x || v == w {
+                (v, f_v) = (u, f_u);
+            }
+        }
+    }
 }
 
 fn check_index(what: &'static str, index: usize, len: usize) -> Result<(), LtiError> {

@@ -44,7 +44,7 @@ pub use export::{
 };
 pub use frequency::{
     adaptive_grid, frequency_response, resonance_peak, resonance_peak_within, siso, ResonancePeak,
-    Siso, LIGHT_DAMPING_RATIO, POINTS_PER_POLE,
+    Siso, LIGHT_DAMPING_RATIO, PEAK_TOLERANCE, POINTS_PER_POLE,
 };
 pub use interconnect::{feedback, series};
 pub use margins::{

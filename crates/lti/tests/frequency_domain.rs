@@ -4,7 +4,7 @@ mod common;
 
 use clusterflex_lti::{
     adaptive_grid, frequency_response, poles, resonance_peak, simulate, siso, Complex64,
-    StateSpace, POINTS_PER_POLE,
+    StateSpace, PEAK_TOLERANCE, POINTS_PER_POLE,
 };
 use common::{block_diagonal_a, numbered_names, oscillator, relative_error};
 use faer::Mat;
@@ -189,4 +189,45 @@ fn resonance_peak_of_a_second_order_mode_matches_the_closed_form() {
     assert!((peak.gain_db - 20.0 * peak_gain.log10()).abs() < 1e-9);
     // phase slope at the peak ≈ 1/(ζω) rad per rad/s: 1e-6·ω/(ζω) rad ≈ 6e-3°
     assert!((peak.phase_deg - peak_phase).abs() < 1e-2);
+}
+
+#[test]
+fn resonance_peak_converges_superlinearly_to_the_closed_form() {
+    for zeta in [0.002, 0.01, 0.05] {
+        let omega = 30.0;
+        let sys = oscillator(omega, zeta);
+        let channel = siso(&sys, 0, 0).unwrap();
+        let pole = poles(&sys)
+            .unwrap()
+            .into_iter()
+            .find(|pole| pole.im > 0.0)
+            .unwrap();
+        let evaluations = std::cell::Cell::new(0);
+        let peak = resonance_peak(
+            |w| {
+                evaluations.set(evaluations.get() + 1);
+                channel.response(w)
+            },
+            &pole,
+        )
+        .unwrap();
+        let peak_omega = omega * (1.0 - 2.0 * zeta * zeta).sqrt();
+        let peak_gain = 1.0 / (2.0 * zeta * (1.0 - zeta * zeta).sqrt());
+        // the search stops at a bracket of PEAK_TOLERANCE·im around the best point; the gain of this
+        // 2-state system is exact to a few ε, so the maximum is resolved to ≈ √(2·4ε)·σ ≈ 4e-8σ, which is
+        // below PEAK_TOLERANCE·im for these ζ: the location is within the tolerance
+        assert!(
+            (peak.omega - peak_omega).abs() <= PEAK_TOLERANCE * pole.im,
+            "ζ = {zeta}: {} against {peak_omega}",
+            peak.omega
+        );
+        assert!(relative_error(peak.response.norm(), peak_gain) < 1e-12);
+        // 41 samples, then at most 20 steps (golden sections alone would take 33 from the bracket of
+        // 2·(10σ/40) to 1e-10·ω); a search without the parabolic steps fails this
+        assert!(
+            evaluations.get() <= 41 + 20,
+            "ζ = {zeta}: {} evaluations",
+            evaluations.get()
+        );
+    }
 }
