@@ -7,7 +7,8 @@ pub mod tracking;
 pub mod varying;
 
 use crate::frequency::{
-    characterize_poles, check_gimbal, margins_with_closed_poles, CharacterizedPole, LoopCriteria, PoleCharacter,
+    characterize_poles, check_gimbal, margins_with_closed_poles, CharacterizedPole, LoopCriteria,
+    PoleCharacter,
 };
 use crate::simulate::JobError;
 use crate::tanks::run_slosh;
@@ -187,8 +188,7 @@ fn slice_margins(
         return Err("control off".to_string());
     }
     check_gimbal(vehicle, &model.options).map_err(|e| e.to_string())?;
-    let run =
-        margins_with_closed_poles(model, criteria, closed_loop).map_err(|e| e.to_string())?;
+    let run = margins_with_closed_poles(model, criteria, closed_loop).map_err(|e| e.to_string())?;
     Ok(SliceMargins {
         low_gain_margin_db: run.rigid.low_gain_margin.map(|m| m.margin_db),
         high_gain_margin_db: run.rigid.high_gain_margin.map(|m| m.margin_db),

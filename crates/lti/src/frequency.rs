@@ -384,7 +384,11 @@ fn brent_maximum(
     let golden = 0.5 * (3.0 - 5.0_f64.sqrt());
     // Brent minimizes; f = −|G|. x is the best point, w the second best, v the previous w.
     let (mut x, mut x_value) = (start, start_value);
-    let (mut f_x, mut f_w, mut f_v) = (-start_value.norm(), -start_value.norm(), -start_value.norm());
+    let (mut f_x, mut f_w, mut f_v) = (
+        -start_value.norm(),
+        -start_value.norm(),
+        -start_value.norm(),
+    );
     let (mut w, mut v) = (start, start);
     let (mut step, mut previous_step) = (0.0_f64, 0.0_f64);
     loop {

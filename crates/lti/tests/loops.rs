@@ -3,8 +3,9 @@
 mod common;
 
 use clusterflex_lti::{
-    adaptive_grid, feedback, margins, margins_sampled, nyquist_closed_loop_unstable_count, poles,
-    series, siso, GainMarginKind, LoopMargins, StateSpace,
+    adaptive_grid, feedback, margins, margins_sampled, nyquist_closed_loop_unstable_count,
+    nyquist_closed_loop_unstable_count_sampled, poles, series, siso, AxisSamples, Complex64,
+    GainMarginKind, LoopMargins, LtiError, StateSpace,
 };
 use common::{pd, polynomial, relative_error, rocket, Bending};
 
@@ -227,4 +228,51 @@ fn nyquist_count_matches_poles_with_a_lightly_damped_or_undamped_bending_mode() 
         }
     }
     assert!(outcomes.contains(&0) && outcomes.iter().any(|&count| count > 0));
+}
+
+#[test]
+fn nyquist_count_from_known_axis_samples_equals_the_evaluated_count() {
+    let plant = rocket(4.0, None);
+    let grid = coarse_grid();
+    for (kp, kd) in [(8.0, 2.0), (2.0, 2.0), (8.0, -1.0), (6.0, 0.5)] {
+        let open_loop = series(&plant, &pd(kp, kd)).unwrap();
+        let channel = siso(
+            &open_loop,
+            open_loop.input_index("delta").unwrap(),
+            open_loop.output_index("delta").unwrap(),
+        )
+        .unwrap();
+        let open_loop_poles = poles(&open_loop).unwrap();
+        let calls = std::cell::Cell::new(0_usize);
+        let counted = |s: Complex64| {
+            calls.set(calls.get() + 1);
+            channel.transfer(s)
+        };
+        let evaluated =
+            nyquist_closed_loop_unstable_count(&counted, &open_loop_poles, &grid).unwrap();
+        let calls_evaluated = calls.replace(0);
+        let values: Vec<Complex64> = grid.iter().map(|&w| channel.response(w).unwrap()).collect();
+        let known = AxisSamples {
+            omegas: &grid,
+            values: &values,
+        };
+        let sampled =
+            nyquist_closed_loop_unstable_count_sampled(&counted, &open_loop_poles, &grid, known)
+                .unwrap();
+        assert_eq!(sampled, evaluated, "kp {kp}, kd {kd}");
+        // every grid point above the start of the contour is a sample taken from `known`
+        assert!(
+            calls.get() + grid.len() - 1 <= calls_evaluated,
+            "kp {kp}, kd {kd}: {} calls with the samples, {calls_evaluated} without",
+            calls.get()
+        );
+        let short = AxisSamples {
+            omegas: &grid,
+            values: &values[1..],
+        };
+        assert!(matches!(
+            nyquist_closed_loop_unstable_count_sampled(&counted, &open_loop_poles, &grid, short),
+            Err(LtiError::LengthMismatch { .. })
+        ));
+    }
 }

@@ -12,7 +12,7 @@ pub use attitude_loop::{
     RATE_GYRO,
 };
 pub use margins::{
-    margins_of, margins_with_closed_poles, AttitudeMargins, LoopCriteria, LoopCriterion, ModePeak, RigidMargins,
-    Stabilization, MAX_BAND_FRACTION, MODE_BAND,
+    margins_of, margins_with_closed_poles, AttitudeMargins, LoopCriteria, LoopCriterion, ModePeak,
+    RigidMargins, Stabilization, MAX_BAND_FRACTION, MODE_BAND,
 };
 pub use participation::{characterize_poles, CharacterizedPole, PoleCharacter, COUPLED_SHARE};
