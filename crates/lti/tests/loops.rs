@@ -249,7 +249,7 @@ fn nyquist_count_from_known_axis_samples_equals_the_evaluated_count() {
             channel.transfer(s)
         };
         let evaluated =
-            nyquist_closed_loop_unstable_count(&counted, &open_loop_poles, &grid).unwrap();
+            nyquist_closed_loop_unstable_count(counted, &open_loop_poles, &grid).unwrap();
         let calls_evaluated = calls.replace(0);
         let values: Vec<Complex64> = grid.iter().map(|&w| channel.response(w).unwrap()).collect();
         let known = AxisSamples {
@@ -257,7 +257,7 @@ fn nyquist_count_from_known_axis_samples_equals_the_evaluated_count() {
             values: &values,
         };
         let sampled =
-            nyquist_closed_loop_unstable_count_sampled(&counted, &open_loop_poles, &grid, known)
+            nyquist_closed_loop_unstable_count_sampled(counted, &open_loop_poles, &grid, known)
                 .unwrap();
         assert_eq!(sampled, evaluated, "kp {kp}, kd {kd}");
         // every grid point above the start of the contour is a sample taken from `known`
@@ -271,7 +271,7 @@ fn nyquist_count_from_known_axis_samples_equals_the_evaluated_count() {
             values: &values[1..],
         };
         assert!(matches!(
-            nyquist_closed_loop_unstable_count_sampled(&counted, &open_loop_poles, &grid, short),
+            nyquist_closed_loop_unstable_count_sampled(counted, &open_loop_poles, &grid, short),
             Err(LtiError::LengthMismatch { .. })
         ));
     }
