@@ -15,6 +15,7 @@
 use clusterflex_structure::{eval_row, BeamModel, DofRow, ModalBasis};
 use pathfinding::kuhn_munkres::kuhn_munkres;
 use pathfinding::matrix::Matrix;
+use rayon::prelude::*;
 
 /// A match below this MAC is flagged as a possible loss of identity. Allemang (2003), "The modal
 /// assurance criterion — twenty years of use and abuse" (Sound and Vibration 37(8)): values above 0.9
@@ -253,8 +254,18 @@ pub fn track_modes(slices: &[ModeSlice]) -> Tracking {
         sign: vec![vec![1.0; n]],
         ended: vec![None; n],
     };
-    for (later_idx, pair) in slices.windows(2).enumerate().map(|(i, p)| (i + 1, p)) {
-        let (products, norm_a, norm_b) = cross_products(pair[0], pair[1], n);
+    // The mass-weighted products of neighbouring slices are independent: computed in parallel (rayon),
+    // then assigned in time order.
+    let all_products: Vec<_> = slices
+        .par_windows(2)
+        .map(|pair| cross_products(pair[0], pair[1], n))
+        .collect();
+    for ((later_idx, pair), (products, norm_a, norm_b)) in slices
+        .windows(2)
+        .enumerate()
+        .map(|(i, p)| (i + 1, p))
+        .zip(all_products)
+    {
         let previous_mode = tracking.mode.last().expect("one slice at least").clone();
         let previous_sign = tracking.sign.last().expect("one slice at least").clone();
         // Rows: tracks (their mode in the earlier slice); columns: the later slice's modes.
