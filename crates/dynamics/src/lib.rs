@@ -31,10 +31,13 @@
 pub mod analysis;
 mod control;
 mod error;
+mod initial;
+mod layout;
 mod linear;
 mod loads;
 mod model;
 mod nonlinear;
+mod outputs;
 mod response;
 mod signals;
 mod varying;

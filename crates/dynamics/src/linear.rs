@@ -2,8 +2,10 @@
 //! equations (docs/dynamics.md §5) about the trimmed straight, accelerating flight, assembled term by term.
 
 use crate::error::DynamicsError;
+pub(crate) use crate::layout::Layout;
 use crate::model::{CoupledModel, ModalPoint};
-use crate::signals::{OutputKind, SloshSignal, StateKind};
+use crate::outputs::Output;
+use crate::signals::{OutputKind, StateKind};
 use clusterflex_lti::{SignalNames, StateSpace};
 use faer::Mat;
 use nalgebra::{DMatrix, DVector};
@@ -11,42 +13,6 @@ use nalgebra::{DMatrix, DVector};
 /// Input names of [`linear_model`]: lateral wind toward +n (m/s), gimbal command added to the
 /// controller output (rad).
 pub const INPUTS: [&str; 2] = ["wind", "gimbal_command"];
-
-/// Index layout of the linear coordinates q = (z, θ, η₁…ηₙ, s₁…s_m) and state x = (q, q̇, δ, x_f).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Layout {
-    pub n_modes: usize,
-    pub n_slosh: usize,
-    pub n_filter: usize,
-}
-
-impl Layout {
-    pub fn of(cm: &CoupledModel) -> Layout {
-        Layout {
-            n_modes: cm.n_modes,
-            n_slosh: cm.slosh.len(),
-            n_filter: cm.control.n_filter_states(),
-        }
-    }
-    pub fn n_q(&self) -> usize {
-        2 + self.n_modes + self.n_slosh
-    }
-    pub fn n_x(&self) -> usize {
-        2 * self.n_q() + 1 + self.n_filter
-    }
-    pub fn eta(&self, i: usize) -> usize {
-        2 + i
-    }
-    pub fn slosh(&self, k: usize) -> usize {
-        2 + self.n_modes + k
-    }
-    pub fn delta(&self) -> usize {
-        2 * self.n_q()
-    }
-    pub fn filter(&self, j: usize) -> usize {
-        2 * self.n_q() + 1 + j
-    }
-}
 
 /// Second-order form M q̈ + C q̇ + K q + k_δ δ + e δ̈ = f_w w.
 struct SecondOrder {
@@ -385,64 +351,32 @@ fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
     Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
 }
 
-/// Output rows: see docs/dynamics.md §7. The total-CG drift adds each mass point's lateral offset.
+/// Output rows of the table [`Output::table`] (docs/dynamics.md §7): C and D and each row's kind. The
+/// total-CG drift adds each mass point's lateral offset.
 fn output_rows(
     cm: &CoupledModel,
     lay: &Layout,
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
 ) -> (DMatrix<f64>, DMatrix<f64>, Vec<OutputKind>) {
-    let (n_q, n_x, n) = (lay.n_q(), lay.n_x(), lay.n_modes);
-    let mut rows: Vec<(OutputKind, DVector<f64>, [f64; 2])> = Vec::new();
-    let modal_row = |shape: &[f64]| {
-        let mut r = DVector::zeros(n_x);
-        for i in 0..n {
-            r[lay.eta(i)] = shape[i];
-        }
-        r
-    };
-    for (name, nose) in cm.body_names.iter().zip(&cm.noses) {
-        rows.push((
-            OutputKind::Vertex { body: name.clone() },
-            modal_row(&nose.shape),
-            [0.0; 2],
-        ));
-    }
-    for (k, slosh) in SloshSignal::of_model(cm).into_iter().enumerate() {
-        let mut r = DVector::zeros(n_x);
-        r[lay.slosh(k)] = 1.0;
-        rows.push((OutputKind::Slosh(slosh), r, [0.0; 2]));
-    }
-    for c in &cm.connections {
-        rows.push((
-            OutputKind::Connection {
-                name: c.name.clone(),
-            },
-            modal_row(&c.relative_shape),
-            [0.0; 2],
-        ));
-    }
-    let unit = |idx: usize| {
-        let mut r = DVector::zeros(n_x);
-        r[idx] = 1.0;
-        r
-    };
-    rows.push((OutputKind::Pitch, unit(1), [0.0; 2]));
-    rows.push((OutputKind::PitchRate, unit(n_q + 1), [0.0; 2]));
-    // The sensors see the local elastic slope (docs/dynamics.md §6): θ_s = θ − w′(x_att), θ̇_s = θ̇ − ẇ′(x_gyro).
-    let mut attitude_sensor = unit(1);
-    let mut rate_gyro = unit(n_q + 1);
-    for i in 0..n {
-        attitude_sensor[lay.eta(i)] = -cm.attitude_sensor.slope[i];
-        rate_gyro[n_q + lay.eta(i)] = -cm.rate_gyro.slope[i];
-    }
-    rows.push((OutputKind::AttitudeSensor, attitude_sensor, [0.0; 2]));
-    rows.push((OutputKind::RateGyro, rate_gyro, [0.0; 2]));
-    // drift of the total CG: z + Σ m_p (A₀ θ + B_p) / m_total.
+    let table = Output::table(cm);
+    let drift = drift_row(cm, lay);
+    let rows: Vec<(DVector<f64>, [f64; 2])> = table
+        .iter()
+        .map(|&output| output_row(cm, lay, (a, b), &drift, output))
+        .collect();
+    let c = DMatrix::from_fn(rows.len(), lay.n_x(), |i, j| rows[i].0[j]);
+    let d = DMatrix::from_fn(rows.len(), 2, |i, j| rows[i].1[j]);
+    (c, d, table.into_iter().map(|o| o.kind(cm)).collect())
+}
+
+/// The drift of the total CG as a row over x: z + Σ m_p (A₀ θ + B_p) / m_total.
+fn drift_row(cm: &CoupledModel, lay: &Layout) -> DVector<f64> {
+    let n = lay.n_modes;
     let total = cm.total_mass();
-    let mut drift = unit(0);
+    let mut drift = unit_row(lay, 0);
     for (k, sp) in cm.slosh.iter().enumerate() {
-        let mut g = modal_row(&sp.point.shape);
+        let mut g = modal_row(lay, &sp.point.shape);
         g[1] = sp.point.arm;
         g[lay.slosh(k)] = 1.0;
         drift += sp.mass / total * g;
@@ -450,7 +384,7 @@ fn output_rows(
     for eng in &cm.engines {
         if let Some(mm) = eng.moving_mass {
             let p = &eng.point;
-            let mut g = DVector::zeros(n_x);
+            let mut g = DVector::zeros(lay.n_x());
             g[1] = p.arm - mm.cg_offset;
             for i in 0..n {
                 g[lay.eta(i)] = p.shape[i] + mm.cg_offset * p.slope[i];
@@ -459,25 +393,68 @@ fn output_rows(
             drift += mm.mass / total * g;
         }
     }
-    // α = θ − ḋrift/V + w/V, with ḋrift = drift · (A x + B u).
-    let v = cm.flight.velocity;
-    let alpha = unit(1) - (a.transpose() * &drift) / v;
-    let alpha_d = b.transpose() * &drift / -v;
-    rows.push((
-        OutputKind::AngleOfAttack,
-        alpha,
-        [alpha_d[0] + 1.0 / v, alpha_d[1]],
-    ));
-    rows.push((OutputKind::Gimbal, unit(lay.delta()), [0.0; 2]));
-    rows.push((OutputKind::Drift, drift, [0.0; 2]));
-    for k in 0..n {
-        rows.push((
-            OutputKind::Modal { mode: k + 1 },
-            unit(lay.eta(k)),
-            [0.0; 2],
-        ));
+    drift
+}
+
+/// The row over x with a one at `index`.
+fn unit_row(lay: &Layout, index: usize) -> DVector<f64> {
+    let mut r = DVector::zeros(lay.n_x());
+    r[index] = 1.0;
+    r
+}
+
+/// The row over x of φᵀη for the modal values φ.
+fn modal_row(lay: &Layout, shape: &[f64]) -> DVector<f64> {
+    let mut r = DVector::zeros(lay.n_x());
+    for i in 0..lay.n_modes {
+        r[lay.eta(i)] = shape[i];
     }
-    let c = DMatrix::from_fn(rows.len(), n_x, |i, j| rows[i].1[j]);
-    let d = DMatrix::from_fn(rows.len(), 2, |i, j| rows[i].2[j]);
-    (c, d, rows.into_iter().map(|r| r.0).collect())
+    r
+}
+
+/// One output's row of C and of D, from the system's (A, B) and the total-CG drift row.
+fn output_row(
+    cm: &CoupledModel,
+    lay: &Layout,
+    (a, b): (&DMatrix<f64>, &DMatrix<f64>),
+    drift: &DVector<f64>,
+    output: Output,
+) -> (DVector<f64>, [f64; 2]) {
+    let n_q = lay.n_q();
+    let row = match output {
+        Output::Vertex { body } => modal_row(lay, &cm.noses[body].shape),
+        Output::Slosh { index } => unit_row(lay, lay.slosh(index)),
+        Output::Connection { index } => modal_row(lay, &cm.connections[index].relative_shape),
+        Output::Pitch => unit_row(lay, 1),
+        Output::PitchRate => unit_row(lay, n_q + 1),
+        // The sensors see the local elastic slope (docs/dynamics.md §6): θ_s = θ − w′(x_att),
+        // θ̇_s = θ̇ − ẇ′(x_gyro).
+        Output::AttitudeSensor => {
+            let mut r = unit_row(lay, 1);
+            for i in 0..lay.n_modes {
+                r[lay.eta(i)] = -cm.attitude_sensor.slope[i];
+            }
+            r
+        }
+        Output::RateGyro => {
+            let mut r = unit_row(lay, n_q + 1);
+            for i in 0..lay.n_modes {
+                r[n_q + lay.eta(i)] = -cm.rate_gyro.slope[i];
+            }
+            r
+        }
+        // α = θ − ḋrift/V + w/V, with ḋrift = drift · (A x + B u).
+        Output::AngleOfAttack => {
+            let v = cm.flight.velocity;
+            let alpha_d = b.transpose() * drift / -v;
+            return (
+                unit_row(lay, 1) - (a.transpose() * drift) / v,
+                [alpha_d[0] + 1.0 / v, alpha_d[1]],
+            );
+        }
+        Output::Gimbal => unit_row(lay, lay.delta()),
+        Output::Drift => drift.clone(),
+        Output::Modal { index } => unit_row(lay, lay.eta(index)),
+    };
+    (row, [0.0; 2])
 }

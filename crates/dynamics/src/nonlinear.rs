@@ -2,6 +2,7 @@
 //! kinematics of slosh and engine masses, aerodynamic angle of attack by atan2, actuator limits, gravity.
 //! M(q) q̈ = f(q, q̇, t) is assembled and solved at every right-hand-side evaluation.
 
+pub(crate) use crate::layout::NlLayout;
 use crate::model::{CoupledModel, ModalPoint};
 use clusterflex_structure::{element, eval_row};
 use faer::Mat;
@@ -29,42 +30,6 @@ impl Reference {
     }
     pub fn normal(&self) -> [f64; 2] {
         [-self.path_angle.sin(), self.path_angle.cos()]
-    }
-}
-
-/// State layout: q = (X, Y, ϑ, η, s), q̇, δ, x_f, reference (X_r, Y_r, V_r, γ_r).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct NlLayout {
-    pub n_modes: usize,
-    pub n_slosh: usize,
-    pub n_filter: usize,
-}
-
-impl NlLayout {
-    pub fn of(cm: &CoupledModel) -> NlLayout {
-        NlLayout {
-            n_modes: cm.n_modes,
-            n_slosh: cm.slosh.len(),
-            n_filter: cm.control.n_filter_states(),
-        }
-    }
-    pub fn n_q(&self) -> usize {
-        3 + self.n_modes + self.n_slosh
-    }
-    pub fn n_y(&self) -> usize {
-        2 * self.n_q() + 1 + self.n_filter + 4
-    }
-    pub fn slosh(&self, k: usize) -> usize {
-        3 + self.n_modes + k
-    }
-    pub fn delta(&self) -> usize {
-        2 * self.n_q()
-    }
-    pub fn filter(&self) -> usize {
-        2 * self.n_q() + 1
-    }
-    pub fn reference(&self) -> usize {
-        2 * self.n_q() + 1 + self.n_filter
     }
 }
 
@@ -291,7 +256,7 @@ pub(crate) fn actuator(cm: &CoupledModel, k: &Kinematics, command_input: f64) ->
             law.attitude_gain * sensors.attitude_rate - law.rate_gain * sensors.path_accel;
         match &law.filter {
             Some(f) => {
-                let x = &k.y[lay.filter()..lay.filter() + lay.n_filter];
+                let x = &k.y[lay.filters()];
                 let (ss, d) = (&f.realization, f.feedthrough());
                 let c = row_major(&ss.c);
                 filter_rate = row_major(&ss.a)
@@ -912,7 +877,7 @@ pub(crate) fn rhs(
     }
     dy[..n_q].copy_from_slice(&y[n_q..2 * n_q]);
     dy[lay.delta()] = act.rate;
-    dy[lay.filter()..lay.filter() + lay.n_filter].copy_from_slice(&act.filter_rate);
+    dy[lay.filters()].copy_from_slice(&act.filter_rate);
     let r = k.reference;
     let ri = lay.reference();
     let g = fl.gravity;

@@ -1,17 +1,20 @@
 //! Scenarios → time responses, by the exact linear model or the nonlinear equations.
 
 use crate::error::DynamicsError;
+use crate::initial::initial_state;
+use crate::layout::{Lateral, Planar};
 use crate::linear::{linear_system, CommandRate, Layout};
 use crate::loads::{
     linear_loads, nonlinear_sample_loads, LoadHistory, LoadModel, LoadScratch, LoadSeries,
 };
 use crate::model::CoupledModel;
 use crate::nonlinear::{
-    actuator, angle_of, dot, point_bodies, rhs, row_major, Inputs, Kinematics, NlLayout, RhsTables,
-    Workspace,
+    actuator, angle_of, dot, point_bodies, rhs, row_major, sensed, Inputs, Kinematics, NlLayout,
+    RhsTables, Workspace,
 };
-use crate::signals::{Invariant, OutputKind, SloshSignal};
-use clusterflex_model::{GimbalPulse, Gust, InitialModal, Scenario};
+use crate::outputs::Output;
+use crate::signals::{Invariant, OutputKind};
+use clusterflex_model::{GimbalPulse, Gust, Scenario};
 use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector};
 use std::cell::{Cell, RefCell};
 
@@ -174,7 +177,7 @@ impl NonlinearSettings {
     }
 }
 
-fn out_of_range(quantity: &'static str, value: f64, allowed: &str) -> DynamicsError {
+pub(crate) fn out_of_range(quantity: &'static str, value: f64, allowed: &str) -> DynamicsError {
     DynamicsError::ScenarioOutOfRange {
         quantity,
         value,
@@ -205,71 +208,6 @@ pub(crate) fn sample_times(scenario: &Scenario) -> Result<Vec<f64>, DynamicsErro
     }
     let n = n_samples - 1.0;
     Ok((0..=n as usize).map(|k| k as f64 * step).collect())
-}
-
-/// Modal and slosh initial conditions checked against the model.
-struct Initial {
-    pitch: f64,
-    pitch_rate: f64,
-    modal: Vec<(usize, f64, f64)>,
-    slosh: Vec<(usize, f64, f64)>,
-}
-
-fn initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Initial, DynamicsError> {
-    let ic = &scenario.initial;
-    let modal = ic
-        .modal
-        .iter()
-        .map(
-            |&InitialModal {
-                 mode,
-                 displacement,
-                 velocity,
-             }| {
-                if mode == 0 || mode > cm.n_modes {
-                    Err(DynamicsError::ModeNotKept {
-                        mode,
-                        n_modes: cm.n_modes,
-                    })
-                } else {
-                    Ok((mode - 1, displacement, velocity))
-                }
-            },
-        )
-        .collect::<Result<_, _>>()?;
-    let slosh = ic
-        .slosh
-        .iter()
-        .map(|s| {
-            let fail = |reason| DynamicsError::SloshNotModelled {
-                tank: s.tank.clone(),
-                mode: s.mode,
-                reason,
-            };
-            if !cm.options.slosh {
-                return Err(fail("slosh is off"));
-            }
-            cm.slosh
-                .iter()
-                .position(|point| point.tank == s.tank && point.mode == s.mode)
-                .map(|k| (k, s.displacement, s.velocity))
-                .ok_or_else(|| fail("the model has no such slosh mode"))
-        })
-        .collect::<Result<_, _>>()?;
-    for (name, value) in [
-        ("initial.pitch", ic.pitch),
-        ("initial.pitch_rate", ic.pitch_rate),
-    ] {
-        if !value.is_finite() {
-            return Err(out_of_range(name, value, "finite values"));
-        }
-    }
-    Ok(Initial {
-        pitch: ic.pitch,
-        pitch_rate: ic.pitch_rate,
-        modal,
-        slosh,
-    })
 }
 
 /// Scenario inputs as functions of time.
@@ -459,33 +397,10 @@ fn linear_run(
     sys: &clusterflex_lti::StateSpace,
 ) -> Result<(Vec<f64>, Vec<Vec<f64>>), DynamicsError> {
     let t = sample_times(scenario)?;
-    let x0 = linear_initial_state(cm, scenario)?;
+    let x0 = initial_state::<Lateral>(cm, scenario)?;
     let inputs = ScenarioInputs::of(scenario);
     let outputs = linear_outputs(sys, scenario, &inputs, &t, x0)?;
     Ok((t, outputs))
-}
-
-/// The scenario's initial state in the linear model's states (pitch, modal and slosh conditions),
-/// checked against the model.
-pub(crate) fn linear_initial_state(
-    cm: &CoupledModel,
-    scenario: &Scenario,
-) -> Result<Vec<f64>, DynamicsError> {
-    let ic = initial(cm, scenario)?;
-    let lay = Layout::of(cm);
-    let n_q = lay.n_q();
-    let mut x0 = vec![0.0; lay.n_x()];
-    x0[1] = ic.pitch;
-    x0[n_q + 1] = ic.pitch_rate;
-    for &(i, x, v) in &ic.modal {
-        x0[lay.eta(i)] = x;
-        x0[n_q + lay.eta(i)] = v;
-    }
-    for &(k, x, v) in &ic.slosh {
-        x0[lay.slosh(k)] = x;
-        x0[n_q + lay.slosh(k)] = v;
-    }
-    Ok(x0)
 }
 
 fn linear_response(
@@ -518,32 +433,6 @@ fn linear_response(
     }
 }
 
-/// Initial nonlinear state: on the reference path, at the time slice's speed along it, turning with it.
-fn initial_state(cm: &CoupledModel, ic: &Initial) -> Vec<f64> {
-    let lay = NlLayout::of(cm);
-    let n_q = lay.n_q();
-    let mut y = vec![0.0; lay.n_y()];
-    let gamma = cm.flight.flight_path_angle;
-    let v = cm.flight.velocity;
-    y[2] = gamma + ic.pitch;
-    y[n_q] = v * gamma.cos();
-    y[n_q + 1] = v * gamma.sin();
-    // The attitude starts turning with the reference path (γ̇ = −g cos γ / V; 0 without gravity).
-    y[n_q + 2] = ic.pitch_rate - cm.flight.gravity * gamma.cos() / v;
-    for &(i, x, rate) in &ic.modal {
-        y[3 + i] = x;
-        y[n_q + 3 + i] = rate;
-    }
-    for &(k, x, rate) in &ic.slosh {
-        y[lay.slosh(k)] = x;
-        y[n_q + lay.slosh(k)] = rate;
-    }
-    let r = lay.reference();
-    y[r + 2] = v;
-    y[r + 3] = gamma;
-    y
-}
-
 /// The nonlinear equations integrated by diffsol with the adaptive method of `settings` (default:
 /// the 3/8 rule 4(3), [`NonlinearMethod::Explicit`]).
 pub fn simulate_nonlinear(
@@ -569,8 +458,8 @@ pub fn simulate_nonlinear_with_loads(
     let tables = RhsTables::of(cm);
     let mut workspace = Workspace::recording(cm, &tables);
     let lay = NlLayout::of(cm);
-    let mut dy = vec![0.0; lay.n_y()];
-    let modal = loads.modal_series(run.t.len(), |i, k| run.samples[k][3 + i]);
+    let mut dy = vec![0.0; lay.n_x()];
+    let modal = loads.modal_series(run.t.len(), |i, k| run.samples[k][lay.eta(i)]);
     let mut series = LoadSeries::with_capacity(loads, run.t.len(), modal);
     let mut scratch = LoadScratch::new(cm, loads);
     for (&tk, y) in run.t.iter().zip(&run.samples) {
@@ -616,9 +505,8 @@ fn nonlinear_run(
     settings: &NonlinearSettings,
 ) -> Result<NonlinearRun, DynamicsError> {
     let t_out = sample_times(scenario)?;
-    let ic = initial(cm, scenario)?;
+    let y0 = initial_state::<Planar>(cm, scenario)?;
     check_tolerances(settings)?;
-    let y0 = initial_state(cm, &ic);
     let n_y = y0.len();
     let inputs = ScenarioInputs::of(scenario);
     let tables = RhsTables::of(cm);
@@ -860,11 +748,11 @@ fn integrate_segment(
 /// masses 2e3–9e4 kg) to 3e-12–2e-11 m of deflection, and that invisible accuracy set the step.
 pub(crate) fn state_tolerances(cm: &CoupledModel, absolute_tolerance: f64) -> Vec<f64> {
     let lay = NlLayout::of(cm);
-    let mut atol = vec![absolute_tolerance; lay.n_y()];
+    let mut atol = vec![absolute_tolerance; lay.n_x()];
     for (i, mode) in cm.basis.modes[..cm.n_modes].iter().enumerate() {
         let scaled = absolute_tolerance * mode.modal_mass.sqrt();
-        atol[3 + i] = scaled;
-        atol[lay.n_q() + 3 + i] = scaled;
+        atol[lay.eta(i)] = scaled;
+        atol[lay.n_q() + lay.eta(i)] = scaled;
     }
     atol
 }
@@ -966,6 +854,8 @@ struct Stepped {
     n_steps: usize,
 }
 
+/// The channels of the nonlinear response: the outputs of [`Output::table`] without the two sensors,
+/// then the invariants when asked for.
 fn nonlinear_channels(
     cm: &CoupledModel,
     t: &[f64],
@@ -973,12 +863,19 @@ fn nonlinear_channels(
     inputs: &ScenarioInputs,
     invariants: bool,
 ) -> Vec<Channel> {
-    let kinds = nonlinear_outputs(cm, invariants);
+    let table: Vec<Output> = Output::table(cm)
+        .into_iter()
+        .filter(|output| !output.is_sensor())
+        .collect();
     let rows: Vec<Vec<f64>> = t
         .iter()
         .zip(samples)
-        .map(|(&tk, y)| sample_outputs(cm, y, inputs, tk, invariants))
+        .map(|(&tk, y)| sample_outputs(cm, &table, y, inputs, tk, invariants))
         .collect();
+    let mut kinds: Vec<OutputKind> = table.iter().map(|output| output.kind(cm)).collect();
+    if invariants {
+        kinds.extend(Invariant::ALL.map(OutputKind::Invariant));
+    }
     kinds
         .into_iter()
         .enumerate()
@@ -991,39 +888,15 @@ fn nonlinear_channels(
         .collect()
 }
 
-/// The channels of the nonlinear response, in the order of [`sample_outputs`]: the linear model's
-/// outputs without the two sensors, then the invariants when asked for.
-fn nonlinear_outputs(cm: &CoupledModel, invariants: bool) -> Vec<OutputKind> {
-    let mut kinds: Vec<OutputKind> = cm
-        .body_names
-        .iter()
-        .map(|body| OutputKind::Vertex { body: body.clone() })
-        .collect();
-    kinds.extend(SloshSignal::of_model(cm).into_iter().map(OutputKind::Slosh));
-    kinds.extend(cm.connections.iter().map(|c| OutputKind::Connection {
-        name: c.name.clone(),
-    }));
-    kinds.extend([
-        OutputKind::Pitch,
-        OutputKind::PitchRate,
-        OutputKind::AngleOfAttack,
-        OutputKind::Gimbal,
-        OutputKind::Drift,
-    ]);
-    kinds.extend((1..=cm.n_modes).map(|mode| OutputKind::Modal { mode }));
-    if invariants {
-        kinds.extend(Invariant::ALL.map(OutputKind::Invariant));
-    }
-    kinds
-}
-
 fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[1] - a[1] * b[0]
 }
 
-/// Output values of one nonlinear state, in the order of [`nonlinear_channels`].
+/// The values of the outputs `table` at one nonlinear state, then the invariants (in the order of
+/// [`Invariant::ALL`]) when asked for.
 fn sample_outputs(
     cm: &CoupledModel,
+    table: &[Output],
     y: &[f64],
     inputs: &ScenarioInputs,
     t: f64,
@@ -1032,13 +905,8 @@ fn sample_outputs(
     let k = Kinematics::new(cm, y);
     let lay = k.lay;
     let eta = k.eta();
-    let mut out: Vec<f64> = cm.noses.iter().map(|p| dot(&p.shape, eta)).collect();
-    out.extend((0..cm.slosh.len()).map(|i| y[lay.slosh(i)]));
-    out.extend(cm.connections.iter().map(|c| dot(&c.relative_shape, eta)));
     let r = k.reference;
     let g = cm.flight.gravity;
-    out.push(y[2] - r.path_angle);
-    out.push(k.pitch_rate() + g * r.path_angle.cos() / r.speed);
     let act = actuator(cm, &k, inputs.command(t));
     let points: Vec<_> = point_bodies(cm, &k, act.rate).collect();
     let total = cm.total_mass();
@@ -1057,10 +925,21 @@ fn sample_outputs(
         momentum[1] / total + (cm.flight.velocity - r.speed) * tr[1] - wind * nr[1],
     ];
     let air_b = [dot(&air, &k.e1), dot(&air, &k.e2)];
-    out.push(angle_of(-air_b[1], air_b[0]));
-    out.push(k.gimbal(cm));
-    out.push((moment[0] / total - r.x) * nr[0] + (moment[1] / total - r.y) * nr[1]);
-    out.extend_from_slice(eta);
+    // Pitch and its rate, and the sensors, relative to the reference path's attitude γ_r.
+    let value = |output: Output| match output {
+        Output::Vertex { body } => dot(&cm.noses[body].shape, eta),
+        Output::Slosh { index } => y[lay.slosh(index)],
+        Output::Connection { index } => dot(&cm.connections[index].relative_shape, eta),
+        Output::Pitch => y[lay.pitch()] - r.path_angle,
+        Output::PitchRate => k.pitch_rate() + g * r.path_angle.cos() / r.speed,
+        Output::AttitudeSensor => sensed(cm, &k).attitude,
+        Output::RateGyro => sensed(cm, &k).rate,
+        Output::AngleOfAttack => angle_of(-air_b[1], air_b[0]),
+        Output::Gimbal => k.gimbal(cm),
+        Output::Drift => (moment[0] / total - r.x) * nr[0] + (moment[1] / total - r.y) * nr[1],
+        Output::Modal { index } => eta[index],
+    };
+    let mut out: Vec<f64> = table.iter().map(|&output| value(output)).collect();
     if invariants {
         let eta_rate = k.eta_rate();
         let n = lay.n_modes;

@@ -24,14 +24,19 @@ pub struct SloshSignal {
 impl SloshSignal {
     /// The model's slosh masses, in coordinate order.
     pub fn of_model(cm: &CoupledModel) -> Vec<SloshSignal> {
-        cm.slosh
-            .iter()
-            .map(|s| SloshSignal {
-                body: cm.body_names[s.point.body].clone(),
-                tank: s.tank.clone(),
-                mode: s.mode,
-            })
+        (0..cm.slosh.len())
+            .map(|k| SloshSignal::of_point(cm, k))
             .collect()
+    }
+
+    /// The model's slosh mass `k` (its coordinate's order, from 0).
+    pub(crate) fn of_point(cm: &CoupledModel, k: usize) -> SloshSignal {
+        let s = &cm.slosh[k];
+        SloshSignal {
+            body: cm.body_names[s.point.body].clone(),
+            tank: s.tank.clone(),
+            mode: s.mode,
+        }
     }
 
     /// `<body>_<tank>_<mode>`, blanks as `_`.

@@ -9,12 +9,14 @@
 //! response to the solver's tolerance. Where this is valid: docs/timeline.md, "Time-varying simulation".
 
 use crate::error::DynamicsError;
+use crate::initial::initial_state;
+use crate::layout::Lateral;
 use crate::linear::{linear_system, CommandRate, Layout};
 use crate::model::CoupledModel;
 use crate::nonlinear::Inputs;
 use crate::response::{
-    check_tolerances, linear_initial_state, rk38_fsal, sample_times, Channel, NonlinearMethod,
-    NonlinearSettings, ScenarioInputs, SolverMethod, SolverStats, TimeResponse,
+    check_tolerances, rk38_fsal, sample_times, Channel, NonlinearMethod, NonlinearSettings,
+    ScenarioInputs, SolverMethod, SolverStats, TimeResponse,
 };
 use crate::signals::OutputKind;
 use clusterflex_lti::StateSpace;
@@ -132,7 +134,7 @@ fn check_alignment(cm: &CoupledModel, alignment: &ModeAlignment) -> Result<(), D
 /// # Errors
 /// As [`crate::simulate_linear`] for the initial conditions.
 pub fn linear_initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Vec<f64>, DynamicsError> {
-    linear_initial_state(cm, scenario)
+    initial_state::<Lateral>(cm, scenario)
 }
 
 /// The aligned models of the slices as dense matrices, and the interpolation between them.
@@ -227,7 +229,7 @@ pub fn simulate_linear_varying(
         });
     }
     check_tolerances(settings)?;
-    let x0 = linear_initial_state(first.model, scenario)?;
+    let x0 = initial_state::<Lateral>(first.model, scenario)?;
     let atol = linear_tolerances(first, settings.absolute_tolerance);
     let inputs = ScenarioInputs::of(scenario);
     let edges: Vec<f64> = scenario

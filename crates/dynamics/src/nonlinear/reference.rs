@@ -163,7 +163,7 @@ pub(crate) fn reference_rhs(
     dy[..n_q].copy_from_slice(&y[n_q..2 * n_q]);
     dy[n_q..2 * n_q].copy_from_slice(qdd.as_slice());
     dy[lay.delta()] = act.rate;
-    dy[lay.filter()..lay.filter() + lay.n_filter].copy_from_slice(&act.filter_rate);
+    dy[lay.filters()].copy_from_slice(&act.filter_rate);
     let r = k.reference;
     let ri = lay.reference();
     dy[ri] = r.speed * r.path_angle.cos();

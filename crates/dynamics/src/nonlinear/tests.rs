@@ -31,7 +31,7 @@ fn state(cm: &CoupledModel, scale: f64) -> Vec<f64> {
         seed ^= seed << 17;
         (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     };
-    let mut y: Vec<f64> = (0..lay.n_y()).map(|_| scale * next()).collect();
+    let mut y: Vec<f64> = (0..lay.n_x()).map(|_| scale * next()).collect();
     let v = cm.flight.velocity;
     y[0] = 100.0 * next();
     y[1] = 100.0 * next();
