@@ -263,7 +263,9 @@ fn linear_outputs(
     t: &[f64],
     x0: Vec<f64>,
 ) -> Result<Vec<Vec<f64>>, DynamicsError> {
-    let t_end = *t.last().expect("at least one sample");
+    // `t` is `sample_times`'s, which holds t₀ = 0 at least (it refuses a duration or step that would
+    // leave the grid empty), so `last` always has a value.
+    let t_end = *t.last().expect("sample_times gives at least t = 0");
     let mut edges: Vec<f64> = scenario
         .gimbal_pulse
         .map(|p| vec![p.start, p.end()])
@@ -512,7 +514,8 @@ fn nonlinear_run(
     let tables = RhsTables::of(cm);
     let workspace = RefCell::new(Workspace::new(cm, &tables));
     let evaluations = Cell::new(0usize);
-    let t_end = *t_out.last().expect("at least one sample");
+    // As in `linear_outputs`: `sample_times` holds t₀ = 0 at least.
+    let t_end = *t_out.last().expect("sample_times gives at least t = 0");
     let mut stops: Vec<f64> = inputs
         .breakpoints()
         .into_iter()

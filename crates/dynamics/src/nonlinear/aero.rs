@@ -179,9 +179,11 @@ pub(super) fn aero_terms(
         forces: nodal_force,
         items: aero_items.as_deref_mut(),
     };
+    // The general path (`SERIES` false) returns `Some` always: its result is
+    // `(!SERIES || in_range).then(..)`, so only the series path can decline.
     let [force1, force2, moment] = aero_points::<true>(tables, &flow, &mut nodal)
         .or_else(|| aero_points::<false>(tables, &flow, &mut nodal))
-        .expect("the general path always succeeds");
+        .expect("aero_points::<false> is always Some");
     let inertial = k.inertial(force1, force2);
     f[0] += inertial[0];
     f[1] += inertial[1];
@@ -213,7 +215,8 @@ fn modal_block<const W: usize>(
     let n4 = f.len().next_multiple_of(4);
     let mut acc = [0.0; W];
     for (row, &force) in tables.slot_modes.chunks_exact(n4).zip(nodal_force) {
-        let row: &[f64; W] = row[first..first + W].try_into().expect("W modes");
+        // A slice of exactly W entries (the table's rows hold n4 ≥ first + W modes) converts always.
+        let row: &[f64; W] = row[first..first + W].try_into().expect("a slice of W entries");
         for (x, &c) in acc.iter_mut().zip(row) {
             *x = madd(c, force, *x);
         }
