@@ -254,7 +254,7 @@ pub fn poles_table(vehicle: &Vehicle, run: &PolesRun) -> String {
     let mut out = format!(
         "{}: {} elastic modes, {} slosh modes\n\nopen loop (control off)\n{header}",
         vehicle.name,
-        run.model.n_modes,
+        run.model.n_modes(),
         run.model.slosh.len()
     );
     out.extend(upper_half(&run.open_loop).map(pole_row));
@@ -285,7 +285,7 @@ fn pole_json(p: &CharacterizedPole) -> Value {
 pub fn poles_json(vehicle: &Vehicle, run: &PolesRun) -> Value {
     json!({
         "vehicle": vehicle.name,
-        "n_modes": run.model.n_modes,
+        "n_modes": run.model.n_modes(),
         "n_slosh": run.model.slosh.len(),
         "open_loop": run.open_loop.iter().map(pole_json).collect::<Vec<_>>(),
         "closed_loop": run.closed_loop.as_ref().map(|c| c.iter().map(pole_json).collect::<Vec<_>>()),
@@ -480,7 +480,7 @@ pub fn margins_table(vehicle: &Vehicle, run: &MarginsRun) -> String {
         law.rate_gain,
         law.time_constant,
         if law.filter.is_some() { "on" } else { "none" },
-        run.model.n_modes,
+        run.model.n_modes(),
         run.model.slosh.len(),
         run.grid.len()
     );
@@ -734,7 +734,7 @@ pub fn margins_section(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<S
         blocks: vec![
             Block::Paragraph(format!(
                 "The attitude loop broken at the actuator input, L = −K P: gimbal command → vehicle with {} elastic modes and {} slosh modes, sensed by the attitude sensor and rate gyro on the flexible core → PD controller (K_p = {:.4}, K_d = {:.4} s){} → gimbal command. Criteria: rigid gain margins ≥ {} dB both ways, phase margin ≥ {}°; a mode is gain-stabilized when its peak is ≤ −{} dB, else it must keep the phase {}° from −180° where the gain exceeds −{} dB.",
-                run.model.n_modes, run.model.slosh.len(), run.model.control.attitude_gain, run.model.control.rate_gain,
+                run.model.n_modes(), run.model.slosh.len(), run.model.control.attitude_gain, run.model.control.rate_gain,
                 if run.model.control.filter.is_some() { " with its bending filter" } else { "" },
                 c.rigid_gain_margin_db, c.rigid_phase_margin_deg, c.mode_attenuation_db, c.mode_phase_margin_deg, c.mode_attenuation_db
             )),

@@ -743,7 +743,7 @@ pub fn timeline_report(vehicle: &Vehicle, run: &TimelineRun) -> Report {
                 vehicle.name,
                 first.time,
                 run.slices[run.slices.len() - 1].time,
-                first.model.n_modes,
+                first.model.n_modes(),
                 if first.model.options.slosh { "carrying the liquid's fixed part, slosh masses separate" } else { "liquid frozen" },
                 if events.is_empty() { "none".to_string() } else { events.join(", ") }
             )),

@@ -486,7 +486,7 @@ fn rv1_poles_and_margins() {
     };
     assert_eq!(
         count(open, &|c| matches!(c, PoleCharacter::Bending { .. })),
-        run.model.n_modes,
+        run.model.n_modes(),
         "one pair per elastic mode"
     );
     assert_eq!(
@@ -515,7 +515,7 @@ fn rv1_poles_and_margins() {
     assert_eq!(margins.grid.len(), 1000);
     assert_eq!(
         margins.modes.len(),
-        run.model.n_modes + run.model.slosh.len()
+        run.model.n_modes() + run.model.slosh.len()
     );
     assert!(margins.rigid.low_gain_margin.is_some() && margins.rigid.phase_margin.is_some());
 }

@@ -26,7 +26,7 @@ fn main() {
         "{} aerodynamic points, {} mesh nodes, {} modes",
         cm.aero.len(),
         cm.beam.bodies.iter().map(|b| b.nodes.len()).sum::<usize>(),
-        cm.n_modes
+        cm.n_modes()
     );
     let scenario = vehicle.scenario.clone().expect("RV-1 has a scenario");
     let time = |f: &dyn Fn()| {

@@ -26,10 +26,10 @@ fn initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Initial, DynamicsEr
                  displacement,
                  velocity,
              }| {
-                if mode == 0 || mode > cm.n_modes {
+                if mode == 0 || mode > cm.n_modes() {
                     Err(DynamicsError::ModeNotKept {
                         mode,
-                        n_modes: cm.n_modes,
+                        n_modes: cm.n_modes(),
                     })
                 } else {
                     Ok((mode - 1, displacement, velocity))

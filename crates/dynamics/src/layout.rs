@@ -58,7 +58,7 @@ pub(crate) type NlLayout = StateLayout<Planar>;
 impl<R: RigidCoordinates> StateLayout<R> {
     pub fn of(cm: &CoupledModel) -> StateLayout<R> {
         StateLayout {
-            n_modes: cm.n_modes,
+            n_modes: cm.n_modes(),
             n_slosh: cm.slosh.len(),
             n_filter: cm.control.n_filter_states(),
             rigid: PhantomData,

@@ -648,7 +648,7 @@ fn element_row(
         .zip(coef)
         .flat_map(|(r, c)| r.iter().map(move |&(d, v)| (d, c * v)))
         .collect();
-    cm.basis.modes[..cm.n_modes]
+    cm.basis.modes[..cm.n_modes()]
         .iter()
         .map(|m| eval_row(&row, &m.shape))
         .collect()

@@ -191,10 +191,9 @@ pub struct CoupledModel {
     pub body_names: Vec<String>,
     /// The structure (carrying frozen liquid, or only the fixed parts with slosh on).
     pub beam: BeamModel,
-    /// Its free–free modes; `n_modes` elastic ones are kept.
+    /// Its free–free modes: the elastic ones are the kept modes ([`CoupledModel::n_modes`]), and every
+    /// per-mode field (ω, ζ, G, the points' shapes) has one entry per kept mode.
     pub basis: ModalBasis,
-    /// Elastic modes kept.
-    pub n_modes: usize,
     /// Structure mass m_s, kg (without slosh masses and moving engine masses).
     pub structure_mass: f64,
     /// Structure CG, core station, m.
@@ -231,6 +230,11 @@ pub struct CoupledModel {
 }
 
 impl CoupledModel {
+    /// Elastic modes kept: the basis's elastic modes, the one place their number is stored.
+    pub fn n_modes(&self) -> usize {
+        self.basis.modes.len()
+    }
+
     /// Total mass, kg: structure, slosh masses and moving engine masses.
     pub fn total_mass(&self) -> f64 {
         self.mass_budget().total_mass()
@@ -266,23 +270,22 @@ impl CoupledModel {
         ModalStructure {
             beam: &self.beam,
             basis: &self.basis,
-            n_modes: self.n_modes,
         }
     }
 }
 
-/// The structure in modal form while the coupled model is being built: its mesh and the kept modes.
+/// The structure in modal form while the coupled model is being built: its mesh and the kept modes
+/// (every elastic mode of the basis).
 struct ModalStructure<'a> {
     beam: &'a BeamModel,
     basis: &'a ModalBasis,
-    n_modes: usize,
 }
 
 impl ModalStructure<'_> {
     /// See [`CoupledModel::mode_shape`].
     fn mode_shape(&self, body: usize, x: f64) -> (Vec<f64>, Vec<f64>) {
         let (w_row, slope_row) = self.beam.point_rows(body, x);
-        let modes = &self.basis.modes[..self.n_modes];
+        let modes = &self.basis.modes;
         (
             modes.iter().map(|m| eval_row(&w_row, &m.shape)).collect(),
             modes
@@ -393,7 +396,7 @@ pub fn coupled_model(
     };
     let beam = build_structure(vehicle, &structure_options)?;
     let basis = structure_modes(vehicle, &beam, options.n_modes)?;
-    let n_modes = options.n_modes;
+    let n_modes = basis.modes.len();
     let flight = &vehicle.flight;
     let zeta = if options.damping {
         flight.structural_damping_ratio
@@ -403,7 +406,6 @@ pub fn coupled_model(
     let modal = ModalStructure {
         beam: &beam,
         basis: &basis,
-        n_modes,
     };
     let connections = connection_points(&modal, options.damping);
     let slosh = slosh_points(vehicle, &modal, &tanks, options.damping);
@@ -465,7 +467,6 @@ pub fn coupled_model(
         aero,
         beam,
         basis,
-        n_modes,
     })
 }
 
@@ -521,7 +522,7 @@ fn deformation_inertia(
     modal: &ModalStructure,
     liquid: &[LiquidLoad],
 ) -> Mat<f64> {
-    let n = modal.n_modes;
+    let n = modal.basis.modes.len();
     let mut g = Mat::identity(n, n);
     let point_inertias = vehicle
         .bodies

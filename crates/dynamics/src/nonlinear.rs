@@ -50,7 +50,7 @@ pub(crate) struct Workspace {
 impl Workspace {
     pub fn new(cm: &CoupledModel, tables: &RhsTables) -> Workspace {
         let n_q = NlLayout::of(cm).n_q();
-        let n = cm.n_modes;
+        let n = cm.n_modes();
         Workspace {
             m: vec![0.0; n_q * n_q.next_multiple_of(4)],
             ld: n_q.next_multiple_of(4),

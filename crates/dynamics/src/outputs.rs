@@ -51,7 +51,7 @@ impl Output {
             Output::Gimbal,
             Output::Drift,
         ]);
-        table.extend((0..cm.n_modes).map(|index| Output::Modal { index }));
+        table.extend((0..cm.n_modes()).map(|index| Output::Modal { index }));
         table
     }
 

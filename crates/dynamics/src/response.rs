@@ -386,7 +386,7 @@ pub fn simulate_linear_with_loads(
         .filter(|(_, kind)| matches!(kind, OutputKind::Modal { .. }))
         .map(|(row, _)| row)
         .collect();
-    debug_assert_eq!(modal_rows.len(), cm.n_modes);
+    debug_assert_eq!(modal_rows.len(), cm.n_modes());
     let eta = |i: usize, k: usize| outputs[modal_rows[i]][k];
     let history = loads.history(t.clone(), rows.series(loads, load_rows, eta));
     Ok((linear_response(cm, &sys, &kinds, t, outputs), history))
@@ -752,7 +752,7 @@ fn integrate_segment(
 pub(crate) fn state_tolerances(cm: &CoupledModel, absolute_tolerance: f64) -> Vec<f64> {
     let lay = NlLayout::of(cm);
     let mut atol = vec![absolute_tolerance; lay.n_x()];
-    for (i, mode) in cm.basis.modes[..cm.n_modes].iter().enumerate() {
+    for (i, mode) in cm.basis.modes[..cm.n_modes()].iter().enumerate() {
         let scaled = absolute_tolerance * mode.modal_mass.sqrt();
         atol[lay.eta(i)] = scaled;
         atol[lay.n_q() + lay.eta(i)] = scaled;

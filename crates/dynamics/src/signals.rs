@@ -103,7 +103,7 @@ impl Coordinate {
     /// The model's coordinates, in order.
     pub fn of_model(cm: &CoupledModel) -> Vec<Coordinate> {
         let mut q = vec![Coordinate::Drift, Coordinate::Pitch];
-        q.extend((1..=cm.n_modes).map(|mode| Coordinate::Modal { mode }));
+        q.extend((1..=cm.n_modes()).map(|mode| Coordinate::Modal { mode }));
         q.extend(SloshSignal::of_model(cm).into_iter().map(Coordinate::Slosh));
         q
     }

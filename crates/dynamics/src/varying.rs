@@ -109,7 +109,7 @@ pub fn aligned_linear_model(
 }
 
 fn check_alignment(cm: &CoupledModel, alignment: &ModeAlignment) -> Result<(), DynamicsError> {
-    let n = cm.n_modes;
+    let n = cm.n_modes();
     let mut seen = vec![false; n];
     let permutation = alignment.mode.len() == n
         && alignment.sign.len() == n

@@ -48,7 +48,7 @@ fn classical(
     cm: &CoupledModel,
     diff: Differences,
 ) -> (DMatrix<f64>, DMatrix<f64>) {
-    let n = cm.n_modes;
+    let n = cm.n_modes();
     let ns = cm.slosh.len();
     let nq = 2 + n + ns;
     let (eta, xi) = (|i: usize| 2 + i, |k: usize| 2 + n + k);

@@ -224,7 +224,7 @@ pub fn aligned_modes(
         })
         .collect();
     let tracking = track_modes(&mode_slices);
-    let n_modes = models[0].n_modes;
+    let n_modes = models[0].n_modes();
     let mut min_mac: f64 = 1.0;
     for s in 1..models.len() {
         for k in 0..n_modes {

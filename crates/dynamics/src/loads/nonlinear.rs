@@ -27,7 +27,7 @@ impl DofMotion {
         let DofMotion { u, rate, accel } = self;
         for (x, c) in [&mut *u, &mut *rate, &mut *accel].into_iter().zip(modal) {
             x.fill(0.0);
-            for (mode, &ci) in cm.basis.modes[..cm.n_modes].iter().zip(c) {
+            for (mode, &ci) in cm.basis.modes[..cm.n_modes()].iter().zip(c) {
                 x.iter_mut()
                     .zip(&mode.shape)
                     .for_each(|(x, &p)| *x += ci * p);

@@ -62,7 +62,7 @@ struct AeroGroup {
 
 impl RhsTables {
     pub fn of(cm: &CoupledModel) -> RhsTables {
-        let n = cm.n_modes;
+        let n = cm.n_modes();
         let modes = &cm.basis.modes[..n];
         let mut slot_of = std::collections::HashMap::new();
         let mut slot_rows: Vec<Vec<f64>> = Vec::new();
@@ -216,7 +216,9 @@ fn modal_block<const W: usize>(
     let mut acc = [0.0; W];
     for (row, &force) in tables.slot_modes.chunks_exact(n4).zip(nodal_force) {
         // A slice of exactly W entries (the table's rows hold n4 ≥ first + W modes) converts always.
-        let row: &[f64; W] = row[first..first + W].try_into().expect("a slice of W entries");
+        let row: &[f64; W] = row[first..first + W]
+            .try_into()
+            .expect("a slice of W entries");
         for (x, &c) in acc.iter_mut().zip(row) {
             *x = madd(c, force, *x);
         }
