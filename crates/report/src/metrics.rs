@@ -307,6 +307,10 @@ struct SpectrumBuffers {
     planner: Option<RealFftPlanner<f64>>,
     /// The windowed, zero-padded signal.
     windowed: Vec<f64>,
+    /// Samples of the signal in `windowed` (the rest is padding).
+    n_signal: usize,
+    /// The transform's input (`windowed` or every D-th sample of it; the transform overwrites it).
+    input: Vec<f64>,
     /// Its transform.
     spectrum: Vec<Complex64>,
     /// `|spectrum|²`.
@@ -319,35 +323,55 @@ thread_local! {
 
 /// Peak of the Hann-windowed spectrum of the detrended `y`, zero-padded to at least twice the
 /// length, with log-parabolic interpolation between bins (Hz). `None` if no bin above zero
-/// frequency is a local maximum.
+/// frequency is a local maximum. The peak is located on a decimated spectrum where a bound on the
+/// aliased content proves which bins can hold it ([`decimated_peak_bin`]), else on the full one.
 fn spectral_peak_hz(dt: f64, detrended: &[f64]) -> Option<f64> {
     SPECTRUM_BUFFERS.with(|buffers| {
         let buffers = &mut *buffers.borrow_mut();
         let n_fft = (2 * detrended.len()).next_power_of_two();
-        hann_power_spectrum(detrended, n_fft, buffers)?;
-        let peak_idx = spectral_peak_bin(&buffers.power)?;
+        hann_window(detrended, n_fft, buffers);
+        let peak_idx = match decimated_peak_bin(n_fft, buffers) {
+            Some(bin) => bin,
+            None => {
+                power_spectrum(buffers, 1)?;
+                spectral_peak_bin(&buffers.power)?
+            }
+        };
         Some(peak_idx / (n_fft as f64 * dt))
     })
 }
 
-/// `|FFT|²` of the Hann-windowed `y` zero-padded to `n_fft`, into `buffers.power` (`n_fft/2 + 1` bins).
-fn hann_power_spectrum(y: &[f64], n_fft: usize, buffers: &mut SpectrumBuffers) -> Option<()> {
-    let fft = buffers
-        .planner
-        .get_or_insert_with(RealFftPlanner::new)
-        .plan_fft_forward(n_fft);
+/// The Hann-windowed `y` zero-padded to `n_fft`, into `buffers.windowed`.
+fn hann_window(y: &[f64], n_fft: usize, buffers: &mut SpectrumBuffers) {
     buffers.windowed.clear();
-    buffers.windowed.resize(n_fft, 0.0);
     let cosines = exp_sequence(
         Complex64::new(0.0, 2.0 * PI / (y.len() - 1) as f64),
         0.0,
         1.0,
     );
-    for ((slot, v), cosine) in buffers.windowed.iter_mut().zip(y).zip(cosines) {
-        *slot = (0.5 - 0.5 * cosine.re) * v;
-    }
-    buffers.spectrum.resize(n_fft / 2 + 1, Complex64::default());
-    fft.process(&mut buffers.windowed, &mut buffers.spectrum)
+    buffers.windowed.extend(
+        y.iter()
+            .zip(cosines)
+            .map(|(v, cosine)| (0.5 - 0.5 * cosine.re) * v),
+    );
+    buffers.n_signal = y.len();
+    buffers.windowed.resize(n_fft, 0.0);
+}
+
+/// `|FFT|²` of every `step`-th sample of `buffers.windowed` (zero-padded to its length / `step`),
+/// into `buffers.power` (`n/2 + 1` bins); the input is kept.
+fn power_spectrum(buffers: &mut SpectrumBuffers, step: usize) -> Option<()> {
+    let n = buffers.windowed.len() / step;
+    let fft = buffers
+        .planner
+        .get_or_insert_with(RealFftPlanner::new)
+        .plan_fft_forward(n);
+    buffers.input.clear();
+    buffers
+        .input
+        .extend(buffers.windowed.iter().step_by(step).take(n));
+    buffers.spectrum.resize(n / 2 + 1, Complex64::default());
+    fft.process(&mut buffers.input, &mut buffers.spectrum)
         .ok()?;
     buffers.power.clear();
     buffers
@@ -356,26 +380,126 @@ fn hann_power_spectrum(y: &[f64], n_fft: usize, buffers: &mut SpectrumBuffers) -
     Some(())
 }
 
+/// Decimation factor of [`decimated_peak_bin`]: at 1 kHz its Nyquist frequency is 62.5 Hz.
+const DECIMATION: usize = 8;
+
+/// Bins [`refined_peak_bin`] evaluates side by side (the candidates and their two neighbours).
+const REFINED_BINS: usize = 8;
+
+/// The fractional peak bin that [`spectral_peak_bin`] finds in the full `n_fft`-point spectrum of
+/// `buffers.windowed` (x, n samples), found from the spectrum of every D-th sample: that spectrum's
+/// bins are the full spectrum's first n_fft/(2D) + 1 bins plus their aliases, D X_d(ω) =
+/// Σ_{j<D} X(ω + 2πj/D), and |X(ω)| ≤ TV / (2 sin(π/2D)) =: B above the decimated Nyquist frequency
+/// (ω ≥ π/D), TV = Σ |x_k − x_{k−1}| (|1 − e^{−iω}| |X(ω)| ≤ TV). So |D X_d − X| ≤ (D − 1) B =: E
+/// on the low bins; the largest bin of the full spectrum is among those whose decimated magnitude
+/// is within 2E of the largest, and no bin above holds more than B. Those bins and their neighbours
+/// are evaluated exactly (direct sums). `None` when this does not decide (strong content above the
+/// decimated Nyquist frequency, a peak at the edges, candidates spread over more than
+/// [`REFINED_BINS`] bins): the caller then takes the full spectrum.
+fn decimated_peak_bin(n_fft: usize, buffers: &mut SpectrumBuffers) -> Option<f64> {
+    let n = buffers.n_signal;
+    let d = DECIMATION;
+    if (n - 1) % d != 0 || n_fft / d < 64 {
+        return None;
+    }
+    let x = &buffers.windowed[..n];
+    let variation =
+        x.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>() + x[0].abs() + x[n - 1].abs();
+    power_spectrum(buffers, d)?;
+    let scale = (d * d) as f64;
+    let magnitude = |p: f64| (scale * p).sqrt();
+    // Rigorous in exact arithmetic; 1 % covers the rounding of the sums and the FFT.
+    let above = 1.01 * variation / (2.0 * (PI / (2 * d) as f64).sin());
+    let alias = (d - 1) as f64 * above;
+    let largest = buffers
+        .power
+        .iter()
+        .fold(0.0_f64, |m, &p| m.max(magnitude(p)));
+    if above >= largest - alias {
+        return None;
+    }
+    let last = buffers.power.len() - 1;
+    let candidates: Vec<usize> = (0..=last)
+        .filter(|&k| magnitude(buffers.power[k]) >= largest - 2.0 * alias)
+        .collect();
+    let (&first, &end) = (candidates.first()?, candidates.last()?);
+    if first < 2 || end + 2 > last || end + 2 - first > REFINED_BINS {
+        return None;
+    }
+    refined_peak_bin(&buffers.windowed[..n], n_fft, &candidates)
+}
+
+/// The largest of the full spectrum's bins `candidates` (n_fft points of the zero-padded `x`;
+/// spanning at most [`REFINED_BINS`] − 2 bins), by direct sums, if it is a local maximum, with its
+/// log-parabolic refinement.
+fn refined_peak_bin(x: &[f64], n_fft: usize, candidates: &[usize]) -> Option<f64> {
+    let first = candidates[0] - 1;
+    let power = bin_powers(x, n_fft, first);
+    let at = |k: usize| power[k - first];
+    let peak = candidates
+        .iter()
+        .copied()
+        .max_by(|&a, &b| at(a).total_cmp(&at(b)))?;
+    let (left, centre, right) = (at(peak - 1), at(peak), at(peak + 1));
+    (centre > left && centre >= right)
+        .then(|| peak as f64 + log_parabola_offset([left, centre, right]))
+}
+
+/// `|X_k|²` of the `n_fft`-point DFT of the zero-padded `x` at bins `first ..` [`REFINED_BINS`],
+/// side by side: the twiddles `exp(−2πi k j / n_fft)` advanced by complex multiplication and
+/// recomputed exactly every [`RESEED_INTERVAL`] samples, as [`exp_sequence`].
+fn bin_powers(x: &[f64], n_fft: usize, first: usize) -> [f64; REFINED_BINS] {
+    let omega: [f64; REFINED_BINS] =
+        std::array::from_fn(|lane| -2.0 * PI * (first + lane) as f64 / n_fft as f64);
+    let (f_re, f_im) = (omega.map(f64::cos), omega.map(f64::sin));
+    let (mut sum_re, mut sum_im) = ([0.0; REFINED_BINS], [0.0; REFINED_BINS]);
+    let (mut z_re, mut z_im) = ([0.0; REFINED_BINS], [0.0; REFINED_BINS]);
+    for (block, samples) in x.chunks(RESEED_INTERVAL).enumerate() {
+        for lane in 0..REFINED_BINS {
+            let z = Complex64::new(0.0, omega[lane] * (block * RESEED_INTERVAL) as f64).exp();
+            (z_re[lane], z_im[lane]) = (z.re, z.im);
+        }
+        for &v in samples {
+            for lane in 0..REFINED_BINS {
+                sum_re[lane] += v * z_re[lane];
+                sum_im[lane] += v * z_im[lane];
+                let re = z_re[lane] * f_re[lane] - z_im[lane] * f_im[lane];
+                z_im[lane] = z_re[lane] * f_im[lane] + z_im[lane] * f_re[lane];
+                z_re[lane] = re;
+            }
+        }
+    }
+    std::array::from_fn(|lane| sum_re[lane] * sum_re[lane] + sum_im[lane] * sum_im[lane])
+}
+
 /// The largest local maximum of `power` above zero frequency, refined by a parabola through the
 /// logarithms of the magnitudes (`ln |X| = ln |X|² / 2`) of it and its neighbours (fractional bin).
 fn spectral_peak_bin(power: &[f64]) -> Option<f64> {
-    let magnitude = power;
-    let peak_idx = (1..power.len() - 1)
-        .filter(|&k| magnitude[k] > magnitude[k - 1] && magnitude[k] >= magnitude[k + 1])
-        .max_by(|&a, &b| magnitude[a].total_cmp(&magnitude[b]))?;
-    let log_magnitude = |k: usize| 0.5 * power[k].max(f64::MIN_POSITIVE).ln();
-    let (left, centre, right) = (
-        log_magnitude(peak_idx - 1),
-        log_magnitude(peak_idx),
-        log_magnitude(peak_idx + 1),
-    );
+    let mut peak: Option<usize> = None;
+    for k in 1..power.len() - 1 {
+        let is_local_max = power[k] > power[k - 1] && power[k] >= power[k + 1];
+        // `>=`: the last of equal maxima, as `Iterator::max_by`.
+        if is_local_max && peak.is_none_or(|p| power[k] >= power[p]) {
+            peak = Some(k);
+        }
+    }
+    let peak_idx = peak?;
+    Some(
+        peak_idx as f64
+            + log_parabola_offset([power[peak_idx - 1], power[peak_idx], power[peak_idx + 1]]),
+    )
+}
+
+/// Offset (bins, within ±0.5) of the vertex of the parabola through the log magnitudes of three
+/// neighbouring bins' powers; 0 where the parabola does not open downward.
+fn log_parabola_offset(powers: [f64; 3]) -> f64 {
+    let [left, centre, right] = powers.map(|p| 0.5 * p.max(f64::MIN_POSITIVE).ln());
     let curvature = left - 2.0 * centre + right;
-    let offset = if curvature < 0.0 {
+    if curvature < 0.0 {
         (0.5 * (left - right) / curvature).clamp(-0.5, 0.5)
     } else {
         0.0
-    };
-    Some(peak_idx as f64 + offset)
+    }
 }
 
 /// Most samples used by the least-squares fit (strided, keeping at least 20 per cycle).
@@ -896,4 +1020,70 @@ fn high_pass(samples: impl Iterator<Item = f64>, fc_dt: f64, q: f64) -> Vec<f64>
             out
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fractional peak bin of the full spectrum and of the decimated search (`None` where the
+    /// search leaves it to the full spectrum), for `y` at 1 kHz.
+    fn both_searches(y: &[f64]) -> (Option<f64>, Option<f64>) {
+        let mut buffers = SpectrumBuffers::default();
+        let n_fft = (2 * y.len()).next_power_of_two();
+        hann_window(&detrended(y), n_fft, &mut buffers);
+        let decimated = decimated_peak_bin(n_fft, &mut buffers);
+        power_spectrum(&mut buffers, 1).expect("an FFT");
+        (spectral_peak_bin(&buffers.power), decimated)
+    }
+
+    fn signal(tones: &[(f64, f64, f64)]) -> Vec<f64> {
+        (0..10001)
+            .map(|k| {
+                let t = k as f64 * 1e-3;
+                tones
+                    .iter()
+                    .map(|&(a, hz, decay)| a * (-decay * t).exp() * (2.0 * PI * hz * t + 0.3).sin())
+                    .sum()
+            })
+            .collect()
+    }
+
+    /// Where the decimated search decides, it finds the full spectrum's peak bin to rounding (the
+    /// direct sums and the FFT differ by ~1e-13 of the peak; 1e-9 bins is a wide margin); where
+    /// strong content lies above the decimated Nyquist frequency it must leave the decision.
+    #[test]
+    fn decimated_search_finds_the_full_spectrum_peak() {
+        let slow = signal(&[(1.0, 0.15, 0.0), (0.05, 3.46, 0.5), (0.01, 11.0, 0.2)]);
+        let fast = signal(&[(0.2, 0.2, 0.0), (1.0, 140.0, 0.0)]);
+        // Two near-equal peaks, one above the decimated Nyquist frequency of D = 16 (31.25 Hz).
+        let pair = signal(&[(1.0, 0.6, 0.0), (0.98, 40.0, 0.0)]);
+        let beat = signal(&[(1.0, 1.20, 0.0), (0.999, 1.23, 0.0), (0.02, 60.0, 1.0)]);
+        let mut n_decided = 0;
+        for (name, y) in [
+            ("slow", &slow),
+            ("fast", &fast),
+            ("pair", &pair),
+            ("beat", &beat),
+        ] {
+            let (full, decimated) = both_searches(y);
+            let full = full.expect("a peak");
+            if let Some(bin) = decimated {
+                assert!(
+                    (bin - full).abs() < 1e-9,
+                    "{name}: bin {bin} against {full}"
+                );
+                n_decided += 1;
+            }
+        }
+        assert!(
+            both_searches(&slow).1.is_some(),
+            "the slow signal is decided by decimation"
+        );
+        assert!(
+            both_searches(&fast).1.is_none(),
+            "140 Hz content must leave it to the full FFT"
+        );
+        assert!(n_decided >= 2);
+    }
 }
