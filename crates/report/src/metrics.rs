@@ -423,7 +423,7 @@ fn decimated_peak_bin(n_fft: usize, buffers: &mut SpectrumBuffers) -> Option<f64
         .filter(|&k| magnitude(buffers.power[k]) >= largest - 2.0 * alias)
         .collect();
     let (&first, &end) = (candidates.first()?, candidates.last()?);
-    if first < 2 || end + 2 > last || end + 2 - first > REFINED_BINS {
+    if first < 2 || end + 2 > last || end + 2 - first >= REFINED_BINS {
         return None;
     }
     refined_peak_bin(&buffers.windowed[..n], n_fft, &candidates)
