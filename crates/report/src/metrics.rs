@@ -380,8 +380,10 @@ fn power_spectrum(buffers: &mut SpectrumBuffers, step: usize) -> Option<()> {
     Some(())
 }
 
-/// Decimation factor of [`decimated_peak_bin`]: at 1 kHz its Nyquist frequency is 62.5 Hz.
-const DECIMATION: usize = 8;
+/// Decimation factors tried by [`decimated_peak_bin`], largest first: at 1 kHz their Nyquist
+/// frequencies are 62.5 and 125 Hz. The smaller bound of D = 4 decides RV-1's channels whose peak
+/// D = 8 leaves among the lowest bins.
+const DECIMATIONS: [usize; 2] = [8, 4];
 
 /// Bins [`refined_peak_bin`] evaluates side by side (the candidates and their two neighbours).
 const REFINED_BINS: usize = 8;
@@ -393,41 +395,47 @@ const REFINED_BINS: usize = 8;
 /// (ω ≥ π/D), TV = Σ |x_k − x_{k−1}| (|1 − e^{−iω}| |X(ω)| ≤ TV). So |D X_d − X| ≤ (D − 1) B =: E
 /// on the low bins; the largest bin of the full spectrum is among those whose decimated magnitude
 /// is within 2E of the largest, and no bin above holds more than B. Those bins and their neighbours
-/// are evaluated exactly (direct sums). `None` when this does not decide (strong content above the
-/// decimated Nyquist frequency, a peak at the edges, candidates spread over more than
-/// [`REFINED_BINS`] bins): the caller then takes the full spectrum.
+/// are evaluated exactly (direct sums). `None` when no D of [`DECIMATIONS`] decides (strong content
+/// above the decimated Nyquist frequency, a peak at the edges, candidates spread over more than
+/// [`REFINED_BINS`] − 2 bins): the caller then takes the full spectrum.
 fn decimated_peak_bin(n_fft: usize, buffers: &mut SpectrumBuffers) -> Option<f64> {
     let n = buffers.n_signal;
-    let d = DECIMATION;
-    if (n - 1) % d != 0 || n_fft / d < 64 {
-        return None;
-    }
     let x = &buffers.windowed[..n];
     let variation =
         x.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>() + x[0].abs() + x[n - 1].abs();
-    power_spectrum(buffers, d)?;
-    let scale = (d * d) as f64;
-    let magnitude = |p: f64| (scale * p).sqrt();
-    // Rigorous in exact arithmetic; 1 % covers the rounding of the sums and the FFT.
-    let above = 1.01 * variation / (2.0 * (PI / (2 * d) as f64).sin());
-    let alias = (d - 1) as f64 * above;
-    let largest = buffers
-        .power
-        .iter()
-        .fold(0.0_f64, |m, &p| m.max(magnitude(p)));
-    if above >= largest - alias {
-        return None;
+    for d in DECIMATIONS {
+        if (n - 1) % d != 0 || n_fft / d < 64 {
+            continue;
+        }
+        power_spectrum(buffers, d)?;
+        let scale = (d * d) as f64;
+        let magnitude = |p: f64| (scale * p).sqrt();
+        // Rigorous in exact arithmetic; 1 % covers the rounding of the sums and the FFT.
+        let above = 1.01 * variation / (2.0 * (PI / (2 * d) as f64).sin());
+        let alias = (d - 1) as f64 * above;
+        let largest = buffers
+            .power
+            .iter()
+            .fold(0.0_f64, |m, &p| m.max(magnitude(p)));
+        if above >= largest - alias {
+            continue;
+        }
+        let last = buffers.power.len() - 1;
+        let candidates: Vec<usize> = (0..=last)
+            .filter(|&k| magnitude(buffers.power[k]) >= largest - 2.0 * alias)
+            .collect();
+        let (&first, &end) = (candidates.first()?, candidates.last()?);
+        if first < 2 || end + 2 > last || end + 2 - first >= REFINED_BINS {
+            continue;
+        }
+        return refined_peak_bin(&buffers.windowed[..n], n_fft, &candidates);
     }
-    let last = buffers.power.len() - 1;
-    let candidates: Vec<usize> = (0..=last)
-        .filter(|&k| magnitude(buffers.power[k]) >= largest - 2.0 * alias)
-        .collect();
-    let (&first, &end) = (candidates.first()?, candidates.last()?);
-    if first < 2 || end + 2 > last || end + 2 - first >= REFINED_BINS {
-        return None;
-    }
-    refined_peak_bin(&buffers.windowed[..n], n_fft, &candidates)
+    None
 }
+
+/// Samples between exact twiddles in [`bin_powers`]: each multiplication adds a few units of
+/// rounding, so a twiddle is within ~256 × 4 ε ≈ 1e-13 of exact, far below what separates two bins.
+const REFINED_RESEED: usize = 256;
 
 /// The largest of the full spectrum's bins `candidates` (n_fft points of the zero-padded `x`;
 /// spanning at most [`REFINED_BINS`] − 2 bins), by direct sums, if it is a local maximum, with its
@@ -447,16 +455,16 @@ fn refined_peak_bin(x: &[f64], n_fft: usize, candidates: &[usize]) -> Option<f64
 
 /// `|X_k|²` of the `n_fft`-point DFT of the zero-padded `x` at bins `first ..` [`REFINED_BINS`],
 /// side by side: the twiddles `exp(−2πi k j / n_fft)` advanced by complex multiplication and
-/// recomputed exactly every [`RESEED_INTERVAL`] samples, as [`exp_sequence`].
+/// recomputed exactly every [`REFINED_RESEED`] samples.
 fn bin_powers(x: &[f64], n_fft: usize, first: usize) -> [f64; REFINED_BINS] {
     let omega: [f64; REFINED_BINS] =
         std::array::from_fn(|lane| -2.0 * PI * (first + lane) as f64 / n_fft as f64);
     let (f_re, f_im) = (omega.map(f64::cos), omega.map(f64::sin));
     let (mut sum_re, mut sum_im) = ([0.0; REFINED_BINS], [0.0; REFINED_BINS]);
     let (mut z_re, mut z_im) = ([0.0; REFINED_BINS], [0.0; REFINED_BINS]);
-    for (block, samples) in x.chunks(RESEED_INTERVAL).enumerate() {
+    for (block, samples) in x.chunks(REFINED_RESEED).enumerate() {
         for lane in 0..REFINED_BINS {
-            let z = Complex64::new(0.0, omega[lane] * (block * RESEED_INTERVAL) as f64).exp();
+            let z = Complex64::new(0.0, omega[lane] * (block * REFINED_RESEED) as f64).exp();
             (z_re[lane], z_im[lane]) = (z.re, z.im);
         }
         for &v in samples {
