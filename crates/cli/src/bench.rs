@@ -17,7 +17,7 @@ use clusterflex::modes::{run_modes, ModesRequest};
 use clusterflex::simulate::{
     run_simulation, simulation_json, simulation_table, SimulateRequest, Solver,
 };
-use clusterflex::structure::BeamModelKind;
+use clusterflex::structure::{shortest_element, BeamModelKind};
 use clusterflex::study::{run_study, MODAL_ANALYSES, VARIANTS};
 use clusterflex::timeline::{run_timeline, slice_times, TimelineRequest};
 use std::path::Path;
@@ -117,7 +117,9 @@ pub fn run(path: &Path) -> Result<()> {
 }
 
 /// `modes --modes 30` (the file's connections) at the file's mesh and at 5 to 100 elements per
-/// metre, with the exponent of time against degrees of freedom.
+/// metre, with the exponent of time against degrees of freedom. A mesh finer than
+/// `shortest_element` (the rounding limit of K + sM) is not built: such a point says so, and the
+/// exponent is fitted over the points meshed as requested.
 fn modes(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<()> {
     let request = ModesRequest {
         kind: options.kind,
@@ -125,6 +127,7 @@ fn modes(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<()> {
         kinematics: options.kinematics,
         n_modes: 30,
     };
+    let finest_per_metre = 1.0 / shortest_element(vehicle);
     let mut points = Vec::new();
     for epm in [
         vehicle.mesh.elements_per_metre,
@@ -144,21 +147,31 @@ fn modes(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<()> {
             }
         };
         let t = best_of(5, || Ok(run_modes(&v, request)?))?;
+        let capped = epm > finest_per_metre;
+        let mesh = if capped {
+            format!(
+                "{epm} elements/m asked, meshed at the shortest element, {finest_per_metre:.1}/m"
+            )
+        } else {
+            format!("{epm} elements/m")
+        };
         report(
-            &format!("modes: 30 modes, {epm} elements/m ({n_dof} DOFs)"),
+            &format!("modes: 30 modes, {mesh} ({n_dof} DOFs)"),
             t,
             Duration::from_millis(if epm == 20.0 { 8 } else { 20 }),
         );
-        if epm != vehicle.mesh.elements_per_metre {
+        if epm != vehicle.mesh.elements_per_metre && !capped {
             points.push(((n_dof as f64).ln(), t.as_secs_f64().ln()));
         }
     }
     if let [first, .., last] = points[..] {
         println!(
-            "modes: time ∝ N^{:.2} between {:.0} and {:.0} DOFs (target ≤ 1.05)",
+            "modes: time ∝ N^{:.2} between {:.0} and {:.0} DOFs, the meshes built as asked (target ≤ 1.05; \
+             no element is shorter than {:.1} mm, where ε λ_max of K + sM would pass a tenth of λ₁)",
             (last.1 - first.1) / (last.0 - first.0),
             first.0.exp(),
-            last.0.exp()
+            last.0.exp(),
+            1e3 / finest_per_metre
         );
     }
     Ok(())

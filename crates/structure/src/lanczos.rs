@@ -14,11 +14,12 @@
 
 use crate::assembly::{StructureError, Triplets};
 use crate::kernels::dot;
+use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::matmul::matmul;
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::matmul::sparse_dense_matmul;
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky};
+use faer::sparse::linalg::LltError;
 use faer::sparse::{SparseColMat, Triplet};
-use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
+use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Side};
 
 /// Relative residual of accepted Ritz pairs; the eigenvalue error is of order its square.
 const RITZ_TOLERANCE: f64 = 1e-11;
@@ -47,18 +48,69 @@ fn column_mut(v: &mut [f64]) -> MatMut<'_, f64> {
     MatMut::from_column_major_slice_mut(v, n, 1)
 }
 
-/// `out = M v` for a symmetric M.
+/// `out = M v` for a symmetric M: M's rows are its columns, so each entry of `out` is one dot product
+/// over a column (a gather, in the column's stored order, as faer's transposed product sums it).
 fn apply(matrix: &SparseColMat<usize, f64>, v: &[f64], out: &mut [f64]) {
-    // M's rows are its columns: the row form (one dot product per entry of `out`) gathers where the
-    // column form scatters
-    sparse_dense_matmul(
-        column_mut(out),
-        Accum::Replace,
-        matrix.as_ref().transpose(),
-        column(v),
-        1.0,
-        Par::Seq,
-    );
+    let m = matrix.as_ref();
+    for (j, o) in out.iter_mut().enumerate() {
+        *o = m
+            .row_idx_of_col_raw(j)
+            .iter()
+            .zip(m.val_of_col(j))
+            .fold(0.0, |acc, (&i, &x)| acc + v[i] * x);
+    }
+}
+
+/// The sparse Cholesky factor of A = K + s M with the workspace of its solves, allocated once: each
+/// Lanczos step solves with it and allocates nothing.
+struct Factor {
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    par: Par,
+    workspace: MemBuffer,
+}
+
+impl Factor {
+    /// Factors `a` (lower triangle read), as `SparseColMat::sp_cholesky` does (AMD ordering, default
+    /// parameters, the global parallelism).
+    fn new(a: &SparseColMat<usize, f64>) -> Result<Factor, LltError> {
+        let symbolic = factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            Default::default(),
+            Default::default(),
+        )?;
+        let par = faer::get_global_parallelism();
+        let mut values = vec![0.0; symbolic.len_val()];
+        symbolic.factorize_numeric_llt::<f64>(
+            &mut values,
+            a.as_ref(),
+            Side::Lower,
+            Default::default(),
+            par,
+            MemStack::new(&mut MemBuffer::try_new(
+                symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+            )?),
+            Default::default(),
+        )?;
+        let workspace = MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(1, par))?;
+        Ok(Factor {
+            symbolic,
+            values,
+            par,
+            workspace,
+        })
+    }
+
+    /// `x ← A⁻¹ x`.
+    fn solve_in_place(&mut self, x: &mut [f64]) {
+        LltRef::<'_, usize, f64>::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            Conj::No,
+            column_mut(x),
+            self.par,
+            MemStack::new(&mut self.workspace),
+        );
+    }
 }
 
 /// M-orthonormal vectors V and their images M V, each stored as the columns of one column-major block,
@@ -67,6 +119,8 @@ struct Basis {
     n: usize,
     vectors: Vec<f64>,
     images: Vec<f64>,
+    /// Room for the coefficients `(M V)ᵀ w` of [`Basis::project_out`].
+    coefficients: Vec<f64>,
 }
 
 impl Basis {
@@ -75,6 +129,7 @@ impl Basis {
             n,
             vectors: Vec::with_capacity(n * columns),
             images: Vec::with_capacity(n * columns),
+            coefficients: Vec::with_capacity(columns),
         }
     }
 
@@ -99,11 +154,13 @@ impl Basis {
 
     /// One classical Gram–Schmidt pass in the M-inner product, `w ← w − V (M V)ᵀ w`; returns the squared
     /// M-norm of the part removed, `‖(M V)ᵀ w‖²` (V is M-orthonormal).
-    fn project_out(&self, w: &mut [f64]) -> f64 {
-        let mut coefficients = Mat::<f64>::zeros(self.len(), 1);
-        let images = MatRef::from_column_major_slice(&self.images, self.n, self.len());
+    fn project_out(&mut self, w: &mut [f64]) -> f64 {
+        let k = self.len();
+        self.coefficients.resize(k, 0.0);
+        let images = MatRef::from_column_major_slice(&self.images, self.n, k);
+        let vectors = MatRef::from_column_major_slice(&self.vectors, self.n, k);
         matmul(
-            coefficients.as_mut(),
+            column_mut(&mut self.coefficients),
             Accum::Replace,
             images.transpose(),
             column(w),
@@ -113,12 +170,12 @@ impl Basis {
         matmul(
             column_mut(w),
             Accum::Add,
-            self.vectors_from(0),
-            coefficients.as_ref(),
+            vectors,
+            column(&self.coefficients),
             -1.0,
             Par::Seq,
         );
-        coefficients.col_as_slice(0).iter().map(|c| c * c).sum()
+        self.coefficients.iter().map(|c| c * c).sum()
     }
 }
 
@@ -142,24 +199,24 @@ pub fn lowest_modes(
         .map(|&(i, j, v)| Triplet::new(i, j, v))
         .chain(mass.iter().map(|&(i, j, v)| Triplet::new(i, j, shift * v)))
         .collect();
-    let llt = sparse(n, &a_entries)?
-        .sp_cholesky(Side::Lower)
-        .map_err(|e| StructureError::Eigen {
-            cause: format!(
-                "K + {shift:.3e} M is not positive definite ({e:?}): the mass matrix is singular, or s M is lost in the rounding of K"
-            ),
-        })?;
+    let mut factor = Factor::new(&sparse(n, &a_entries)?).map_err(|e| StructureError::Eigen {
+        cause: format!(
+            "K + {shift:.3e} M is not positive definite ({e:?}): the mass matrix is singular, or s M is lost in the rounding of K"
+        ),
+    })?;
     // Shift-invert separates the low modes strongly: k + 16 Lanczos vectors usually converge k of them.
     let mut target_dim = (n_wanted + 16).min(n - deflate.len());
     // M-orthonormal deflation vectors first; room for the first round and a few checks after it.
     let mut basis = Basis::with_capacity(n, deflate.len() + target_dim + 16);
+    // The step's vectors, allocated once: v with M v, and the next direction w with M w.
+    let (mut v, mut mv) = (vec![0.0; n], vec![0.0; n]);
     let mut mw = vec![0.0; n];
     for d in deflate {
         apply(&m_op, d, &mut mw);
         let norm = dot(d, &mw).sqrt();
-        let unit: Vec<f64> = d.iter().map(|x| x / norm).collect();
-        let image: Vec<f64> = mw.iter().map(|x| x / norm).collect();
-        basis.push(&unit, &image);
+        scaled(d, norm, &mut v);
+        scaled(&mw, norm, &mut mv);
+        basis.push(&v, &mv);
     }
     let n_deflated = basis.len();
     let max_dim = n - n_deflated;
@@ -172,16 +229,15 @@ pub fn lowest_modes(
     basis.project_out(&mut w);
     apply(&m_op, &w, &mut mw);
     let norm = dot(&w, &mw).sqrt();
-    let mut next: Option<(Vec<f64>, Vec<f64>)> = Some((
-        w.iter().map(|x| x / norm).collect(),
-        mw.iter().map(|x| x / norm).collect(),
-    ));
+    scaled(&w, norm, &mut v);
+    scaled(&mw, norm, &mut mv);
+    // Whether (v, M v) holds a next Lanczos vector (not when the Krylov space is exhausted).
+    let mut has_next = true;
     let (mut alpha, mut beta): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     loop {
-        while basis.len() - n_deflated < target_dim {
-            let Some((v, mv)) = next.take() else { break };
-            let mut w = mv.clone();
-            llt.solve_in_place(column_mut(&mut w));
+        while has_next && basis.len() - n_deflated < target_dim {
+            w.copy_from_slice(&mv);
+            factor.solve_in_place(&mut w);
             let a_j = dot(&mv, &w);
             // The three-term recurrence, then a full pass against every basis vector. The recurrence has
             // already removed w's large components along the last two vectors, so one classical pass
@@ -195,16 +251,15 @@ pub fn lowest_modes(
             }
             basis.push(&v, &mv);
             alpha.push(a_j);
-            let b_j = reorthogonalized_norm(&basis, &m_op, &mut w, &mut mw)?;
+            let b_j = reorthogonalized_norm(&mut basis, &m_op, &mut w, &mut mw)?;
             // An invariant subspace: the Krylov space is exhausted and its Ritz pairs are exact.
             if b_j <= 1e-14 * a_j.abs() {
+                has_next = false;
                 break;
             }
             beta.push(b_j);
-            next = Some((
-                w.iter().map(|x| x / b_j).collect(),
-                mw.iter().map(|x| x / b_j).collect(),
-            ));
+            scaled(&w, b_j, &mut v);
+            scaled(&mw, b_j, &mut mv);
         }
         let m = alpha.len();
         let t = Mat::from_fn(m, m, |i, j| {
@@ -222,13 +277,13 @@ pub fn lowest_modes(
                 cause: format!("tridiagonal eigensolver failed ({e:?})"),
             })?;
         let (s, y) = (evd.S(), evd.U());
-        let beta_m = if next.is_some() { beta[m - 1] } else { 0.0 };
+        let beta_m = if has_next { beta[m - 1] } else { 0.0 };
         let n_found = n_wanted.min(m);
         let converged = (0..n_found).all(|r| {
             let col = m - 1 - r;
             (beta_m * y[(m - 1, col)]).abs() <= RITZ_TOLERANCE * s[col]
         });
-        if converged || next.is_none() || m >= max_dim {
+        if converged || !has_next || m >= max_dim {
             if n_found < n_wanted {
                 return Err(StructureError::TooFewDofs {
                     requested: n_wanted,
@@ -259,7 +314,7 @@ pub fn lowest_modes(
 /// M-norm, with `mw = M w` updated. When even the second pass removes more than half of what is left,
 /// w lies in the basis's span to round-off: the norm is 0 (an invariant subspace).
 fn reorthogonalized_norm(
-    basis: &Basis,
+    basis: &mut Basis,
     m_op: &SparseColMat<usize, f64>,
     w: &mut [f64],
     mw: &mut [f64],
@@ -281,6 +336,11 @@ fn reorthogonalized_norm(
         }
     }
     Ok(0.0)
+}
+
+/// `out = x / divisor`.
+fn scaled(x: &[f64], divisor: f64, out: &mut [f64]) {
+    out.iter_mut().zip(x).for_each(|(o, xi)| *o = xi / divisor);
 }
 
 fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
