@@ -475,31 +475,53 @@ pub fn run_study(
             })
             .collect::<Result<Vec<_>, JobError>>()
     };
-    // Every task at once: the pool takes the next of them whenever a thread is free.
-    let ((runs, modes), (margins, bands)) = rayon::join(
-        || rayon::join(simulations, modal_analyses),
-        || rayon::join(margin_analyses, vibration_bands),
-    );
-    let (load_runs, margins, bands) = (runs?, margins?, bands?);
-    let (runs, histories): (Vec<SimulationRun>, Vec<LoadHistory>) =
-        load_runs.into_iter().map(|r| (r.run, r.loads)).unzip();
-    let [modes_rigid, modes_elastic, modes_single, modes_chord]: [ModesRun; 4] =
-        modes?.try_into().expect("four modal analyses");
-    // The loads section beside the comparisons' metrics. The core-only model is another vehicle: its
-    // loads are not the vehicle's.
-    let (loads, metrics) = rayon::join(
-        || {
-            study_loads_section(
-                vehicle,
-                VARIANTS
-                    .iter()
-                    .zip(histories)
-                    .filter(|(v, _)| !v.core_only)
-                    .map(|(v, h)| (v.label, v.key, h)),
-            )
+    // No barrier but the data's: the margins (the largest tasks, needed by no other) are pushed first, so
+    // that an idle thread takes them at once, and run beside everything else; the loads section and the
+    // metrics start as soon as the simulations, modes and bands they read are done, while the margins may
+    // still run. A thread waiting at a join takes the next pending task meanwhile. Errors are reported in
+    // the order simulations, margins, bands, modes: the outer `Result` carries the simulations' error.
+    let (rest, margins) = rayon::join(
+        || -> Result<Result<_, JobError>, JobError> {
+            let (runs, (modes, bands)) =
+                rayon::join(simulations, || rayon::join(modal_analyses, vibration_bands));
+            let load_runs = runs?;
+            let (bands, modes) = match (bands, modes) {
+                (Ok(bands), Ok(modes)) => (bands, modes),
+                (Err(e), _) | (_, Err(e)) => return Ok(Err(e)),
+            };
+            let (runs, histories): (Vec<SimulationRun>, Vec<LoadHistory>) =
+                load_runs.into_iter().map(|r| (r.run, r.loads)).unzip();
+            let [modes_rigid, modes_elastic, modes_single, modes_chord]: [ModesRun; 4] =
+                modes.try_into().expect("four modal analyses");
+            // The loads section beside the comparisons' metrics. The core-only model is another vehicle:
+            // its loads are not the vehicle's.
+            let (loads, metrics) = rayon::join(
+                || {
+                    study_loads_section(
+                        vehicle,
+                        VARIANTS
+                            .iter()
+                            .zip(histories)
+                            .filter(|(v, _)| !v.core_only)
+                            .map(|(v, h)| (v.label, v.key, h)),
+                    )
+                },
+                || metrics_document(vehicle, &runs, &modes_rigid, &bands),
+            );
+            Ok(Ok((
+                runs,
+                bands,
+                [modes_rigid, modes_elastic, modes_single, modes_chord],
+                loads,
+                metrics,
+            )))
         },
-        || metrics_document(vehicle, &runs, &modes_rigid, &bands),
+        margin_analyses,
     );
+    let rest = rest?;
+    let margins = margins?;
+    let (runs, bands, [modes_rigid, modes_elastic, modes_single, modes_chord], loads, metrics) =
+        rest?;
     Ok(StudyRun {
         duration,
         modes_rigid,
