@@ -346,3 +346,78 @@ fn scaled(x: &[f64], divisor: f64, out: &mut [f64]) {
 fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
     y.iter_mut().zip(x).for_each(|(yi, xi)| *yi += alpha * xi);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::linalg::solvers::Solve;
+    use faer::sparse::linalg::matmul::sparse_dense_matmul;
+
+    /// A symmetric positive definite sparse matrix with duplicate entries, as an assembly makes it:
+    /// overlapping 4 × 4 element blocks along a chain, plus a few long-range couplings.
+    fn assembled(n: usize) -> Vec<Triplet<usize, usize, f64>> {
+        let value = |k: usize| ((k as f64 + 1.0) * 0.618_033_988_75).fract() - 0.5;
+        let mut entries = Vec::new();
+        for e in 0..(n - 2) / 2 {
+            let dofs = [2 * e, 2 * e + 1, 2 * e + 2, 2 * e + 3];
+            for (a, &i) in dofs.iter().enumerate() {
+                for (b, &j) in dofs.iter().enumerate() {
+                    let v = if a == b {
+                        4.0
+                    } else {
+                        value(e * 16 + a.min(b) * 4 + a.max(b))
+                    };
+                    entries.push(Triplet::new(i, j, v));
+                }
+            }
+        }
+        for (i, j) in [(0, n - 1), (3, n / 2), (n / 3, n - 2)] {
+            entries.push(Triplet::new(i, j, 0.1));
+            entries.push(Triplet::new(j, i, 0.1));
+            entries.push(Triplet::new(i, i, 0.2));
+            entries.push(Triplet::new(j, j, 0.2));
+        }
+        entries
+    }
+
+    /// The gather and the allocation-free factor must give faer's own results bit for bit (the modes of
+    /// before are kept exactly, not to a tolerance).
+    #[test]
+    fn gather_and_factor_equal_faers_products_bit_for_bit() {
+        let n = 202;
+        let a = sparse(n, &assembled(n)).expect("valid triplets");
+        let v: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+        let mut ours = vec![0.0; n];
+        apply(&a, &v, &mut ours);
+        let mut faers = vec![0.0; n];
+        sparse_dense_matmul(
+            column_mut(&mut faers),
+            Accum::Replace,
+            a.as_ref().transpose(),
+            column(&v),
+            1.0,
+            Par::Seq,
+        );
+        assert!(ours
+            .iter()
+            .zip(&faers)
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
+        let mut factor = Factor::new(&a).expect("positive definite");
+        let llt = a.sp_cholesky(Side::Lower).expect("positive definite");
+        for _ in 0..2 {
+            let mut x = v.clone();
+            factor.solve_in_place(&mut x);
+            let mut y = v.clone();
+            llt.solve_in_place(column_mut(&mut y));
+            assert!(x.iter().zip(&y).all(|(p, q)| p.to_bits() == q.to_bits()));
+            // and it solves: A x = v to round-off (‖A‖ ≈ 6, cond(A) small)
+            apply(&a, &x, &mut ours);
+            let residual = ours
+                .iter()
+                .zip(&v)
+                .map(|(p, q)| (p - q).abs())
+                .fold(0.0, f64::max);
+            assert!(residual < 1e-12, "residual {residual:e}");
+        }
+    }
+}
