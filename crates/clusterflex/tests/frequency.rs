@@ -191,6 +191,8 @@ fn free_decay(cm: &CoupledModel, initial: InitialConditions, channel: &str) -> C
         gust: None,
         initial,
         gimbal_pulse: None,
+        force_impulse: None,
+        study: Default::default(),
     };
     let run = simulate_linear(cm, &scenario).unwrap();
     let fit = fitted_pole(&run.channel(channel).expect("channel").values, step);

@@ -31,6 +31,7 @@
 pub mod analysis;
 mod control;
 mod error;
+mod force;
 mod linear;
 mod loads;
 mod model;

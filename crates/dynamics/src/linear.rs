@@ -481,3 +481,28 @@ fn output_rows(
     let d = DMatrix::from_fn(rows.len(), 2, |i, j| rows[i].2[j]);
     (c, d, rows.into_iter().map(|r| r.0).collect())
 }
+
+/// The state-derivative column of a unit lateral force (N, along the body's lateral axis) at `p`: the
+/// generalized force is the point's lateral row h (z, d θ, φ), so the column is M̃⁻¹ h in the q̈ rows and
+/// zero elsewhere; no output reads it directly (the angle of attack reads the drift's rate only).
+///
+/// # Errors
+/// [`DynamicsError::SingularMass`] as [`linear_model`].
+pub(crate) fn point_force_column(
+    cm: &CoupledModel,
+    p: &ModalPoint,
+) -> Result<DVector<f64>, DynamicsError> {
+    let lay = Layout::of(cm);
+    let so = second_order(cm, &lay);
+    let act = actuator_rows(cm, &lay);
+    let m_tilde = &so.m + &so.e * act.accel_qdd.transpose();
+    let qdd = m_tilde
+        .lu()
+        .solve(&lateral_row(&lay, p))
+        .ok_or(DynamicsError::SingularMass {
+            n_coordinates: lay.n_q(),
+        })?;
+    let mut column = DVector::zeros(lay.n_x());
+    column.rows_mut(lay.n_q(), lay.n_q()).copy_from(&qdd);
+    Ok(column)
+}

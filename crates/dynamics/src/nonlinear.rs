@@ -68,10 +68,14 @@ impl NlLayout {
     }
 }
 
-/// Time-dependent inputs: wind toward +n (m/s) and gimbal command (rad).
+/// Time-dependent inputs: wind toward +n (m/s) and gimbal command (rad); a lateral force (N, along e₂)
+/// at a structure point, constant over the solver's segment (the force impulse), if any.
 pub(crate) trait Inputs {
     fn wind(&self, t: f64) -> f64;
     fn command(&self, t: f64) -> f64;
+    fn point_force(&self) -> Option<(&ModalPoint, f64)> {
+        None
+    }
 }
 
 /// Everything derived from one state vector that the equations and the outputs share.
@@ -870,6 +874,11 @@ pub(crate) fn rhs(
         let (sa, ca) = small_sin_cos(angle);
         let force = [eng.thrust * ca, eng.thrust * sa];
         add_force(&mut ws.f, &k, force, eng.point.arm, w, &eng.point.shape);
+    }
+    // The force impulse, along e₂ at its (deformed) point.
+    if let Some((p, force)) = inputs.point_force() {
+        let [w, _, _, _] = k.deflection(p);
+        add_force(&mut ws.f, &k, [0.0, force], p.arm, w, &p.shape);
     }
     // Axial drag through the structure CG.
     ws.f[0] -= fl.drag * k.e1[0];

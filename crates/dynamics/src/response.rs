@@ -1,17 +1,18 @@
 //! Scenarios → time responses, by the exact linear model or the nonlinear equations.
 
 use crate::error::DynamicsError;
-use crate::linear::{linear_system, CommandRate, Layout};
+use crate::force::{force_point, refuse_force_impulse};
+use crate::linear::{linear_system, point_force_column, CommandRate, Layout};
 use crate::loads::{
     linear_loads, nonlinear_sample_loads, LoadHistory, LoadModel, LoadScratch, LoadSeries,
 };
-use crate::model::CoupledModel;
+use crate::model::{CoupledModel, ModalPoint};
 use crate::nonlinear::{
     actuator, angle_of, dot, point_bodies, rhs, row_major, Inputs, Kinematics, NlLayout, RhsTables,
     Workspace,
 };
 use crate::signals::{Invariant, OutputKind, SloshSignal};
-use clusterflex_model::{GimbalPulse, Gust, InitialModal, Scenario};
+use clusterflex_model::{ForceImpulse, GimbalPulse, Gust, InitialModal, Scenario};
 use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector};
 use std::cell::{Cell, RefCell};
 
@@ -276,6 +277,7 @@ fn initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Initial, DynamicsEr
 pub(crate) struct ScenarioInputs<'a> {
     gust: Option<&'a Gust>,
     pulse: Option<GimbalPulse>,
+    force: Option<ForceImpulse>,
 }
 
 impl Inputs for ScenarioInputs<'_> {
@@ -295,7 +297,21 @@ impl ScenarioInputs<'_> {
         ScenarioInputs {
             gust: scenario.gust.as_ref(),
             pulse: scenario.gimbal_pulse,
+            force: scenario.force_impulse,
         }
+    }
+    /// The force impulse's lateral force at `t`, N (0 without one).
+    fn force(&self, t: f64) -> f64 {
+        self.force.map_or(0.0, |f| f.force(t))
+    }
+    /// Where the piecewise-constant inputs (gimbal pulse, force impulse) jump, s, in time order.
+    fn edges(&self) -> Vec<f64> {
+        let pulse = self.pulse.map(|p| [p.start, p.end()]);
+        let force = self.force.map(|f| [f.start, f.end()]);
+        let mut t: Vec<f64> = pulse.into_iter().chain(force).flatten().collect();
+        t.sort_by(f64::total_cmp);
+        t.dedup();
+        t
     }
     /// Times where an input jumps or kinks, for the nonlinear solver to stop at.
     fn breakpoints(&self) -> Vec<f64> {
@@ -308,16 +324,15 @@ impl ScenarioInputs<'_> {
             Some(Gust::Table(rows)) => t.extend(rows.iter().map(|r| r.0)),
             None => {}
         }
-        if let Some(p) = self.pulse {
-            t.extend([p.start, p.end()]);
-        }
+        t.extend(self.edges());
         t
     }
 }
 
-/// Output histories (one per output of `sys`, at the sample times `t`): exact for a wind linear between samples and for the gimbal pulse,
-/// whose edges split the run into segments of constant command (an edge between samples gets its own
-/// short step), so no edge is smeared over an output step.
+/// Output histories (one per output of `sys`, at the sample times `t`): exact for a wind linear between samples and for the gimbal pulse
+/// and the force impulse, whose edges split the run into segments of constant command and force (an edge
+/// between samples gets its own short step), so no edge is smeared over an output step. `sys` has the
+/// inputs (wind, command) or (wind, command, force).
 fn linear_outputs(
     sys: &clusterflex_lti::StateSpace,
     scenario: &Scenario,
@@ -326,14 +341,13 @@ fn linear_outputs(
     x0: Vec<f64>,
 ) -> Result<Vec<Vec<f64>>, DynamicsError> {
     let t_end = *t.last().expect("at least one sample");
-    let mut edges: Vec<f64> = scenario
-        .gimbal_pulse
-        .map(|p| vec![p.start, p.end()])
-        .unwrap_or_default()
+    let mut edges: Vec<f64> = inputs
+        .edges()
         .into_iter()
         .filter(|&e| e > 0.0 && e < t_end)
         .collect();
     edges.push(t_end);
+    let with_force = sys.n_inputs() == 3;
     let step = scenario.output_step;
     // Samples within round-off of an edge count as on it.
     let on_grid = |x: f64| (x / step).round() * step;
@@ -343,7 +357,12 @@ fn linear_outputs(
     let mut next = 0;
     for &edge in &edges {
         let command = inputs.command(0.5 * (t_now + edge));
-        let at = |tk: f64| vec![inputs.wind(tk), command];
+        let force = inputs.force(0.5 * (t_now + edge));
+        let at = |tk: f64| {
+            let mut u = vec![inputs.wind(tk), command];
+            u.extend(with_force.then_some(force));
+            u
+        };
         // Reach the grid if the segment starts between samples.
         if next < t.len() && !near(t[next], t_now) && t[next] <= edge + 1e-9 * step {
             x = advance(sys, t[next] - t_now, [at(t_now), at(t[next])], &x)?;
@@ -413,6 +432,7 @@ pub fn simulate_linear_with_loads(
     loads: &LoadModel,
     scenario: &Scenario,
 ) -> Result<(TimeResponse, LoadHistory), DynamicsError> {
+    refuse_force_impulse(scenario, "the structural loads")?;
     let (sys, kinds) = linear_system(cm, CommandRate::Held)?;
     let rows = linear_loads(cm, loads, &sys);
     let n_out = sys.n_outputs();
@@ -461,8 +481,42 @@ fn linear_run(
     let t = sample_times(scenario)?;
     let x0 = linear_initial_state(cm, scenario)?;
     let inputs = ScenarioInputs::of(scenario);
-    let outputs = linear_outputs(sys, scenario, &inputs, &t, x0)?;
+    let outputs = match &scenario.force_impulse {
+        Some(impulse) => {
+            let with_force = with_force_input(cm, sys, impulse)?;
+            linear_outputs(&with_force, scenario, &inputs, &t, x0)?
+        }
+        None => linear_outputs(sys, scenario, &inputs, &t, x0)?,
+    };
     Ok((t, outputs))
+}
+
+/// `sys` with a third input, the force impulse's lateral force (N), whose B column is
+/// [`point_force_column`] and whose D column is zero.
+fn with_force_input(
+    cm: &CoupledModel,
+    sys: &clusterflex_lti::StateSpace,
+    impulse: &ForceImpulse,
+) -> Result<clusterflex_lti::StateSpace, DynamicsError> {
+    let column = point_force_column(cm, &force_point(cm, impulse)?)?;
+    let mut with_force = sys.clone();
+    let n_u = sys.n_inputs();
+    with_force.b = faer::Mat::from_fn(sys.n_states(), n_u + 1, |i, j| {
+        if j < n_u {
+            sys.b[(i, j)]
+        } else {
+            column[i]
+        }
+    });
+    with_force.d = faer::Mat::from_fn(sys.n_outputs(), n_u + 1, |i, j| {
+        if j < n_u {
+            sys.d[(i, j)]
+        } else {
+            0.0
+        }
+    });
+    with_force.input_names.push("force_impulse".into());
+    Ok(with_force)
 }
 
 /// The scenario's initial state in the linear model's states (pitch, modal and slosh conditions),
@@ -564,6 +618,7 @@ pub fn simulate_nonlinear_with_loads(
     scenario: &Scenario,
     settings: &NonlinearSettings,
 ) -> Result<(TimeResponse, LoadHistory), DynamicsError> {
+    refuse_force_impulse(scenario, "the structural loads")?;
     let run = nonlinear_run(cm, scenario, settings)?;
     let inputs = ScenarioInputs::of(scenario);
     let tables = RhsTables::of(cm);
@@ -621,6 +676,10 @@ fn nonlinear_run(
     let y0 = initial_state(cm, &ic);
     let n_y = y0.len();
     let inputs = ScenarioInputs::of(scenario);
+    let force_at = scenario
+        .force_impulse
+        .map(|f| force_point(cm, &f))
+        .transpose()?;
     let tables = RhsTables::of(cm);
     let workspace = RefCell::new(Workspace::new(cm, &tables));
     let evaluations = Cell::new(0usize);
@@ -638,9 +697,11 @@ fn nonlinear_run(
     for &stop in &stops {
         // A fresh solver per segment: no step straddles an input jump, and no stage carries the old
         // input across it.
+        let middle = 0.5 * (t_start + stop);
         let segment = SegmentInputs {
             gust: inputs.gust,
-            command: inputs.command(0.5 * (t_start + stop)),
+            command: inputs.command(middle),
+            force: force_at.as_ref().map(|p| (p, inputs.force(middle))),
         };
         let first = t_out.partition_point(|&tk| tk <= t_start);
         let first = if t_start == 0.0 { 0 } else { first };
@@ -705,10 +766,11 @@ struct SegmentRun {
     n_steps: usize,
 }
 
-/// Inputs of one segment: the gust as given, the gimbal command constant.
+/// Inputs of one segment: the gust as given, the gimbal command and the force impulse's force constant.
 struct SegmentInputs<'a> {
     gust: Option<&'a Gust>,
     command: f64,
+    force: Option<(&'a ModalPoint, f64)>,
 }
 
 impl Inputs for SegmentInputs<'_> {
@@ -717,6 +779,9 @@ impl Inputs for SegmentInputs<'_> {
     }
     fn command(&self, _t: f64) -> f64 {
         self.command
+    }
+    fn point_force(&self) -> Option<(&ModalPoint, f64)> {
+        self.force
     }
 }
 

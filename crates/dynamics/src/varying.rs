@@ -227,6 +227,7 @@ pub fn simulate_linear_varying(
         });
     }
     check_tolerances(settings)?;
+    crate::force::refuse_force_impulse(scenario, "the model interpolated between timeline slices")?;
     let x0 = linear_initial_state(first.model, scenario)?;
     let atol = linear_tolerances(first, settings.absolute_tolerance);
     let inputs = ScenarioInputs::of(scenario);

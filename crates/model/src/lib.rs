@@ -6,6 +6,7 @@
 #![deny(missing_docs)]
 
 pub mod component_modes;
+mod excitation;
 mod formulation;
 pub mod mass;
 pub mod spec;
@@ -17,6 +18,7 @@ pub use component_modes::{
     component_modes_json, parse_component_modes, BoosterComponentModes, ComponentModeTable,
     ComponentModes,
 };
+pub use excitation::{ForceImpulse, StudyExcitations};
 pub use formulation::{ComponentModeCounts, Formulation};
 pub use mass::{liquid_section_inertia, mass_properties, MassProperties};
 pub use spec::VehicleSpec;

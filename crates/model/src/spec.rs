@@ -7,8 +7,10 @@
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
+mod excitation;
 mod formulation;
 mod timeline;
+pub use excitation::*;
 pub use formulation::*;
 pub use timeline::*;
 
@@ -384,6 +386,12 @@ pub struct ScenarioSpec {
     /// A rectangular gimbal command pulse.
     #[serde(default)]
     pub gimbal_pulse: Option<PulseSpec>,
+    /// A rectangular lateral force at a station.
+    #[serde(default)]
+    pub force_impulse: Option<ForceImpulseSpec>,
+    /// The structural excitations of the study (`simulate` ignores them).
+    #[serde(default)]
+    pub study: Option<StudyExcitationsSpec>,
 }
 
 /// Gust shape.

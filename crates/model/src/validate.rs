@@ -6,6 +6,7 @@ use crate::vehicle::*;
 use std::collections::BTreeSet;
 
 pub(crate) mod component_modes;
+mod excitation;
 mod formulation;
 mod range;
 mod timeline;
@@ -1301,37 +1302,23 @@ fn check_scenario(ck: &mut Checker, s: &ScenarioSpec, bodies: &[Body]) -> Scenar
         .as_ref()
         .map(|i| check_initial(ck, i, bodies))
         .unwrap_or_default();
-    let gimbal_pulse = s.gimbal_pulse.as_ref().map(|p| {
-        ck.non_negative(
-            "scenario.gimbal_pulse.start",
-            p.start,
-            limits::DURATION,
-            "s",
-        );
-        ck.positive(
-            "scenario.gimbal_pulse.duration",
-            p.duration,
-            limits::DURATION,
-            "s",
-        );
-        ck.range(
-            "scenario.gimbal_pulse.amplitude",
-            p.amplitude,
-            limits::GIMBAL_PULSE_AMPLITUDE,
-            "rad",
-        );
-        GimbalPulse {
-            start: p.start,
-            duration: p.duration,
-            amplitude: p.amplitude,
-        }
-    });
+    let gimbal_pulse = s
+        .gimbal_pulse
+        .as_ref()
+        .map(|p| excitation::check_pulse(ck, "scenario.gimbal_pulse", p));
+    let force_impulse = s
+        .force_impulse
+        .as_ref()
+        .and_then(|f| excitation::check_force_impulse(ck, "scenario.force_impulse", f, bodies));
+    let study = excitation::check_study(ck, s.study.as_ref(), bodies);
     Scenario {
         duration: s.duration,
         output_step: s.output_step,
         gust,
         initial,
         gimbal_pulse,
+        force_impulse,
+        study,
     }
 }
 

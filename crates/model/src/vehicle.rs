@@ -39,13 +39,20 @@ impl Vehicle {
 
     /// The paper's traditional single-beam model, which "considers only the core rocket": the core alone,
     /// without the boosters (their structure, liquid, aerodynamics and thrust) and the connections. The
-    /// flight condition, sensors, scenario, control settings and mesh stay the file's. Named
-    /// "`name` (core only)".
+    /// flight condition, sensors, scenario, control settings and mesh stay the file's, except that a
+    /// force impulse on a booster is dropped (there is no booster to push). Named "`name` (core only)".
     pub fn core_only(&self) -> Vehicle {
+        let on_core = |f: Option<crate::ForceImpulse>| f.filter(|f| f.body == 0);
+        let scenario = self.scenario.clone().map(|mut s| {
+            s.force_impulse = on_core(s.force_impulse);
+            s.study.force_impulse = on_core(s.study.force_impulse);
+            s
+        });
         Vehicle {
             name: format!("{} (core only)", self.name),
             bodies: vec![self.core().clone()],
             connections: Vec::new(),
+            scenario,
             ..self.clone()
         }
     }
@@ -479,6 +486,10 @@ pub struct Scenario {
     pub initial: InitialConditions,
     /// Gimbal command pulse.
     pub gimbal_pulse: Option<GimbalPulse>,
+    /// Lateral force impulse at a station.
+    pub force_impulse: Option<crate::ForceImpulse>,
+    /// The study's structural excitations (`simulate` ignores them).
+    pub study: crate::StudyExcitations,
 }
 
 /// A rectangular pulse of the gimbal command: `amplitude` from `start` for `duration`.

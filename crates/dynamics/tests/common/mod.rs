@@ -37,6 +37,8 @@ pub fn scenario(duration: f64, step: f64, gust: Option<Gust>) -> Scenario {
         gust,
         initial: InitialConditions::default(),
         gimbal_pulse: None,
+        force_impulse: None,
+        study: Default::default(),
     }
 }
 
