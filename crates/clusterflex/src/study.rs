@@ -22,15 +22,18 @@ use clusterflex_report::document::{
     figure_files, report_html, report_markdown, Block, Report, Section,
 };
 use clusterflex_report::figure::{panel_figure_svg, Figure, PanelFigure, Series, Style};
-use clusterflex_report::metrics::{
-    compare, finding, signal_metrics, vibration_band, SignalMetrics, VibrationMetrics,
-};
+use clusterflex_report::metrics::{compare, finding, signal_metrics, SignalMetrics};
 use clusterflex_report::schema::{
-    output_record, ComparisonRecord, MetricsDocument, ModeRecord, OutputRecord,
+    output_record, ComparisonRecord, ExcitationRecord, MetricsDocument, ModeRecord, OutputRecord,
 };
 use rayon::prelude::*;
 
 mod paper;
+mod vibration;
+
+pub use vibration::{
+    study_excitations, StudyExcitation, DEFAULT_FORCE_IMPULSE, DEFAULT_GIMBAL_PULSE,
+};
 
 /// One model variant of the study.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -279,6 +282,8 @@ pub struct StudyRun {
     pub modes_chord: ModesRun,
     /// One simulation per entry of [`VARIANTS`], in that order.
     pub runs: Vec<SimulationRun>,
+    /// Each structural excitation of [`study_excitations`] with one simulation per entry of [`VARIANTS`].
+    pub excited: Vec<(StudyExcitation, Vec<SimulationRun>)>,
     /// Each variant's vibration band, from its poles, in [`VARIANTS`] order.
     pub bands: Vec<VibrationBand>,
     /// The metrics of every comparison.
@@ -398,6 +403,7 @@ pub fn run_study(
 ) -> Result<StudyRun, JobError> {
     crate::use_sequential_kernels();
     let duration = study_duration(vehicle)?;
+    let excitations = study_excitations(&scenario_of(vehicle, None)?);
     // One simulation per variant, the modal analyses, two margin analyses.
     let total = VARIANTS.len() + MODAL_ANALYSES.len() + 2;
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -432,12 +438,14 @@ pub fn run_study(
                     solver: Solver::Linear,
                     duration: Some(duration.duration),
                 };
-                // One run serves the comparisons and the loads section.
-                let run = run_loads(&variant_vehicle, &request, &LoadStations::default());
+                // One run serves the comparisons and the loads section; its model, the structural
+                // excitations.
+                let run = run_loads(&variant_vehicle, &request, &LoadStations::default())?;
+                let excited = vibration::excited_runs(&run.run, &excitations)?;
                 tick();
-                run
+                Ok((run, excited))
             })
-            .collect::<Result<Vec<_>, _>>()
+            .collect::<Result<Vec<_>, JobError>>()
     };
     let modal_analyses = || {
         MODAL_ANALYSES
@@ -481,8 +489,11 @@ pub fn run_study(
         || rayon::join(margin_analyses, vibration_bands),
     );
     let (load_runs, margins, bands) = (runs?, margins?, bands?);
+    let (load_runs, excited_by_variant): (Vec<_>, Vec<Vec<SimulationRun>>) =
+        load_runs.into_iter().unzip();
     let (runs, histories): (Vec<SimulationRun>, Vec<LoadHistory>) =
         load_runs.into_iter().map(|r| (r.run, r.loads)).unzip();
+    let excited = by_excitation(&excitations, excited_by_variant);
     let [modes_rigid, modes_elastic, modes_single, modes_chord]: [ModesRun; 4] =
         modes?.try_into().expect("four modal analyses");
     // The loads section beside the comparisons' metrics. The core-only model is another vehicle: its
@@ -498,7 +509,7 @@ pub fn run_study(
                     .map(|(v, h)| (v.label, v.key, h)),
             )
         },
-        || metrics_document(vehicle, &runs, &modes_rigid, &bands),
+        || metrics_document(vehicle, (&runs, &excited), &modes_rigid, &bands),
     );
     Ok(StudyRun {
         duration,
@@ -507,6 +518,7 @@ pub fn run_study(
         modes_single,
         modes_chord,
         runs,
+        excited,
         bands,
         metrics,
         margins,
@@ -560,47 +572,19 @@ impl VibrationBand {
     }
 }
 
-/// The vibration-band clause of a finding: both signals high-passed above the lower of the two variants'
-/// cut-offs (stated), peaks and dominant frequencies; the light-damping caveat when the variant's first
-/// bending pole has less than [`LIGHT_DAMPING`]. Empty when a variant has no bending pole.
-fn vibration_words(
-    unit: &str,
-    t: (&[f64], &[f64]),
-    y: (Option<&[f64]>, &[f64]),
-    bands: (&VibrationBand, &VibrationBand),
-) -> String {
-    let cutoff = bands.0.cutoff_hz.min(bands.1.cutoff_hz);
-    let band = |t: &[f64], y: &[f64]| vibration_band(t, y, cutoff).ok();
-    let Some(variant) = band(t.1, y.1) else {
-        return String::new();
-    };
-    let hz = |m: &VibrationMetrics| {
-        m.dominant_frequency_hz
-            .map_or("–".into(), |f| format!("{f:.3}"))
-    };
-    let baseline = y.0.and_then(|yb| band(t.0, yb));
-    let mut words = match baseline {
-        Some(b) => format!(
-            "; vibration band (above {cutoff:.2} Hz, from the poles): peak {:.3e} → {:.3e} {unit}, dominant {} → {} Hz",
-            b.peak_amplitude,
-            variant.peak_amplitude,
-            hz(&b),
-            hz(&variant)
-        ),
-        None => format!(
-            "; vibration band (above {cutoff:.2} Hz, from the poles): peak {:.3e} {unit}, dominant {} Hz",
-            variant.peak_amplitude,
-            hz(&variant)
-        ),
-    };
-    if bands.1.first_bending_damping < LIGHT_DAMPING {
-        words += &format!(
-            " (the closed loop leaves bending mode 1 lightly damped, ζ = {:.2} %: the vibration rings and its \
-             amplitude depends on the record)",
-            100.0 * bands.1.first_bending_damping
-        );
+/// Per excitation, its run of every variant (from one list of runs per variant, in excitation order).
+fn by_excitation(
+    excitations: &[StudyExcitation],
+    by_variant: Vec<Vec<SimulationRun>>,
+) -> Vec<(StudyExcitation, Vec<SimulationRun>)> {
+    let mut per_excitation: Vec<Vec<SimulationRun>> =
+        excitations.iter().map(|_| Vec::new()).collect();
+    for runs in by_variant {
+        for (k, run) in runs.into_iter().enumerate() {
+            per_excitation[k].push(run);
+        }
     }
-    words
+    excitations.iter().copied().zip(per_excitation).collect()
 }
 
 fn band_of<'a>(bands: &'a [VibrationBand], key: &str) -> &'a VibrationBand {
@@ -724,12 +708,14 @@ fn comparison_record(
             record.finding = output_finding(&unit, baseline, &mv, record_length);
             // Slosh displacements are not structural vibration: no vibration band for them.
             if spec.outputs != Outputs::Slosh {
-                record.finding += &vibration_words(
-                    &unit,
+                record.vibration = vibration::vibration_record(
                     (&base.response.t, &var.response.t),
                     (baseline.is_some().then_some(&yb[..]), &yv),
                     (band_of(bands, spec.baseline), band_of(bands, spec.variant)),
                 );
+                if let Some(v) = &record.vibration {
+                    record.finding += &vibration::vibration_words(&unit, v);
+                }
             }
             Some(record)
         })
@@ -797,17 +783,31 @@ fn peak_first(baseline: &SignalMetrics, variant: &SignalMetrics, finding: &str) 
     )
 }
 
+/// The metrics of every comparison under the file's scenario (`runs.0`) and under each structural
+/// excitation (`runs.1`).
 fn metrics_document(
     vehicle: &Vehicle,
-    runs: &[SimulationRun],
+    runs: (&[SimulationRun], &[(StudyExcitation, Vec<SimulationRun>)]),
     modes: &ModesRun,
     bands: &[VibrationBand],
 ) -> MetricsDocument {
-    MetricsDocument {
-        vehicle: vehicle.name.clone(),
-        comparisons: COMPARISONS
+    let comparisons = |runs: &[SimulationRun]| {
+        COMPARISONS
             .par_iter()
             .map(|c| comparison_record(vehicle, c, runs, bands))
+            .collect()
+    };
+    MetricsDocument {
+        vehicle: vehicle.name.clone(),
+        comparisons: comparisons(runs.0),
+        excitations: runs
+            .1
+            .iter()
+            .map(|(e, e_runs)| ExcitationRecord {
+                name: e.name().to_string(),
+                description: e.description(vehicle),
+                comparisons: comparisons(e_runs),
+            })
             .collect(),
         modes: modes
             .basis
@@ -1111,6 +1111,9 @@ pub fn study_report(vehicle: &Vehicle, study: &StudyRun, provenance: &Provenance
     sections.push(paper::paper_formulation_section(vehicle, study));
     for (spec, record) in COMPARISONS.iter().zip(&study.metrics.comparisons) {
         sections.push(comparison_section(vehicle, spec, record, &study.runs));
+    }
+    for record in &study.metrics.excitations {
+        sections.push(vibration::excitation_section(vehicle, record));
     }
     sections.extend(study.margins.iter().cloned());
     sections.push(study.loads.clone());

@@ -10,7 +10,7 @@ use clusterflex::report::schema::validate_metrics;
 use clusterflex::report::write::write_tree;
 use clusterflex::study::{
     output_finding, run_study, study_files, study_report, Bodies, Outputs, Provenance, StudyRun,
-    COMPARISONS, SLOSH_PERIODS_AFTER_EXCITATION, VARIANTS,
+    COMPARISONS, LIGHT_DAMPING, SLOSH_PERIODS_AFTER_EXCITATION, VARIANTS,
 };
 use clusterflex_test_support::browser::{non_white_fraction, screenshot_html, ScreenshotOptions};
 use std::path::PathBuf;
@@ -245,6 +245,74 @@ fn check_duration_and_findings(study: &StudyRun) {
     }
 }
 
+/// Every comparison again under each structural excitation; every structural output has its vibration
+/// band as fields (cut-off from the poles, peaks, dominant frequencies, the light-damping flag), slosh none;
+/// and the fields respond to the excitation: an impulse makes the vertex response vibration, a gust mostly not.
+fn check_vibration_metrics(study: &StudyRun) {
+    let names: Vec<&str> = study
+        .metrics
+        .excitations
+        .iter()
+        .map(|e| e.name.as_str())
+        .collect();
+    assert_eq!(names, ["gimbal_pulse", "force_impulse"]);
+    assert!(study.metrics.excitations[0].description.contains(" rad "));
+    assert!(study.metrics.excitations[1].description.contains(" N s)"));
+    let sets = std::iter::once(&study.metrics.comparisons)
+        .chain(study.metrics.excitations.iter().map(|e| &e.comparisons));
+    for comparisons in sets {
+        assert_eq!(comparisons.len(), COMPARISONS.len());
+        for (c, o) in comparisons
+            .iter()
+            .flat_map(|c| c.outputs.iter().map(move |o| (c, o)))
+        {
+            let is_slosh = o.output.starts_with("slosh_");
+            assert_eq!(
+                o.vibration.is_some(),
+                !is_slosh,
+                "{} {}",
+                c.figure,
+                o.output
+            );
+            let Some(v) = &o.vibration else { continue };
+            assert_eq!(o.unit, "m", "{} {}", c.figure, o.output);
+            assert!(v.cutoff_hz > 0.0 && v.variant_peak > 0.0, "{v:?}");
+            assert_eq!(v.lightly_damped, v.first_bending_damping < LIGHT_DAMPING);
+            if let Some(f) = v.variant_dominant_frequency_hz {
+                assert!(f > v.cutoff_hz, "{} {}: {f} Hz", c.figure, o.output);
+            }
+        }
+    }
+    // fig5b's variant (multi-beam, rigid, no slosh) core vertex: the share of the record that is vibration.
+    let share = |comparisons: &[clusterflex::report::schema::ComparisonRecord]| {
+        let o = &comparisons
+            .iter()
+            .find(|c| c.figure == "fig5b")
+            .expect("fig5b")
+            .outputs[0];
+        let whole = o.variant.max.abs().max(o.variant.min.abs());
+        o.vibration.as_ref().expect("vibration").variant_peak / whole
+    };
+    let gust = share(&study.metrics.comparisons);
+    let impulse = share(&study.metrics.excitations[1].comparisons);
+    // RV-1: 0.04 under the gust, 0.96 under the force impulse.
+    assert!(impulse > 0.5 && impulse > 5.0 * gust, "{gust} {impulse}");
+}
+
+/// metrics.json carries the vibration band as fields with their units in the names.
+fn check_vibration_json(json: &serde_json::Value) {
+    let output = &json["excitations"][1]["comparisons"][0]["outputs"][0];
+    assert_eq!(output["unit"], "m");
+    for field in [
+        "cutoff_hz",
+        "variant_peak",
+        "variant_dominant_frequency_hz",
+        "lightly_damped",
+    ] {
+        assert!(!output["vibration"][field].is_null(), "{field}: {output}");
+    }
+}
+
 /// A stand-in for the provenance the CLI records (its own test checks the real one).
 fn provenance(vehicle: &Vehicle) -> Provenance {
     Provenance {
@@ -289,8 +357,10 @@ fn check_study(text: &str, file: &str) -> StudyRun {
     check_names_and_tables(&vehicle, &study);
     check_paper_formulation(&vehicle, &study);
     check_duration_and_findings(&study);
+    check_vibration_metrics(&study);
 
     let json = serde_json::to_value(&study.metrics).unwrap();
+    check_vibration_json(&json);
     validate_metrics(&json).expect("metrics.json validates against its schema");
 
     let files = study_files(&vehicle, &study, &provenance(&vehicle));

@@ -20,6 +20,45 @@ pub struct MetricsDocument {
     pub comparisons: Vec<ComparisonRecord>,
     /// Natural modes, lowest first.
     pub modes: Vec<ModeRecord>,
+    /// The same comparisons under each structural excitation of the study (a gimbal pulse, a force
+    /// impulse), each alone; `comparisons` are under the file's scenario.
+    #[serde(default)]
+    pub excitations: Vec<ExcitationRecord>,
+}
+
+/// The comparisons under one structural excitation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExcitationRecord {
+    /// Short name, e.g. `"force_impulse"`.
+    pub name: String,
+    /// The excitation in words, with its numbers and units.
+    pub description: String,
+    /// One record per comparison (figure), as [`MetricsDocument::comparisons`].
+    pub comparisons: Vec<ComparisonRecord>,
+}
+
+/// The elastic vibration of one output: both signals high-passed above a cut-off taken from the
+/// variants' poles (docs/report.md), peaks and dominant frequencies.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct VibrationRecord {
+    /// The cut-off, Hz: the lower of the two variants' √(f_slow f_bending) (docs/report.md).
+    pub cutoff_hz: f64,
+    /// The baseline's peak absolute value above the cut-off, in the output's unit (`None`: the baseline has
+    /// no such output).
+    pub baseline_peak: Option<f64>,
+    /// The variant's peak absolute value above the cut-off, in the output's unit.
+    pub variant_peak: f64,
+    /// Per-cent change of the peak (`None`: no baseline, or a zero one).
+    pub peak_change_percent: Option<f64>,
+    /// The baseline's dominant frequency above the cut-off, Hz.
+    pub baseline_dominant_frequency_hz: Option<f64>,
+    /// The variant's dominant frequency above the cut-off, Hz.
+    pub variant_dominant_frequency_hz: Option<f64>,
+    /// Damping ratio of the variant's lowest bending pole (closed loop with control).
+    pub first_bending_damping: f64,
+    /// The variant's lowest bending pole is damped less than the study's light-damping limit: the
+    /// vibration rings and its peak depends on the record, so the comparison is not clean.
+    pub lightly_damped: bool,
 }
 
 /// One comparison of a variant against a baseline, over several outputs.
@@ -52,6 +91,9 @@ pub struct OutputRecord {
     pub change_percent: ChangePercent,
     /// The finding in words, from [`finding`].
     pub finding: String,
+    /// The vibration band (structural outputs only; absent for slosh and where no bending pole exists).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vibration: Option<VibrationRecord>,
 }
 
 /// One natural mode.
@@ -74,6 +116,7 @@ pub fn output_record(output: &str, unit: &str, comparison: &Comparison) -> Outpu
         variant: comparison.variant,
         change_percent: comparison.change_percent,
         finding: finding(&comparison.change_percent),
+        vibration: None,
     }
 }
 
@@ -90,9 +133,37 @@ fn schema_value() -> Value {
         "properties": {
             "vehicle": string,
             "comparisons": { "type": "array", "items": { "$ref": "#/$defs/comparison" } },
-            "modes": { "type": "array", "items": { "$ref": "#/$defs/mode" } }
+            "modes": { "type": "array", "items": { "$ref": "#/$defs/mode" } },
+            "excitations": { "type": "array", "items": { "$ref": "#/$defs/excitation" } }
         },
         "$defs": {
+            "excitation": {
+                "type": "object",
+                "required": ["name", "description", "comparisons"],
+                "additionalProperties": false,
+                "properties": {
+                    "name": string, "description": string,
+                    "comparisons": { "type": "array", "items": { "$ref": "#/$defs/comparison" } }
+                }
+            },
+            "vibration": {
+                "description": "the output high-passed above cutoff_hz: peaks in the output's unit, frequencies in Hz (null: none)",
+                "type": "object",
+                "required": ["cutoff_hz", "baseline_peak", "variant_peak", "peak_change_percent",
+                    "baseline_dominant_frequency_hz", "variant_dominant_frequency_hz",
+                    "first_bending_damping", "lightly_damped"],
+                "additionalProperties": false,
+                "properties": {
+                    "cutoff_hz": { "type": "number", "exclusiveMinimum": 0 },
+                    "baseline_peak": { "type": ["number", "null"], "minimum": 0 },
+                    "variant_peak": { "type": "number", "minimum": 0 },
+                    "peak_change_percent": number_or_null,
+                    "baseline_dominant_frequency_hz": { "type": ["number", "null"], "exclusiveMinimum": 0 },
+                    "variant_dominant_frequency_hz": { "type": ["number", "null"], "exclusiveMinimum": 0 },
+                    "first_bending_damping": { "type": "number" },
+                    "lightly_damped": { "type": "boolean" }
+                }
+            },
             "comparison": {
                 "type": "object",
                 "required": ["figure", "name", "baseline", "variant", "outputs"],
@@ -111,7 +182,8 @@ fn schema_value() -> Value {
                     "baseline": { "$ref": "#/$defs/metrics" },
                     "variant": { "$ref": "#/$defs/metrics" },
                     "change_percent": { "$ref": "#/$defs/change_percent" },
-                    "finding": string
+                    "finding": string,
+                    "vibration": { "$ref": "#/$defs/vibration" }
                 }
             },
             "metrics": {

@@ -28,6 +28,7 @@ fn document() -> Value {
             frequency_hz: 2.5,
             description: "first bending".into(),
         }],
+        excitations: vec![],
     };
     serde_json::to_value(document).unwrap()
 }
