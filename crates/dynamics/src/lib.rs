@@ -31,6 +31,7 @@
 pub mod analysis;
 mod control;
 mod error;
+mod force;
 mod initial;
 mod layout;
 mod linear;
