@@ -853,6 +853,27 @@ pub(crate) fn rk38_fsal() -> diffsol::Tableau<f64> {
 }
 
 /// Steps `solver` to `stop`, sampling the state at `t_out`; returns (samples, state at `stop`, steps).
+/// Lets the next step reach `stop` when diffsol's step control has shrunk it below 1e-6 of the
+/// segment's first step on an accepted step. Its PI controller multiplies by the previous error
+/// estimate to a power, so two successive estimates of exactly zero (a right-hand side the method
+/// integrates exactly, e.g. a free body at rest in vacuum) give 0 · ∞ = NaN, which it treats as a
+/// shrink by the smallest factor: h decays geometrically to 0 on accepted steps, and the run would
+/// never reach its stop time. A step that small after an accepted one is this collapse, not the error
+/// control, so the next step is offered the rest of the segment; its own error test then accepts it or
+/// shrinks it as usual (a rejected step resets the controller and keeps diffsol's minimum-step check).
+/// A normal run never comes near the threshold, so its steps are unchanged.
+fn restore_collapsed_step<'a, Eqn, S>(solver: &mut S, h_start: f64, stop: f64)
+where
+    Eqn: diffsol::OdeEquations<T = f64, V = diffsol::NalgebraVec<f64>> + 'a,
+    S: OdeSolverMethod<'a, Eqn>,
+{
+    const COLLAPSED: f64 = 1e-6;
+    if solver.state().h.abs() < COLLAPSED * h_start.abs() {
+        let rest = stop - solver.state().t;
+        *solver.state_mut().h = rest;
+    }
+}
+
 fn step_through<'a, Eqn, S>(
     mut solver: S,
     stop: f64,
@@ -868,6 +889,7 @@ where
     };
     let mut samples: Vec<Vec<f64>> = Vec::with_capacity(t_out.len());
     let (mut n_steps, mut next) = (0, 0);
+    let h_start = solver.state().h;
     if t_out.first() == Some(&solver.state().t) {
         samples.push(solver.state().y.clone_as_vec());
         next = 1;
@@ -899,6 +921,7 @@ where
         if matches!(reason, OdeSolverStopReason::TstopReached) {
             break;
         }
+        restore_collapsed_step(&mut solver, h_start, stop);
     }
     let end_state = solver.state().y.clone_as_vec();
     if end_state.iter().any(|v| !v.is_finite()) {
