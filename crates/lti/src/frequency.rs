@@ -5,8 +5,9 @@ use num_complex::Complex64;
 
 use crate::{LtiError, Pole, StateSpace};
 
-/// One input-to-output channel `G(s) = c (sI − A)⁻¹ b + d`, reduced once to upper Hessenberg form
-/// `A = Q H Qᵀ` (Householder, nalgebra), so that each evaluation costs O(n_states²).
+/// One input-to-output channel `G(s) = c (sI − A)⁻¹ b + d`, balanced by a diagonal of powers of two
+/// (`Ã = D⁻¹AD`, `b̃ = D⁻¹b`, `c̃ = cD`, exact in floating point; see [`balance`]) and reduced once to
+/// upper Hessenberg form `Ã = Q H Qᵀ` (Householder, nalgebra), so that each evaluation costs O(n_states²).
 ///
 /// Evaluation is Gaussian elimination with partial pivoting of the Hessenberg matrix `sI − H`,
 /// bordered by the row `cQ`: the Schur complement gives `cQ (sI − H)⁻¹ Qᵀb` without storing factors.
@@ -15,12 +16,33 @@ pub struct Siso {
     n_states: usize,
     /// H, row-major, `n_states × n_states`; entries below the subdiagonal are not read.
     hessenberg: Vec<f64>,
-    /// `Qᵀ b`, `n_states`.
+    /// `Qᵀ D⁻¹ b`, `n_states`.
     input: Vec<f64>,
-    /// `c Q`, `n_states`.
+    /// `c D Q`, `n_states`.
     output: Vec<f64>,
     feedthrough: f64,
+    /// The same channel in modal form, when the balanced A has a full set of eigenvectors.
+    modal: Option<ModalForm>,
 }
+
+/// `G(s) = d + Σ_k r_k / (s − λ_k)` from one eigendecomposition `Ã = V Λ V⁻¹` of the balanced A:
+/// residues `r_k = (c̃V)_k (V⁻¹b̃)_k`, and for the rounding estimate `|r_k|` and `‖Ã‖₁ κ_k`
+/// (κ_k = ‖v_k‖‖w_k‖ the condition number of λ_k, w_k the k-th row of V⁻¹).
+#[derive(Clone, Debug, PartialEq)]
+struct ModalForm {
+    /// λ_k (1/s).
+    eigenvalues: Vec<Complex64>,
+    /// r_k (units of the channel, times 1/s).
+    residues: Vec<Complex64>,
+    /// |r_k|.
+    residue_moduli: Vec<f64>,
+    /// ‖Ã‖₁ κ_k (1/s): about how far rounding can move λ_k, divided by ε.
+    eigenvalue_sensitivities: Vec<f64>,
+}
+
+/// Largest estimated relative rounding error of a modal evaluation that [`Siso::transfer`] accepts;
+/// above it, the Hessenberg solve is used instead.
+pub const MODAL_TOLERANCE: f64 = 1e-8;
 
 /// The channel from input `input_idx` to output `output_idx` of `sys`, ready for evaluation.
 pub fn siso(sys: &StateSpace, input_idx: usize, output_idx: usize) -> Result<Siso, LtiError> {
@@ -36,12 +58,15 @@ pub fn siso(sys: &StateSpace, input_idx: usize, output_idx: usize) -> Result<Sis
             input: Vec::new(),
             output: Vec::new(),
             feedthrough,
+            modal: None,
         });
     }
-    let a = DMatrix::from_fn(n, n, |row, col| sys.a[(row, col)]);
+    let mut a = DMatrix::from_fn(n, n, |row, col| sys.a[(row, col)]);
+    let scale = balance(&mut a);
+    let b = DMatrix::from_fn(n, 1, |row, _| sys.b[(row, input_idx)] / scale[row]);
+    let c = DMatrix::from_fn(1, n, |_, col| sys.c[(output_idx, col)] * scale[col]);
+    let modal = modal_form(&a, &b, &c);
     let (q, h) = a.hessenberg().unpack();
-    let b = DMatrix::from_fn(n, 1, |row, _| sys.b[(row, input_idx)]);
-    let c = DMatrix::from_fn(1, n, |_, col| sys.c[(output_idx, col)]);
     let input = (q.transpose() * b).iter().copied().collect();
     let output = (c * q).iter().copied().collect();
     let hessenberg = (0..n * n).map(|idx| h[(idx / n, idx % n)]).collect();
@@ -51,7 +76,89 @@ pub fn siso(sys: &StateSpace, input_idx: usize, output_idx: usize) -> Result<Sis
         input,
         output,
         feedthrough,
+        modal,
     })
+}
+
+/// The modal form of the balanced channel `(ã, b̃, c̃)`, or None when the eigendecomposition fails or
+/// V is singular (a defective A).
+fn modal_form(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<ModalForm> {
+    let n = a.nrows();
+    let eigen = faer::Mat::from_fn(n, n, |row, col| a[(row, col)])
+        .eigen()
+        .ok()?;
+    let vectors = eigen.U();
+    let v = DMatrix::from_fn(n, n, |row, col| vectors[(row, col)]);
+    let w = v.clone().lu().try_inverse()?;
+    let norm_a = (0..n)
+        .map(|col| a.column(col).lp_norm(1))
+        .fold(0.0, f64::max);
+    let b = b.map(|x| Complex64::new(x, 0.0));
+    let c = c.map(|x| Complex64::new(x, 0.0));
+    let (cv, wb) = (c * &v, &w * b);
+    let residues: Vec<Complex64> = (0..n).map(|k| cv[k] * wb[k]).collect();
+    let values = eigen.S().column_vector();
+    let form = ModalForm {
+        eigenvalues: (0..n).map(|k| values[k]).collect(),
+        residue_moduli: residues.iter().map(|r| r.norm()).collect(),
+        residues,
+        eigenvalue_sensitivities: (0..n)
+            .map(|k| norm_a * v.column(k).norm() * w.row(k).norm())
+            .collect(),
+    };
+    let finite = |z: &Complex64| z.re.is_finite() && z.im.is_finite();
+    (form.residues.iter().all(finite)
+        && form.eigenvalue_sensitivities.iter().all(|x| x.is_finite()))
+    .then_some(form)
+}
+
+/// Balances `a` in place to `D⁻¹ a D` and returns the diagonal of D: powers of two chosen so that each
+/// state's row and column (off the diagonal, 1-norms) are within a factor of 2 of each other
+/// (Parlett and Reinsch 1969, *Balancing a matrix for calculation of eigenvalues and eigenvectors*,
+/// Numer. Math. 13; the scaling step of LAPACK's `dgebal`, without its permutations).
+///
+/// Multiplying by a power of two is exact, so the balanced realization has the same transfer function
+/// to the last bit; what changes is the rounding of what follows. A mechanical model with position and
+/// velocity states has ‖A‖ ≈ ω_max² (the stiffness block); balancing scales each velocity state by
+/// about 1/ω, so ‖D⁻¹AD‖ ≈ ω_max and the Hessenberg solve's backward error `ε‖A‖` shrinks by ω_max.
+pub(crate) fn balance(a: &mut DMatrix<f64>) -> Vec<f64> {
+    let n = a.nrows();
+    let mut scale = vec![1.0; n];
+    let mut converged = false;
+    while !converged {
+        converged = true;
+        for state in 0..n {
+            let others = || (0..n).filter(move |&other| other != state);
+            let column: f64 = others().map(|other| a[(other, state)].abs()).sum();
+            let row: f64 = others().map(|other| a[(state, other)].abs()).sum();
+            if column == 0.0 || row == 0.0 {
+                continue;
+            }
+            let factor = power_of_two_balancing(column, row);
+            // Scale only when it cuts the row and column sum by 5 % (dgebal's test), so it terminates.
+            if (column * factor + row / factor) < 0.95 * (column + row) {
+                converged = false;
+                scale[state] *= factor;
+                a.row_mut(state).iter_mut().for_each(|v| *v /= factor);
+                a.column_mut(state).iter_mut().for_each(|v| *v *= factor);
+            }
+        }
+    }
+    scale
+}
+
+/// The power of two f with `row/2 ≤ column·f² < 2·row`: the column is multiplied by f, the row divided.
+fn power_of_two_balancing(mut column: f64, row: f64) -> f64 {
+    let mut factor = 1.0;
+    while column < 0.5 * row {
+        factor *= 2.0;
+        column *= 4.0;
+    }
+    while column >= 2.0 * row {
+        factor *= 0.5;
+        column *= 0.25;
+    }
+    factor
 }
 
 /// `G(jω)` of one channel at each frequency (rad/s, finite, ≥ 0), in order: `C (jωI − A)⁻¹ B + D`
@@ -90,24 +197,66 @@ impl Siso {
         self.transfer(Complex64::new(0.0, omega))
     }
 
-    /// `G(s)` at a complex s (finite real and imaginary parts, 1/s).
+    /// `G(s)` at a complex s (finite real and imaginary parts, 1/s): the modal form's value where its
+    /// estimated relative rounding error is at most [`MODAL_TOLERANCE`], else the Hessenberg solve's.
     ///
     /// Errors with [`LtiError::FrequencyAtPole`] when `sI − A` is exactly singular or the value
     /// overflows.
     pub fn transfer(&self, s: Complex64) -> Result<Complex64, LtiError> {
-        for part in [s.re, s.im] {
-            if !part.is_finite() {
-                return Err(LtiError::InvalidFrequency { value: part });
+        check_finite(s)?;
+        if let Some(value) = self.modal_transfer(s) {
+            if value.estimated_error <= MODAL_TOLERANCE * value.value.norm() {
+                return Ok(value.value);
             }
         }
-        if self.n_states == 0 {
-            return Ok(Complex64::new(self.feedthrough, 0.0));
-        }
-        let value = pulp::Arch::new().dispatch(Eliminate { channel: self, s });
+        self.hessenberg_transfer(s)
+    }
+
+    /// `G(s)` by the Hessenberg solve alone (O(n²), backward stable), for any finite s.
+    ///
+    /// Errors with [`LtiError::FrequencyAtPole`] when `sI − A` is exactly singular or the value
+    /// overflows.
+    pub fn hessenberg_transfer(&self, s: Complex64) -> Result<Complex64, LtiError> {
+        check_finite(s)?;
+        let value = if self.n_states == 0 {
+            Some(Complex64::new(self.feedthrough, 0.0))
+        } else {
+            pulp::Arch::new().dispatch(Eliminate { channel: self, s })
+        };
         match value {
             Some(value) if value.re.is_finite() && value.im.is_finite() => Ok(value),
             _ => Err(LtiError::FrequencyAtPole { re: s.re, im: s.im }),
         }
+    }
+
+    /// `G(s)` from the modal form (O(n)) with its estimated rounding error, or None when there is no
+    /// modal form or the value is not finite. The estimate is first-order in ε:
+    /// `n ε Σ_k |r_k|/|s − λ_k| · (1 + ‖Ã‖₁κ_k/|s − λ_k|)`, the summation's rounding and a shift of
+    /// each λ_k by `ε‖Ã‖₁κ_k`. It is large where terms cancel (slow poles seen far from them) and
+    /// close to ill-conditioned poles; [`Siso::transfer`] then falls back to the Hessenberg solve.
+    pub fn modal_transfer(&self, s: Complex64) -> Option<ModalValue> {
+        let form = self.modal.as_ref()?;
+        let mut value = Complex64::new(self.feedthrough, 0.0);
+        let mut weight = 0.0;
+        for (((lambda, residue), modulus), sensitivity) in form
+            .eigenvalues
+            .iter()
+            .zip(&form.residues)
+            .zip(&form.residue_moduli)
+            .zip(&form.eigenvalue_sensitivities)
+        {
+            let distance = s - lambda;
+            let gap = distance.norm();
+            value += residue / distance;
+            weight += modulus / gap * (1.0 + sensitivity / gap);
+        }
+        let estimated_error = self.n_states as f64 * f64::EPSILON * weight;
+        (value.re.is_finite() && value.im.is_finite() && estimated_error.is_finite()).then_some(
+            ModalValue {
+                value,
+                estimated_error,
+            },
+        )
     }
 
     /// `G(s)` by bordered elimination, or None at an exactly singular pivot. Rows are kept as
@@ -170,6 +319,15 @@ impl Siso {
         row.im[row_idx] += s.im;
         row.rhs = Complex64::new(self.input[row_idx], 0.0);
     }
+}
+
+/// A modal evaluation of `G(s)` with its estimated rounding error (see [`Siso::modal_transfer`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModalValue {
+    /// `G(s)`.
+    pub value: Complex64,
+    /// Estimated absolute rounding error of `value`.
+    pub estimated_error: f64,
 }
 
 /// [`Siso::eliminate`] compiled for the SIMD instruction set found at run time.
@@ -452,6 +610,13 @@ fn brent_maximum(
                 (v, f_v) = (u, f_u);
             }
         }
+    }
+}
+
+fn check_finite(s: Complex64) -> Result<(), LtiError> {
+    match [s.re, s.im].into_iter().find(|part| !part.is_finite()) {
+        Some(part) => Err(LtiError::InvalidFrequency { value: part }),
+        None => Ok(()),
     }
 }
 

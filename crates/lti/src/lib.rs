@@ -43,8 +43,8 @@ pub use export::{
     JSON_FORMAT, JSON_VERSION,
 };
 pub use frequency::{
-    adaptive_grid, frequency_response, resonance_peak, resonance_peak_within, siso, ResonancePeak,
-    Siso, LIGHT_DAMPING_RATIO, PEAK_TOLERANCE, POINTS_PER_POLE,
+    adaptive_grid, frequency_response, resonance_peak, resonance_peak_within, siso, ModalValue,
+    ResonancePeak, Siso, LIGHT_DAMPING_RATIO, MODAL_TOLERANCE, PEAK_TOLERANCE, POINTS_PER_POLE,
 };
 pub use interconnect::{feedback, series};
 pub use margins::{

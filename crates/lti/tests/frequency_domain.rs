@@ -4,7 +4,7 @@ mod common;
 
 use clusterflex_lti::{
     adaptive_grid, frequency_response, poles, resonance_peak, simulate, siso, Complex64,
-    StateSpace, PEAK_TOLERANCE, POINTS_PER_POLE,
+    StateSpace, MODAL_TOLERANCE, PEAK_TOLERANCE, POINTS_PER_POLE,
 };
 use common::{block_diagonal_a, numbered_names, oscillator, relative_error};
 use faer::Mat;
@@ -230,4 +230,82 @@ fn resonance_peak_converges_superlinearly_to_the_closed_form() {
             evaluations.get()
         );
     }
+}
+
+#[test]
+fn modal_and_hessenberg_responses_of_a_stiff_realization_match_the_modal_sum() {
+    // Positions and velocities, as a structural model has them: q̈ + Cq̇ + Kq = Φu δ, y = (Φv)ᵀq with
+    // K = Φ Ω² Φ and C = Φ 2ZΩ Φ dense (Φ = I − 2wwᵀ/wᵀw, symmetric and orthogonal), so
+    // G(s) = Σ u_k v_k / (s² + 2ζ_k ω_k s + ω_k²). With ω up to 1500 rad/s, ‖A‖ ≈ ω_max² ≈ 2e6.
+    let modes: Vec<(f64, f64)> = (0..24)
+        .map(|k| (0.5 * 1.4_f64.powi(k), 0.003 + 0.004 * (k % 4) as f64))
+        .collect();
+    let m = modes.len();
+    let u: Vec<f64> = (0..m).map(|k| 1.0 + (k % 3) as f64).collect();
+    let v: Vec<f64> = (0..m).map(|k| 0.5 + (k % 5) as f64 / 4.0).collect();
+    let w: Vec<f64> = (0..m).map(|k| 1.0 + (k % 4) as f64).collect();
+    let w_norm2: f64 = w.iter().map(|x| x * x).sum();
+    let phi = |i: usize, j: usize| f64::from(u8::from(i == j)) - 2.0 * w[i] * w[j] / w_norm2;
+    let congruence = |diagonal: &dyn Fn(usize) -> f64, i: usize, j: usize| -> f64 {
+        (0..m).map(|k| phi(i, k) * diagonal(k) * phi(k, j)).sum()
+    };
+    let stiffness = |k: usize| modes[k].0 * modes[k].0;
+    let damping = |k: usize| 2.0 * modes[k].1 * modes[k].0;
+    let n = 2 * m;
+    let a = Mat::from_fn(n, n, |row, col| match (row < m, col < m) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(col - m == row)),
+        (false, true) => -congruence(&stiffness, row - m, col),
+        (false, false) => -congruence(&damping, row - m, col - m),
+    });
+    let project = |x: &[f64], i: usize| -> f64 { (0..m).map(|k| phi(i, k) * x[k]).sum() };
+    let b = Mat::from_fn(
+        n,
+        1,
+        |row, _| if row < m { 0.0 } else { project(&u, row - m) },
+    );
+    let c = Mat::from_fn(1, n, |_, col| if col < m { project(&v, col) } else { 0.0 });
+    let sys = StateSpace::new(a, b, c, Mat::zeros(1, 1), numbered_names(n, 1, 1)).unwrap();
+    let mut grid = log_grid(0.05, 5000.0, 400);
+    grid.extend(
+        modes
+            .iter()
+            .map(|&(omega, zeta)| omega * (1.0 - 2.0 * zeta * zeta).sqrt()),
+    );
+    let channel = siso(&sys, 0, 0).unwrap();
+    let mut n_modal = 0;
+    for &omega in &grid {
+        let s = Complex64::new(0.0, omega);
+        let expected: Complex64 = modes
+            .iter()
+            .zip(u.iter().zip(&v))
+            .map(|(&(w_k, z_k), (u_k, v_k))| u_k * v_k / (s * s + 2.0 * z_k * w_k * s + w_k * w_k))
+            .sum();
+        let error = |value: Complex64| (value - expected).norm();
+        let modal = channel.modal_transfer(s).unwrap();
+        // The estimate is first order and pessimistic: here the error is at most 0.6 % of it.
+        assert!(
+            error(modal.value) <= modal.estimated_error,
+            "ω = {omega}: modal error {:e} above its estimate {:e}",
+            error(modal.value),
+            modal.estimated_error
+        );
+        if modal.estimated_error <= MODAL_TOLERANCE * modal.value.norm() {
+            n_modal += 1;
+        }
+        // Where the modal form is refused, the Hessenberg solve's ε‖D⁻¹AD‖κ: at most 6.1e-9 here, at the
+        // lowest (0.5 rad/s, ζ = 0.003) peaks, whose half-bandwidth is 1.5e-3 against ‖D⁻¹AD‖ ≈ 1e3.
+        let value = channel.transfer(s).unwrap();
+        assert!(
+            error(value) <= 2e-8 * expected.norm(),
+            "ω = {omega}: {value} vs {expected}"
+        );
+    }
+    // The fast path serves 237 of the 424 points; the rest are near the slow modes, whose terms
+    // cancel between the peaks, and there the estimate asks for the solve.
+    assert!(
+        n_modal * 20 >= grid.len() * 9,
+        "modal form accepted at only {n_modal} of {} points",
+        grid.len()
+    );
 }
