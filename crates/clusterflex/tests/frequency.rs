@@ -11,12 +11,17 @@ use clusterflex::frequency::{
     margins_json, margins_of, margins_table, nichols_figure, poles_table, run_margins, run_poles,
     LoopCriteria, PoleCharacter,
 };
-use clusterflex::lti::{feedback, poles, siso, Complex64, GainMarginKind, StateSpace};
+use clusterflex::lti::{
+    feedback, poles, siso, Complex64, GainMarginKind, StateSpace, MODAL_TOLERANCE,
+};
 use clusterflex::model::{
     mass_properties, parse_vehicle, InitialConditions, InitialModal, InitialSlosh, Scenario,
     Vehicle,
 };
 use clusterflex::simulate::JobError;
+
+#[path = "support/refined_response.rs"]
+mod refined_response;
 
 const LENGTH: f64 = 40.0; // m
 const MASS_PER_LENGTH: f64 = 1000.0; // kg/m
@@ -670,4 +675,45 @@ fn neighbouring_modes_report_their_own_peaks() {
             assert!(a.peak.omega <= 0.5 * (a.pole.pole.im + b.pole.pole.im) * (1.0 + 1e-9));
         }
     }
+}
+
+#[test]
+fn rv1_loop_response_matches_a_refined_solve_on_the_whole_grid_and_at_the_peaks() {
+    // The loop's transfer (modal form where its estimate allows, else the balanced Hessenberg solve)
+    // against refined_response's reference, at every point of the margins grid and every mode peak.
+    // Observed: at most 1.5e-11 relative (4.5e-12 for the balanced solve alone); the Hessenberg solve
+    // of the realization as built (‖A‖ ≈ ω_max², no balancing) is off by up to 2.4e-8 and fails.
+    let vehicle = rv1();
+    let run = run_margins(
+        &vehicle,
+        &DynamicsOptions::for_vehicle(&vehicle),
+        &LoopCriteria::default(),
+    )
+    .unwrap();
+    let open = &run.attitude_loop.open_loop;
+    let n = open.n_states();
+    let a: Vec<f64> = (0..n * n).map(|idx| open.a[(idx / n, idx % n)]).collect();
+    let b: Vec<f64> = (0..n).map(|row| open.b[(row, 0)]).collect();
+    let c: Vec<f64> = (0..n).map(|col| open.c[(0, col)]).collect();
+    let channel = siso(open, 0, 0).unwrap();
+    let peaks = run.modes.iter().map(|m| m.peak.omega);
+    let (mut worst, mut n_modal, mut n_points) = (0.0_f64, 0, 0);
+    for omega in run.grid.iter().copied().chain(peaks) {
+        let s = Complex64::new(0.0, omega);
+        let reference = refined_response::refined_transfer(&a, &b, &c, open.d[(0, 0)], s).unwrap();
+        let value = channel.transfer(s).unwrap();
+        worst = worst.max((value - reference).norm() / reference.norm());
+        let modal = channel.modal_transfer(s).unwrap();
+        n_points += 1;
+        if modal.estimated_error <= MODAL_TOLERANCE * modal.value.norm() {
+            n_modal += 1;
+        }
+    }
+    assert!(worst <= 1e-9, "largest relative error {worst:e}");
+    println!("largest relative error {worst:e}; modal form at {n_modal} of {n_points} points");
+    // The fast path serves 752 of these 1028 points (the slow pitch poles' terms cancel at low ω).
+    assert!(
+        n_modal * 10 >= n_points * 7,
+        "modal form accepted at only {n_modal} of {n_points} points"
+    );
 }
