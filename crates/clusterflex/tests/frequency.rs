@@ -9,7 +9,7 @@ use clusterflex::dynamics::{
 use clusterflex::frequency::{
     attitude_loop, bode_figure, characterize_poles, check_criteria, loop_response_csv,
     margins_json, margins_of, margins_table, nichols_figure, poles_table, run_margins, run_poles,
-    LoopCriteria, PoleCharacter,
+    LoopCriteria, MarginsRun, PoleCharacter,
 };
 use clusterflex::lti::{
     feedback, poles, siso, Complex64, GainMarginKind, StateSpace, MODAL_TOLERANCE,
@@ -408,8 +408,8 @@ fn check_no_wrap_drawn(phase: &[f64]) -> usize {
     phase.iter().filter(|p| !p.is_finite()).count()
 }
 
-#[test]
-fn rv1_phase_has_one_convention_and_no_wrap_is_drawn() {
+/// RV-1 and its margins with the default options and criteria.
+fn rv1_margins() -> (Vehicle, MarginsRun) {
     let vehicle = rv1();
     let run = run_margins(
         &vehicle,
@@ -417,6 +417,12 @@ fn rv1_phase_has_one_convention_and_no_wrap_is_drawn() {
         &LoopCriteria::default(),
     )
     .unwrap();
+    (vehicle, run)
+}
+
+#[test]
+fn rv1_phase_has_one_convention_and_no_wrap_is_drawn() {
+    let (vehicle, run) = rv1_margins();
     let bode = bode_figure(&vehicle, &run);
     let bode_phase = &bode.panels[1].series[0];
     let n_breaks = check_no_wrap_drawn(&bode_phase.y);
@@ -681,15 +687,9 @@ fn neighbouring_modes_report_their_own_peaks() {
 fn rv1_loop_response_matches_a_refined_solve_on_the_whole_grid_and_at_the_peaks() {
     // The loop's transfer (modal form where its estimate allows, else the balanced Hessenberg solve)
     // against refined_response's reference, at every point of the margins grid and every mode peak.
-    // Observed: at most 1.5e-11 relative (4.5e-12 for the balanced solve alone); the Hessenberg solve
-    // of the realization as built (‖A‖ ≈ ω_max², no balancing) is off by up to 2.4e-8 and fails.
-    let vehicle = rv1();
-    let run = run_margins(
-        &vehicle,
-        &DynamicsOptions::for_vehicle(&vehicle),
-        &LoopCriteria::default(),
-    )
-    .unwrap();
+    // Observed: 4.5e-12 relative; the Hessenberg solve of the realization as built (‖A‖ ≈ ω_max², no
+    // balancing) was off by up to 2.4e-8 over margins' evaluations, and would fail.
+    let (_, run) = rv1_margins();
     let open = &run.attitude_loop.open_loop;
     let n = open.n_states();
     let a: Vec<f64> = (0..n * n).map(|idx| open.a[(idx / n, idx % n)]).collect();
