@@ -711,7 +711,7 @@ fn rv1_loop_response_matches_a_refined_solve_on_the_whole_grid_and_at_the_peaks(
     }
     assert!(worst <= 1e-9, "largest relative error {worst:e}");
     println!("largest relative error {worst:e}; modal form at {n_modal} of {n_points} points");
-    // The fast path serves 752 of these 1028 points (the slow pitch poles' terms cancel at low ω).
+    // The fast path serves 752 of these 1028 points; it refuses most between 1 and 10 rad/s and below 0.1.
     assert!(
         n_modal * 10 >= n_points * 7,
         "modal form accepted at only {n_modal} of {n_points} points"
