@@ -9,14 +9,19 @@ use clusterflex::dynamics::{
 use clusterflex::frequency::{
     attitude_loop, bode_figure, characterize_poles, check_criteria, loop_response_csv,
     margins_json, margins_of, margins_table, nichols_figure, poles_table, run_margins, run_poles,
-    LoopCriteria, PoleCharacter,
+    LoopCriteria, MarginsRun, PoleCharacter,
 };
-use clusterflex::lti::{feedback, poles, siso, Complex64, GainMarginKind, StateSpace};
+use clusterflex::lti::{
+    feedback, poles, siso, Complex64, GainMarginKind, StateSpace, MODAL_TOLERANCE,
+};
 use clusterflex::model::{
     mass_properties, parse_vehicle, InitialConditions, InitialModal, InitialSlosh, Scenario,
     Vehicle,
 };
 use clusterflex::simulate::JobError;
+
+#[path = "support/refined_response.rs"]
+mod refined_response;
 
 const LENGTH: f64 = 40.0; // m
 const MASS_PER_LENGTH: f64 = 1000.0; // kg/m
@@ -405,8 +410,8 @@ fn check_no_wrap_drawn(phase: &[f64]) -> usize {
     phase.iter().filter(|p| !p.is_finite()).count()
 }
 
-#[test]
-fn rv1_phase_has_one_convention_and_no_wrap_is_drawn() {
+/// RV-1 and its margins with the default options and criteria.
+fn rv1_margins() -> (Vehicle, MarginsRun) {
     let vehicle = rv1();
     let run = run_margins(
         &vehicle,
@@ -414,6 +419,12 @@ fn rv1_phase_has_one_convention_and_no_wrap_is_drawn() {
         &LoopCriteria::default(),
     )
     .unwrap();
+    (vehicle, run)
+}
+
+#[test]
+fn rv1_phase_has_one_convention_and_no_wrap_is_drawn() {
+    let (vehicle, run) = rv1_margins();
     let bode = bode_figure(&vehicle, &run);
     let bode_phase = &bode.panels[1].series[0];
     let n_breaks = check_no_wrap_drawn(&bode_phase.y);
@@ -672,4 +683,39 @@ fn neighbouring_modes_report_their_own_peaks() {
             assert!(a.peak.omega <= 0.5 * (a.pole.pole.im + b.pole.pole.im) * (1.0 + 1e-9));
         }
     }
+}
+
+#[test]
+fn rv1_loop_response_matches_a_refined_solve_on_the_whole_grid_and_at_the_peaks() {
+    // The loop's transfer (modal form where its estimate allows, else the balanced Hessenberg solve)
+    // against refined_response's reference, at every point of the margins grid and every mode peak.
+    // Observed: 4.5e-12 relative; the Hessenberg solve of the realization as built (‖A‖ ≈ ω_max², no
+    // balancing) was off by up to 2.4e-8 over margins' evaluations, and would fail.
+    let (_, run) = rv1_margins();
+    let open = &run.attitude_loop.open_loop;
+    let n = open.n_states();
+    let a: Vec<f64> = (0..n * n).map(|idx| open.a[(idx / n, idx % n)]).collect();
+    let b: Vec<f64> = (0..n).map(|row| open.b[(row, 0)]).collect();
+    let c: Vec<f64> = (0..n).map(|col| open.c[(0, col)]).collect();
+    let channel = siso(open, 0, 0).unwrap();
+    let peaks = run.modes.iter().map(|m| m.peak.omega);
+    let (mut worst, mut n_modal, mut n_points) = (0.0_f64, 0, 0);
+    for omega in run.grid.iter().copied().chain(peaks) {
+        let s = Complex64::new(0.0, omega);
+        let reference = refined_response::refined_transfer(&a, &b, &c, open.d[(0, 0)], s).unwrap();
+        let value = channel.transfer(s).unwrap();
+        worst = worst.max((value - reference).norm() / reference.norm());
+        let modal = channel.modal_transfer(s).unwrap();
+        n_points += 1;
+        if modal.estimated_error <= MODAL_TOLERANCE * modal.value.norm() {
+            n_modal += 1;
+        }
+    }
+    assert!(worst <= 1e-9, "largest relative error {worst:e}");
+    println!("largest relative error {worst:e}; modal form at {n_modal} of {n_points} points");
+    // The fast path serves 752 of these 1028 points; it refuses most between 1 and 10 rad/s and below 0.1.
+    assert!(
+        n_modal * 10 >= n_points * 7,
+        "modal form accepted at only {n_modal} of {n_points} points"
+    );
 }
