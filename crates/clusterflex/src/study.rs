@@ -33,6 +33,7 @@ mod vibration;
 
 pub use vibration::{
     study_excitations, StudyExcitation, DEFAULT_FORCE_IMPULSE, DEFAULT_GIMBAL_PULSE,
+    STRUCTURAL_EXCITATIONS,
 };
 
 /// One model variant of the study.

@@ -87,9 +87,12 @@ impl StudyExcitation {
     }
 }
 
+/// The structural excitations every study variant also runs under, beside the file's scenario.
+pub const STRUCTURAL_EXCITATIONS: usize = 2;
+
 /// The study's structural excitations: `[scenario.study]`'s, each missing one its default
 /// ([`DEFAULT_GIMBAL_PULSE`], [`DEFAULT_FORCE_IMPULSE`]).
-pub fn study_excitations(scenario: &Scenario) -> [StudyExcitation; 2] {
+pub fn study_excitations(scenario: &Scenario) -> [StudyExcitation; STRUCTURAL_EXCITATIONS] {
     let given = &scenario.study;
     [
         StudyExcitation::GimbalPulse(given.gimbal_pulse.unwrap_or(DEFAULT_GIMBAL_PULSE)),
