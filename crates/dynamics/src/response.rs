@@ -1,7 +1,7 @@
 //! Scenarios → time responses, by the exact linear model or the nonlinear equations.
 
 use crate::error::DynamicsError;
-use crate::force::{force_point, refuse_force_impulse};
+use crate::force::force_point;
 use crate::initial::initial_state;
 use crate::layout::{Lateral, Planar};
 use crate::linear::{linear_system, point_force_column, CommandRate, Layout};
@@ -372,11 +372,18 @@ pub fn simulate_linear_with_loads(
     loads: &LoadModel,
     scenario: &Scenario,
 ) -> Result<(TimeResponse, LoadHistory), DynamicsError> {
-    refuse_force_impulse(scenario, "the structural loads")?;
     let (sys, kinds) = linear_system(cm, CommandRate::Held)?;
-    let rows = linear_loads(cm, loads, &sys);
+    // With a force impulse its force is a third input, and a load item at its point.
+    let (sys_u, force_at) = match &scenario.force_impulse {
+        Some(impulse) => (
+            with_force_input(cm, &sys, impulse)?,
+            Some(loads.point_rows(cm, impulse.body, impulse.station)),
+        ),
+        None => (sys.clone(), None),
+    };
+    let rows = linear_loads(cm, loads, &sys_u, force_at.as_ref());
     let n_out = sys.n_outputs();
-    let mut with_loads = sys.clone();
+    let mut with_loads = sys_u.clone();
     let to_faer =
         |m: &nalgebra::DMatrix<f64>| faer::Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
     let (c, d) = (to_faer(&rows.c), to_faer(&rows.d));
@@ -387,9 +394,9 @@ pub fn simulate_linear_with_loads(
             c[(i - n_out, j)]
         }
     });
-    with_loads.d = faer::Mat::from_fn(n_out + d.nrows(), 2, |i, j| {
+    with_loads.d = faer::Mat::from_fn(n_out + d.nrows(), sys_u.n_inputs(), |i, j| {
         if i < n_out {
-            sys.d[(i, j)]
+            sys_u.d[(i, j)]
         } else {
             d[(i - n_out, j)]
         }
@@ -397,7 +404,7 @@ pub fn simulate_linear_with_loads(
     with_loads
         .output_names
         .extend((0..c.nrows()).map(|k| format!("load_row_{k}")));
-    let (t, mut outputs) = linear_run(cm, scenario, &with_loads)?;
+    let (t, mut outputs) = linear_run_with_inputs(cm, scenario, &with_loads)?;
     let load_rows = outputs.split_off(n_out);
     // Output row of each modal coordinate η_i (the linear model outputs every one).
     let modal_rows: Vec<usize> = kinds
@@ -412,8 +419,22 @@ pub fn simulate_linear_with_loads(
     Ok((linear_response(cm, &sys, &kinds, t, outputs), history))
 }
 
-/// Sample times and output histories of the linear system `sys` of `cm` over the scenario.
+/// Sample times and output histories of the linear system `sys` of `cm` (inputs wind and command)
+/// over the scenario, with the force impulse's input added when the scenario has one.
 fn linear_run(
+    cm: &CoupledModel,
+    scenario: &Scenario,
+    sys: &clusterflex_lti::StateSpace,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>), DynamicsError> {
+    match &scenario.force_impulse {
+        Some(impulse) => linear_run_with_inputs(cm, scenario, &with_force_input(cm, sys, impulse)?),
+        None => linear_run_with_inputs(cm, scenario, sys),
+    }
+}
+
+/// [`linear_run`] of a `sys` that already has the scenario's inputs: (wind, command), and the force
+/// when the scenario has a force impulse.
+fn linear_run_with_inputs(
     cm: &CoupledModel,
     scenario: &Scenario,
     sys: &clusterflex_lti::StateSpace,
@@ -421,13 +442,7 @@ fn linear_run(
     let t = sample_times(scenario)?;
     let x0 = initial_state::<Lateral>(cm, scenario)?;
     let inputs = ScenarioInputs::of(scenario);
-    let outputs = match &scenario.force_impulse {
-        Some(impulse) => {
-            let with_force = with_force_input(cm, sys, impulse)?;
-            linear_outputs(&with_force, scenario, &inputs, &t, x0)?
-        }
-        None => linear_outputs(sys, scenario, &inputs, &t, x0)?,
-    };
+    let outputs = linear_outputs(sys, scenario, &inputs, &t, x0)?;
     Ok((t, outputs))
 }
 
@@ -509,9 +524,15 @@ pub fn simulate_nonlinear_with_loads(
     scenario: &Scenario,
     settings: &NonlinearSettings,
 ) -> Result<(TimeResponse, LoadHistory), DynamicsError> {
-    refuse_force_impulse(scenario, "the structural loads")?;
     let run = nonlinear_run(cm, scenario, settings)?;
     let inputs = ScenarioInputs::of(scenario);
+    let force_at = match &scenario.force_impulse {
+        Some(impulse) => Some((
+            force_point(cm, impulse)?,
+            loads.point_rows(cm, impulse.body, impulse.station),
+        )),
+        None => None,
+    };
     let tables = RhsTables::of(cm);
     let mut workspace = Workspace::recording(cm, &tables);
     let lay = NlLayout::of(cm);
@@ -520,9 +541,25 @@ pub fn simulate_nonlinear_with_loads(
     let mut series = LoadSeries::with_capacity(loads, run.t.len(), modal);
     let mut scratch = LoadScratch::new(cm, loads);
     for (&tk, y) in run.t.iter().zip(&run.samples) {
-        rhs(cm, &tables, &mut workspace, &inputs, tk, y, &mut dy);
+        // The inputs at the sample, the force impulse's force included, so that the accelerations
+        // and the load items see the same force.
+        let force = inputs.force(tk);
+        let sample = SegmentInputs {
+            gust: inputs.gust,
+            command: inputs.command(tk),
+            force: force_at.as_ref().map(|(p, _)| (p, force)),
+        };
+        rhs(cm, &tables, &mut workspace, &sample, tk, y, &mut dy);
         let aero = workspace.aero_items.as_deref().unwrap_or_default();
-        nonlinear_sample_loads(cm, loads, (y, &dy), aero, inputs.command(tk), &mut scratch);
+        let force_item = force_at.as_ref().map(|(_, rows)| (rows, force));
+        nonlinear_sample_loads(
+            cm,
+            loads,
+            (y, &dy),
+            (aero, force_item),
+            sample.command,
+            &mut scratch,
+        );
         series.push(&scratch.loads);
     }
     let history = loads.history(run.t.clone(), series);

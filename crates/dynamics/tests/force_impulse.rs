@@ -158,10 +158,12 @@ fn linear_and_nonlinear_agree_for_a_small_force_impulse_on_rv1() {
         assert!(d < 1e-3, "{c}: {d:.2e}");
         assert!(peak(values(&lin, c)) > 0.0, "{c} responds");
     }
-    // The loads refuse a force impulse (not among their applied forces yet) with a typed error.
+    // The loads take the impulse among their applied forces: the response beside them is the plain
+    // run's, to the bit.
     let lm = load_model(&vehicle, &cm, &LoadStations::default()).unwrap();
-    assert!(matches!(
-        simulate_linear_with_loads(&cm, &lm, &sc),
-        Err(DynamicsError::ForceImpulseNotApplied { .. })
-    ));
+    let (with_loads, _) = simulate_linear_with_loads(&cm, &lm, &sc).unwrap();
+    assert_eq!(
+        values(&with_loads, "vertex_core"),
+        values(&lin, "vertex_core")
+    );
 }

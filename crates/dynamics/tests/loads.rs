@@ -3,7 +3,7 @@
 
 mod common;
 use clusterflex_dynamics::*;
-use clusterflex_model::{ConnectionKind, GimbalPulse, Vehicle};
+use clusterflex_model::{ConnectionKind, ForceImpulse, GimbalPulse, Vehicle};
 use common::*;
 
 /// The run and its loads at `stations`, by the linear model or the nonlinear equations.
@@ -87,6 +87,50 @@ fn free_ends_carry_no_load_linear_and_nonlinear() {
         };
         let (m_lin, m_nl) = (core_moment(&lin), core_moment(&nl));
         assert!((m_lin / m_nl - 1.0).abs() < 0.01, "{m_lin} {m_nl}");
+    }
+}
+
+#[test]
+fn free_ends_carry_no_load_under_a_force_impulse_linear_and_nonlinear() {
+    // 100 kN for 20 ms at mid-core and at mid-booster: the force is one of the applied forces the
+    // summation must hold, so leaving it out would leave its size at the far free end.
+    let vehicle = rv1();
+    let options = DynamicsOptions {
+        n_modes: 12,
+        ..DynamicsOptions::for_vehicle(&vehicle)
+    };
+    for (body, station) in [(0, 20.0), (1, 10.0)] {
+        let mut sc = vehicle.scenario.clone().unwrap();
+        sc.duration = 0.6;
+        sc.output_step = 2e-3;
+        sc.force_impulse = Some(ForceImpulse {
+            body,
+            station,
+            amplitude: 1.0e5,
+            start: 0.2,
+            duration: 0.02,
+        });
+        let stations = LoadStations::default();
+        let (_, lin) = linear_loads(&vehicle, &options, &sc, &stations);
+        let (_, nl) = loads_of(true, &vehicle, &options, &sc, &stations);
+        let (r_lin, r_nl) = (free_end_residual(&lin, 3), free_end_residual(&nl, 3));
+        println!(
+            "impulse on body {body}: free-end residual linear {r_lin:.2e}, nonlinear {r_nl:.2e}"
+        );
+        // The round-off bound of `free_ends_carry_no_load_linear_and_nonlinear`.
+        assert!(r_lin < 1e-10, "{r_lin}");
+        assert!(r_nl < 1e-10, "{r_nl}");
+        // The impulse shows in the loaded body's moment: its peak over the run exceeds the gust's alone.
+        let mut gust_only = sc.clone();
+        gust_only.force_impulse = None;
+        let (_, plain) = linear_loads(&vehicle, &options, &gust_only, &stations);
+        let moment = |h: &LoadHistory| body_peak(h, body, |s| &s.planes[0].moment);
+        assert!(
+            moment(&lin) > 1.05 * moment(&plain),
+            "{} {}",
+            moment(&lin),
+            moment(&plain)
+        );
     }
 }
 

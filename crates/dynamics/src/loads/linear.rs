@@ -13,7 +13,8 @@ use clusterflex_structure::eval_row;
 use nalgebra::{DMatrix, DVector};
 
 /// One sample of the linear model: coordinates, rates, accelerations, gimbal and its acceleration,
-/// wind (m/s), and the DOF values of the elastic displacement, its rate and acceleration.
+/// wind (m/s), the force impulse's lateral force (N, 0 without one), and the DOF values of the elastic
+/// displacement, its rate and acceleration.
 struct Motion<'a> {
     lay: Layout,
     q: &'a [f64],
@@ -22,6 +23,7 @@ struct Motion<'a> {
     delta: f64,
     delta_accel: f64,
     wind: f64,
+    force: f64,
     u: Vec<f64>,
     u_rate: Vec<f64>,
     u_accel: Vec<f64>,
@@ -43,8 +45,9 @@ impl Motion<'_> {
     }
 }
 
-/// The items of every body (connections excluded), summed into buckets.
-fn items(cm: &CoupledModel, lm: &LoadModel, m: &Motion) -> Buckets {
+/// The items of every body (connections excluded), summed into buckets; `force_at` is the force
+/// impulse's point, if the scenario has one.
+fn items(cm: &CoupledModel, lm: &LoadModel, m: &Motion, force_at: Option<&PointRows>) -> Buckets {
     let a = cm.flight.axial_acceleration;
     let theta_accel = m.accel[1];
     let mut buckets = Buckets::new(lm);
@@ -123,6 +126,10 @@ fn items(cm: &CoupledModel, lm: &LoadModel, m: &Motion) -> Buckets {
             },
         );
     }
+    // The force impulse: a lateral force F along the body normal, first order in itself.
+    if let Some(p) = force_at {
+        buckets.add_at(p, [0.0, m.force], eval_row(&p.w, &m.u), 0.0);
+    }
     buckets.add_drag(lm, cm.flight.drag);
     buckets
 }
@@ -132,7 +139,8 @@ fn items(cm: &CoupledModel, lm: &LoadModel, m: &Motion) -> Buckets {
 /// constant axial loads of the trimmed flight.
 #[derive(Debug, Clone)]
 pub(crate) struct LinearLoadRows {
-    /// n_rows × n_x and n_rows × 2.
+    /// n_rows × n_x and n_rows × n_u (the inputs of the model the rows were built from: wind and
+    /// command, and the force impulse's force when the scenario has one).
     pub c: DMatrix<f64>,
     pub d: DMatrix<f64>,
     /// Axial load at every station and axial connection force, N (constant in the linear model).
@@ -185,20 +193,27 @@ fn flat(s: &SampleLoads) -> Vec<f64> {
 
 /// The load rows of the linear model `sys` of `cm`: the loads are linear and homogeneous in (x, u)
 /// (their trim values are zero), so each column is the loads of a unit state or input, with q̈ from
-/// the model's rows and δ̈ from the actuator law.
-pub(crate) fn linear_loads(cm: &CoupledModel, lm: &LoadModel, sys: &StateSpace) -> LinearLoadRows {
+/// the model's rows and δ̈ from the actuator law. `sys` has the inputs (wind, command), or (wind,
+/// command, force) with `force_at` the force impulse's point.
+pub(crate) fn linear_loads(
+    cm: &CoupledModel,
+    lm: &LoadModel,
+    sys: &StateSpace,
+    force_at: Option<&PointRows>,
+) -> LinearLoadRows {
     let lay = Layout::of(cm);
     let (n_q, n_x, n) = (lay.n_q(), lay.n_x(), lay.n_modes);
+    let n_u = sys.n_inputs();
     let act = actuator_rows(cm, &lay);
     let loads_of = |x: &DVector<f64>, u: &DVector<f64>| {
         let accel: Vec<f64> = (0..n_q)
             .map(|i| {
                 (0..n_x).map(|j| sys.a[(n_q + i, j)] * x[j]).sum::<f64>()
-                    + (0..2).map(|j| sys.b[(n_q + i, j)] * u[j]).sum::<f64>()
+                    + (0..n_u).map(|j| sys.b[(n_q + i, j)] * u[j]).sum::<f64>()
             })
             .collect();
         let delta_accel = act.accel_x.dot(x)
-            + act.accel_u.dot(u)
+            + act.accel_u.dot(&u.rows(0, 2))
             + act
                 .accel_qdd
                 .iter()
@@ -214,29 +229,30 @@ pub(crate) fn linear_loads(cm: &CoupledModel, lm: &LoadModel, sys: &StateSpace) 
             delta: x[lay.delta()],
             delta_accel,
             wind: u[0],
+            force: if n_u > 2 { u[2] } else { 0.0 },
             u: dof_values(cm, &q[2..2 + n]),
             u_rate: dof_values(cm, &rate[2..2 + n]),
             u_accel: dof_values(cm, &accel[2..2 + n]),
         };
         let mut out = SampleLoads::new(lm);
         lm.finish(
-            &mut items(cm, lm, &motion),
+            &mut items(cm, lm, &motion, force_at),
             &motion.u,
             &motion.u_rate,
             &mut out,
         );
         out
     };
-    let trim = loads_of(&DVector::zeros(n_x), &DVector::zeros(2));
+    let trim = loads_of(&DVector::zeros(n_x), &DVector::zeros(n_u));
     let unit = |n: usize, j: usize| DVector::from_fn(n, |i, _| if i == j { 1.0 } else { 0.0 });
     let columns_x: Vec<Vec<f64>> = (0..n_x)
-        .map(|j| flat(&loads_of(&unit(n_x, j), &DVector::zeros(2))))
+        .map(|j| flat(&loads_of(&unit(n_x, j), &DVector::zeros(n_u))))
         .collect();
-    let columns_u: Vec<Vec<f64>> = (0..2)
-        .map(|j| flat(&loads_of(&DVector::zeros(n_x), &unit(2, j))))
+    let columns_u: Vec<Vec<f64>> = (0..n_u)
+        .map(|j| flat(&loads_of(&DVector::zeros(n_x), &unit(n_u, j))))
         .collect();
     let n_rows = columns_u[0].len();
     let c = DMatrix::from_fn(n_rows, n_x, |i, j| columns_x[j][i]);
-    let d = DMatrix::from_fn(n_rows, 2, |i, j| columns_u[j][i]);
+    let d = DMatrix::from_fn(n_rows, n_u, |i, j| columns_u[j][i]);
     LinearLoadRows { c, d, trim }
 }

@@ -1,7 +1,7 @@
 //! Load items of the nonlinear equations (docs/dynamics.md §4): the exact body-frame accelerations of
 //! every mass and the forces the right-hand side applies, at one state and its derivative.
 
-use super::{Buckets, Item, LoadModel, SampleLoads};
+use super::{Buckets, Item, LoadModel, PointRows, SampleLoads};
 use crate::model::CoupledModel;
 use crate::nonlinear::{actuator, dot, point_bodies, small_sin_cos, Kinematics};
 use clusterflex_structure::DofRow;
@@ -88,12 +88,13 @@ impl Scratch {
 /// The loads, into `scratch.loads`, at nonlinear state `y` with derivative `dy` and aerodynamic
 /// forces `aero` ((F₁, F₂, w) of every aerodynamic point: the right-hand side's at the same state
 /// and inputs, recorded by [`crate::nonlinear::Workspace::recording`]), gimbal command `command`
-/// (rad).
+/// (rad), and the force impulse's point and lateral force (N) if the scenario has one (the force `dy`
+/// was evaluated with).
 pub(crate) fn sample_loads(
     cm: &CoupledModel,
     lm: &LoadModel,
     (y, dy): (&[f64], &[f64]),
-    aero: &[[f64; 3]],
+    (aero, force): (&[[f64; 3]], Option<(&PointRows, f64)>),
     command: f64,
     scratch: &mut Scratch,
 ) {
@@ -180,6 +181,10 @@ pub(crate) fn sample_loads(
     }
     for (&[f1, f2, w], p) in aero.iter().zip(&lm.aero) {
         buckets.add_at(p, [f1, f2], w, 0.0);
+    }
+    // The force impulse, along e₂ at its deformed point (as the right-hand side applies it).
+    if let Some((p, f)) = force {
+        buckets.add_at(p, [0.0, f], motion.at(&p.w)[0], 0.0);
     }
     buckets.add_drag(lm, cm.flight.drag);
     lm.finish(buckets, &motion.u, &motion.rate, &mut scratch.loads);
