@@ -488,7 +488,8 @@ pub fn run_study(
     // that an idle thread takes them at once, and run beside everything else; the loads section and the
     // metrics start as soon as the simulations, modes and bands they read are done, while the margins may
     // still run. A thread waiting at a join takes the next pending task meanwhile. Errors are reported in
-    // the order simulations, margins, bands, modes: the outer `Result` carries the simulations' error.
+    // the order simulations, margins, bands, modes: the outer `Result` carries the simulations' error,
+    // the inner one the others'; what succeeds is the study waiting for its margins.
     let (rest, margins) = rayon::join(
         || -> Result<Result<_, JobError>, JobError> {
             let (runs, (modes, bands)) =
@@ -519,40 +520,25 @@ pub fn run_study(
                 },
                 || metrics_document(vehicle, (&runs, &excited), &modes_rigid, &bands),
             );
-            Ok(Ok((
+            Ok(Ok(move |margins| StudyRun {
+                duration,
+                modes_rigid,
+                modes_elastic,
+                modes_single,
+                modes_chord,
                 runs,
                 excited,
                 bands,
-                [modes_rigid, modes_elastic, modes_single, modes_chord],
-                loads,
                 metrics,
-            )))
+                margins,
+                loads,
+            }))
         },
         margin_analyses,
     );
     let rest = rest?;
     let margins = margins?;
-    let (
-        runs,
-        excited,
-        bands,
-        [modes_rigid, modes_elastic, modes_single, modes_chord],
-        loads,
-        metrics,
-    ) = rest?;
-    Ok(StudyRun {
-        duration,
-        modes_rigid,
-        modes_elastic,
-        modes_single,
-        modes_chord,
-        runs,
-        excited,
-        bands,
-        metrics,
-        margins,
-        loads,
-    })
+    Ok(rest?(margins))
 }
 
 /// A variant's vibration band, from its closed-loop poles (open-loop without control).

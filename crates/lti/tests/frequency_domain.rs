@@ -3,8 +3,8 @@
 mod common;
 
 use clusterflex_lti::{
-    adaptive_grid, frequency_response, poles, resonance_peak, simulate, siso, Complex64,
-    StateSpace, MODAL_TOLERANCE, PEAK_TOLERANCE, POINTS_PER_POLE,
+    adaptive_grid, frequency_response, poles, resonance_peak, simulate, siso, Complex64, Pole,
+    Siso, StateSpace, MODAL_TOLERANCE, PEAK_TOLERANCE, POINTS_PER_POLE,
 };
 use common::{block_diagonal_a, numbered_names, oscillator, relative_error};
 use faer::Mat;
@@ -168,16 +168,21 @@ fn adaptive_grid_resolves_every_lightly_damped_peak() {
     assert_eq!(POINTS_PER_POLE % 2, 0);
 }
 
-#[test]
-fn resonance_peak_of_a_second_order_mode_matches_the_closed_form() {
-    let (omega, zeta) = (30.0, 0.01);
+/// The channel of the oscillator ω, ζ and its upper pole.
+fn oscillator_channel(omega: f64, zeta: f64) -> (Siso, Pole) {
     let sys = oscillator(omega, zeta);
-    let channel = siso(&sys, 0, 0).unwrap();
     let pole = poles(&sys)
         .unwrap()
         .into_iter()
         .find(|pole| pole.im > 0.0)
         .unwrap();
+    (siso(&sys, 0, 0).unwrap(), pole)
+}
+
+#[test]
+fn resonance_peak_of_a_second_order_mode_matches_the_closed_form() {
+    let (omega, zeta) = (30.0, 0.01);
+    let (channel, pole) = oscillator_channel(omega, zeta);
     let peak = resonance_peak(|w| channel.response(w), &pole).unwrap();
     let peak_omega = omega * (1.0 - 2.0 * zeta * zeta).sqrt();
     let peak_gain = 1.0 / (2.0 * zeta * (1.0 - zeta * zeta).sqrt());
@@ -195,13 +200,7 @@ fn resonance_peak_of_a_second_order_mode_matches_the_closed_form() {
 fn resonance_peak_converges_superlinearly_to_the_closed_form() {
     for zeta in [0.002, 0.01, 0.05] {
         let omega = 30.0;
-        let sys = oscillator(omega, zeta);
-        let channel = siso(&sys, 0, 0).unwrap();
-        let pole = poles(&sys)
-            .unwrap()
-            .into_iter()
-            .find(|pole| pole.im > 0.0)
-            .unwrap();
+        let (channel, pole) = oscillator_channel(omega, zeta);
         let evaluations = std::cell::Cell::new(0);
         let peak = resonance_peak(
             |w| {

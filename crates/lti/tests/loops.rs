@@ -5,7 +5,7 @@ mod common;
 use clusterflex_lti::{
     adaptive_grid, feedback, margins, margins_sampled, nyquist_closed_loop_unstable_count,
     nyquist_closed_loop_unstable_count_sampled, poles, series, siso, AxisSamples, Complex64,
-    GainMarginKind, LoopMargins, LtiError, StateSpace,
+    GainMarginKind, LoopMargins, LtiError, Siso, StateSpace,
 };
 use common::{pd, polynomial, relative_error, rocket, Bending};
 
@@ -118,16 +118,21 @@ fn unstable_vehicle_with_actuator_lag_has_its_low_gain_margin_at_dc() {
     assert_eq!(high.kind, GainMarginKind::High);
 }
 
+/// The loop transfer from the gimbal command back to itself, "delta" to "delta".
+fn delta_loop(open_loop: &StateSpace) -> Siso {
+    siso(
+        open_loop,
+        open_loop.input_index("delta").unwrap(),
+        open_loop.output_index("delta").unwrap(),
+    )
+    .unwrap()
+}
+
 /// Nyquist count of `L = series(plant, controller)` and the count of right-half-plane poles of
 /// `feedback(plant, controller)`.
 fn nyquist_and_poles(plant: &StateSpace, controller: &StateSpace, grid: &[f64]) -> (i32, i32) {
     let open_loop = series(plant, controller).unwrap();
-    let channel = siso(
-        &open_loop,
-        open_loop.input_index("delta").unwrap(),
-        open_loop.output_index("delta").unwrap(),
-    )
-    .unwrap();
+    let channel = delta_loop(&open_loop);
     let open_loop_poles = poles(&open_loop).unwrap();
     let count = nyquist_closed_loop_unstable_count(|s| channel.transfer(s), &open_loop_poles, grid)
         .unwrap();
@@ -236,12 +241,7 @@ fn nyquist_count_from_known_axis_samples_equals_the_evaluated_count() {
     let grid = coarse_grid();
     for (kp, kd) in [(8.0, 2.0), (2.0, 2.0), (8.0, -1.0), (6.0, 0.5)] {
         let open_loop = series(&plant, &pd(kp, kd)).unwrap();
-        let channel = siso(
-            &open_loop,
-            open_loop.input_index("delta").unwrap(),
-            open_loop.output_index("delta").unwrap(),
-        )
-        .unwrap();
+        let channel = delta_loop(&open_loop);
         let open_loop_poles = poles(&open_loop).unwrap();
         let calls = std::cell::Cell::new(0_usize);
         let counted = |s: Complex64| {
