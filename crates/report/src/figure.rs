@@ -159,26 +159,79 @@ fn svg_open(width: f64, height: f64) -> String {
 
 /// Height (px) of a panel of the given width: title, plot area, tick labels, axis label, legend.
 fn panel_height(figure: &Figure, width: f64, plot_height: f64) -> f64 {
-    let n_rows = legend_rows(figure, width - MARGIN_LEFT - MARGIN_RIGHT).len();
-    MARGIN_TOP + plot_height + LEGEND_TOP + LEGEND_ROW * n_rows as f64 + 8.0
+    let n_lines = legend_layout(figure, width - MARGIN_LEFT - MARGIN_RIGHT).n_lines;
+    MARGIN_TOP + plot_height + LEGEND_TOP + LEGEND_ROW * n_lines as f64 + 8.0
 }
 
-/// Legend entries laid out in rows that fit `width` px: per row, `(series_idx, x_offset)`.
-fn legend_rows(figure: &Figure, width: f64) -> Vec<Vec<(usize, f64)>> {
-    let mut rows: Vec<Vec<(usize, f64)>> = Vec::new();
-    let mut cursor = width; // forces a new row for the first entry
-    for (series_idx, series) in figure.series.iter().enumerate() {
-        let entry_width = 34.0 + 0.6 * FONT_SIZE * legend_label(series).chars().count() as f64;
-        if cursor + entry_width > width && rows.last().is_none_or(|row| !row.is_empty()) {
-            rows.push(Vec::new());
-            cursor = 0.0;
+/// Width (px) of a legend entry's sample line and the gap before its label.
+const LEGEND_KEY: f64 = 34.0;
+/// Gap (px) between legend columns.
+const LEGEND_GAP: f64 = 14.0;
+
+/// A legend laid out under a plot: entries in a grid of equal columns (as many as fit), each label
+/// wrapped at spaces into lines that fit its column, so no label runs past the figure's edge.
+struct LegendLayout {
+    entries: Vec<LegendEntry>,
+    /// Text lines the legend spans, top to bottom.
+    n_lines: usize,
+}
+
+struct LegendEntry {
+    series_idx: usize,
+    /// Offset (px) of the entry from the plot area's left edge.
+    x: f64,
+    /// The legend line the entry's first label line is on.
+    line: usize,
+    label: Vec<String>,
+}
+
+/// The legend of `figure` in `width` px (text widths estimated at 0.6 em per character).
+fn legend_layout(figure: &Figure, width: f64) -> LegendLayout {
+    let char_width = 0.6 * FONT_SIZE;
+    let max_chars = (((width - LEGEND_KEY) / char_width).floor() as usize).max(1);
+    let labels: Vec<Vec<String>> = figure
+        .series
+        .iter()
+        .map(|series| wrap_words(&legend_label(series), max_chars))
+        .collect();
+    let longest = labels
+        .iter()
+        .flatten()
+        .map(|line| line.chars().count())
+        .max()
+        .unwrap_or(0);
+    let column = LEGEND_KEY + char_width * longest as f64;
+    let n_columns = (((width + LEGEND_GAP) / (column + LEGEND_GAP)).floor() as usize).max(1);
+    let mut entries = Vec::with_capacity(labels.len());
+    let mut n_lines = 0;
+    for (row_idx, row) in labels.chunks(n_columns).enumerate() {
+        for (col_idx, label) in row.iter().enumerate() {
+            entries.push(LegendEntry {
+                series_idx: row_idx * n_columns + col_idx,
+                x: col_idx as f64 * (column + LEGEND_GAP),
+                line: n_lines,
+                label: label.clone(),
+            });
         }
-        if let Some(row) = rows.last_mut() {
-            row.push((series_idx, cursor));
-        }
-        cursor += entry_width + 14.0;
+        n_lines += row.iter().map(Vec::len).max().unwrap_or(0);
     }
-    rows
+    LegendLayout { entries, n_lines }
+}
+
+/// `text` broken at spaces into lines of at most `max_chars` characters (a longer word keeps a
+/// line of its own).
+fn wrap_words(text: &str, max_chars: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split(' ') {
+        match lines.last_mut() {
+            Some(line) if line.chars().count() + 1 + word.chars().count() <= max_chars => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_owned()),
+        }
+    }
+    lines
 }
 
 fn legend_label(series: &Series) -> String {
@@ -426,37 +479,38 @@ fn finite_segments(series: &Series) -> Vec<Vec<(f64, f64)>> {
 
 fn draw_legend(svg: &mut String, frame: &Frame, figure: &Figure) {
     let top = frame.top + frame.height + LEGEND_TOP;
-    for (row_idx, row) in legend_rows(figure, frame.width).iter().enumerate() {
-        let y = top + LEGEND_ROW * row_idx as f64;
-        for &(series_idx, offset) in row {
-            let series = &figure.series[series_idx];
-            let color = PALETTE[series_idx % PALETTE.len()];
-            let x = frame.left + offset;
-            if series.style != Style::Markers {
-                let _ = writeln!(
-                    svg,
-                    "<line x1=\"{x:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"{color}\" stroke-width=\"2\"{}/>",
-                    y - 4.0,
-                    x + 26.0,
-                    y - 4.0,
-                    dash_attribute(series.style)
-                );
-            }
-            if matches!(series.style, Style::Markers | Style::SolidWithMarkers) {
-                let _ = writeln!(
-                    svg,
-                    "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"2.8\" fill=\"{color}\"/>",
-                    x + 13.0,
-                    y - 4.0
-                );
-            }
+    for entry in legend_layout(figure, frame.width).entries {
+        let series = &figure.series[entry.series_idx];
+        let color = PALETTE[entry.series_idx % PALETTE.len()];
+        let x = frame.left + entry.x;
+        let y = top + LEGEND_ROW * entry.line as f64;
+        if series.style != Style::Markers {
+            let _ = writeln!(
+                svg,
+                "<line x1=\"{x:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"{color}\" stroke-width=\"2\"{}/>",
+                y - 4.0,
+                x + 26.0,
+                y - 4.0,
+                dash_attribute(series.style)
+            );
+        }
+        if matches!(series.style, Style::Markers | Style::SolidWithMarkers) {
+            let _ = writeln!(
+                svg,
+                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"2.8\" fill=\"{color}\"/>",
+                x + 13.0,
+                y - 4.0
+            );
+        }
+        for (line_idx, line) in entry.label.iter().enumerate() {
+            let line_y = y + LEGEND_ROW * line_idx as f64;
             text(
                 svg,
-                (x + 32.0, y),
+                (x + LEGEND_KEY - 2.0, line_y),
                 "start",
                 FONT_SIZE,
                 false,
-                &legend_label(series),
+                line,
             );
         }
     }

@@ -338,3 +338,63 @@ fn a_long_title_is_fitted_between_the_factor_label_and_the_right_edge() {
     let svg = figure_svg(&short);
     assert_eq!(text_placement(&check_well_formed(&svg), "short").1, 14.0);
 }
+
+#[test]
+fn a_long_legend_label_is_wrapped_inside_its_panel_and_entries_line_up_in_columns() {
+    let t: Vec<f64> = (0..=50).map(|i| i as f64 * 0.2).collect();
+    let long = "single-beam with the boosters on the core line, rigid, slosh";
+    let labels = [long, "multi-beam, rigid, slosh", "a", "b"];
+    let panel = |title: &str| Figure {
+        title: title.into(),
+        x_label: "time (s)".into(),
+        y_label: "displacement (m)".into(),
+        series: labels
+            .iter()
+            .map(|label| series(label, t.clone(), t.clone(), Style::Solid))
+            .collect(),
+        ..Default::default()
+    };
+    let svg = panel_figure_svg(&PanelFigure {
+        title: "two columns".into(),
+        n_columns: 2,
+        panels: vec![panel("left"), panel("right")],
+    });
+    let doc = check_well_formed(&svg);
+    let width: f64 = doc
+        .root_element()
+        .attribute("width")
+        .unwrap()
+        .parse()
+        .unwrap();
+    let legend: Vec<(f64, f64, String)> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text") && n.attribute("text-anchor") == Some("start"))
+        .map(|n| {
+            let at = |name: &str| n.attribute(name).unwrap().parse::<f64>().unwrap();
+            (at("x"), at("y"), n.text().unwrap_or("").to_string())
+        })
+        .collect();
+    // Every legend line, at the layout's estimate of 0.6 em per character (12 px font), ends inside
+    // the figure: before the fix the right panel's long label ran 100 px past the edge.
+    for (x, _, line) in &legend {
+        let end = x + 0.6 * 12.0 * line.chars().count() as f64;
+        assert!(end <= width + 1e-9, "{line:?} ends at {end} > {width}");
+    }
+    // The long label is split at spaces into lines whose words, rejoined, are the label.
+    let right_panel_x = legend.iter().map(|(x, _, _)| *x).fold(f64::MIN, f64::max);
+    let right: Vec<&(f64, f64, String)> = legend
+        .iter()
+        .filter(|(x, _, _)| *x == right_panel_x)
+        .collect();
+    let rejoined: Vec<&str> = right.iter().map(|(_, _, line)| line.as_str()).collect();
+    assert!(
+        rejoined.len() > labels.len(),
+        "the long label wraps: {rejoined:?}"
+    );
+    assert_eq!(rejoined[..2].join(" "), long);
+    // One column per panel here (the longest entry fills it), so the entries of each panel share
+    // one x and follow each other one line apart.
+    for pair in right.windows(2) {
+        assert!((pair[1].1 - pair[0].1 - 18.0).abs() < 1e-9, "{pair:?}");
+    }
+}
