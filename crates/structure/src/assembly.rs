@@ -454,7 +454,7 @@ pub fn build_structure(
         assemble_body(vehicle, options, &mut model, b);
     }
     assemble_connections(&mut model);
-    model.mass = model.body_mass.iter().flatten().copied().collect();
+    model.mass = model.body_mass.concat();
     Ok(model)
 }
 
@@ -631,6 +631,15 @@ fn follower_rows(
 
 /// Scatter a local matrix over local DOFs `rows` into triplets: out += Tᵀ m T.
 fn scatter(out: &mut Triplets, rows: &[&DofRow], m: &[[f64; 4]; 4]) {
+    // Every local DOF one global DOF (all but chord ends): the same triplets in the same order, from
+    // fixed-size loops (the general loops over one-entry rows took 68 instructions per triplet, 4.9 M of
+    // a 121 M-instruction 30-mode solve of RV-1 at 20 elements per metre, callgrind).
+    if let &[ra, rb, rc, rd] = rows {
+        if let ([a], [b], [c], [d]) = (&ra[..], &rb[..], &rc[..], &rd[..]) {
+            scatter_singles(out, [a, b, c, d], m);
+            return;
+        }
+    }
     for (i, ri) in rows.iter().enumerate() {
         for (j, rj) in rows.iter().enumerate() {
             if m[i][j] == 0.0 {
@@ -640,6 +649,17 @@ fn scatter(out: &mut Triplets, rows: &[&DofRow], m: &[[f64; 4]; 4]) {
                 for &(gj, cj) in rj.iter() {
                     out.push((gi, gj, ci * cj * m[i][j]));
                 }
+            }
+        }
+    }
+}
+
+/// [`scatter`] with each local DOF one (global DOF, coefficient).
+fn scatter_singles(out: &mut Triplets, single: [&(usize, f64); 4], m: &[[f64; 4]; 4]) {
+    for (i, &&(gi, ci)) in single.iter().enumerate() {
+        for (j, &&(gj, cj)) in single.iter().enumerate() {
+            if m[i][j] != 0.0 {
+                out.push((gi, gj, ci * cj * m[i][j]));
             }
         }
     }
@@ -683,8 +703,12 @@ fn profile_value(profile: &[(f64, f64)], x: f64, from_forward: bool, tol: f64) -
 fn assemble_body(vehicle: &Vehicle, options: &StructureOptions, model: &mut BeamModel, b: usize) {
     let body = &vehicle.bodies[b];
     let mesh = &model.bodies[b];
-    let mut mass = Vec::new();
-    let mut stiffness = Vec::new();
+    // Room for every element's 4 × 4 block at once (one entry per pair of DOFs, more only for a
+    // chord-end slope, a combination of two displacements): grown by doubling instead, copying the
+    // triplets took 2.5 M of the 137 M instructions of a 30-mode solve of RV-1 at 20 elements per metre.
+    let room = 16 * (mesh.nodes.len() - 1);
+    let mut mass = Vec::with_capacity(room);
+    let mut stiffness = Vec::with_capacity(if mesh.elastic { room } else { 0 });
     let mut mass_per_length = Vec::new();
     let mut concentrated = Vec::new();
     let merge_tol = merge_tolerance(vehicle, b);

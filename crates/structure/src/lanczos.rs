@@ -51,10 +51,17 @@ fn column_mut(v: &mut [f64]) -> MatMut<'_, f64> {
 /// solve, 41 M of a 157 M-instruction 30-mode solve (callgrind); the two loops below do the same
 /// arithmetic in the same order (the diagonal's reciprocals, the transposed sums from the last entry),
 /// so the solution is faer's bit for bit.
+///
+/// The forward solve runs over L's rows (each y_i summed in a register from the entries to its left, in
+/// increasing column, the order in which the column-oriented loop subtracts them, so the same bits):
+/// the column-oriented loop's store per entry made it 2 instructions per entry longer (callgrind).
 struct Factor {
     /// L below its diagonal, column after column: (row, value) pairs, `counts[j]` of them for column j.
     below: Vec<(usize, f64)>,
     counts: Vec<usize>,
+    /// The same entries row after row, columns increasing: (column, value), `row_counts[i]` for row i.
+    by_row: Vec<(usize, f64)>,
+    row_counts: Vec<usize>,
     /// 1 / L_jj.
     inverse_diagonal: Vec<f64>,
     /// Row i of P x is x[perm[i]].
@@ -106,7 +113,8 @@ impl Factor {
                     .zip(values[range[0] + 1..range[1]].iter().copied()),
             );
         }
-        let counts = l_ptr.windows(2).map(|r| r[1] - r[0] - 1).collect();
+        let counts: Vec<usize> = l_ptr.windows(2).map(|r| r[1] - r[0] - 1).collect();
+        let (by_row, row_counts) = rows_of(n, &below, &counts);
         let perm = match symbolic.perm() {
             Some(perm) => perm.arrays().0.to_vec(),
             None => (0..n).collect(),
@@ -114,6 +122,8 @@ impl Factor {
         Ok(Factor {
             below,
             counts,
+            by_row,
+            row_counts,
             inverse_diagonal: l_ptr[..n].iter().map(|&p| 1.0 / values[p]).collect(),
             perm,
             permuted: vec![0.0; n],
@@ -126,26 +136,28 @@ impl Factor {
     #[inline(never)]
     fn solve(&mut self, b: &[f64], x: &mut [f64]) {
         let y = &mut self.permuted;
-        for (yi, &p) in y.iter_mut().zip(&self.perm) {
-            *yi = b[p];
-        }
-        // Each column's entries split off the front (forward) or the back (transposed) of the rest:
-        // one bounds check per column rather than a slice's three.
-        let mut rest = &self.below[..];
-        for (j, (&count, inv)) in self.counts.iter().zip(&self.inverse_diagonal).enumerate() {
-            let (column, tail) = rest.split_at(count);
+        // Each row's or column's entries split off the front (forward) or the back (transposed) of the
+        // rest: one bounds check per row or column rather than a slice's three.
+        let mut rest = &self.by_row[..];
+        for (i, ((&count, inv), &p)) in self
+            .row_counts
+            .iter()
+            .zip(&self.inverse_diagonal)
+            .zip(&self.perm)
+            .enumerate()
+        {
+            let (row, tail) = rest.split_at(count);
             rest = tail;
-            let yj = y[j] * inv;
-            y[j] = yj;
-            for &(i, l) in column {
-                y[i] -= l * yj;
-            }
+            // (P b)_i less the entries to its left, in increasing column
+            let sum = row.iter().fold(b[p], |acc, &(j, l)| acc - l * y[j]);
+            y[i] = sum * inv;
         }
         let mut rest = &self.below[..];
-        for (j, (&count, inv)) in self
+        for (j, ((&count, inv), &p)) in self
             .counts
             .iter()
             .zip(&self.inverse_diagonal)
+            .zip(&self.perm)
             .enumerate()
             .rev()
         {
@@ -154,11 +166,35 @@ impl Factor {
             // summed from the last entry, then taken from y_j, as faer's transposed solve does
             let sum = column.iter().rev().fold(0.0, |acc, &(i, l)| acc + l * y[i]);
             y[j] = (y[j] - sum) * inv;
-        }
-        for (yi, &p) in y.iter().zip(&self.perm) {
-            x[p] = *yi;
+            x[p] = y[j];
         }
     }
+}
+
+/// L's strict lower part by rows from `below` by columns (`counts[j]` entries of column j): (column,
+/// value) pairs, columns increasing within each row, and each row's count.
+fn rows_of(n: usize, below: &[(usize, f64)], counts: &[usize]) -> (Vec<(usize, f64)>, Vec<usize>) {
+    let mut row_counts = vec![0usize; n];
+    for &(i, _) in below {
+        row_counts[i] += 1;
+    }
+    let mut next = Vec::with_capacity(n);
+    let mut start = 0;
+    for &c in &row_counts {
+        next.push(start);
+        start += c;
+    }
+    let mut by_row = vec![(0, 0.0); below.len()];
+    let mut rest = below;
+    for (j, &count) in counts.iter().enumerate() {
+        let (column, tail) = rest.split_at(count);
+        rest = tail;
+        for &(i, l) in column {
+            by_row[next[i]] = (j, l);
+            next[i] += 1;
+        }
+    }
+    (by_row, row_counts)
 }
 
 /// M-orthonormal vectors V and their images M V, each stored as the columns of one column-major block,
@@ -185,19 +221,28 @@ impl Basis {
         self.vectors.len() / self.n
     }
 
-    /// Appends `v` with its image `mv = M v`.
-    fn push(&mut self, v: &[f64], mv: &[f64]) {
-        self.vectors.extend_from_slice(v);
-        self.images.extend_from_slice(mv);
+    /// Appends `v / divisor` with its image `mv / divisor` (`mv = M v`), written straight into the
+    /// blocks (a copy of each new vector was 4.1 M of 137 M instructions of a 30-mode solve).
+    fn push_scaled(&mut self, v: &[f64], mv: &[f64], divisor: f64) {
+        self.vectors.extend(v.iter().map(|x| x / divisor));
+        self.images.extend(mv.iter().map(|x| x / divisor));
     }
 
     fn vector(&self, k: usize) -> &[f64] {
         &self.vectors[k * self.n..(k + 1) * self.n]
     }
 
-    /// Vectors `first ..` as an `n × (len − first)` matrix.
-    fn vectors_from(&self, first: usize) -> MatRef<'_, f64> {
-        MatRef::from_column_major_slice(&self.vectors[first * self.n..], self.n, self.len() - first)
+    fn image(&self, k: usize) -> &[f64] {
+        &self.images[k * self.n..(k + 1) * self.n]
+    }
+
+    /// Vectors `first .. first + count` as an `n × count` matrix.
+    fn vectors_range(&self, first: usize, count: usize) -> MatRef<'_, f64> {
+        MatRef::from_column_major_slice(
+            &self.vectors[first * self.n..(first + count) * self.n],
+            self.n,
+            count,
+        )
     }
 
     /// One classical Gram–Schmidt pass in the M-inner product, `w ← w − V (M V)ᵀ w`; returns the squared
@@ -247,15 +292,13 @@ pub fn lowest_modes(
     let mut target_dim = (n_wanted + 16).min(n - deflate.len());
     // M-orthonormal deflation vectors first; room for the first round and a few checks after it.
     let mut basis = Basis::with_capacity(n, deflate.len() + target_dim + 16);
-    // The step's vectors, allocated once: v with M v, and the next direction w with M w.
-    let (mut v, mut mv) = (vec![0.0; n], vec![0.0; n]);
+    // The step's vectors, allocated once: the next direction w with M w. The Lanczos vector v_j of a
+    // step and M v_j are the basis's last column, written there when w is normalized.
     let mut mw = vec![0.0; n];
     for d in deflate {
         pencil.mass_times(d, &mut mw);
         let norm = dot(d, &mw).sqrt();
-        scaled(d, norm, &mut v);
-        scaled(&mw, norm, &mut mv);
-        basis.push(&v, &mv);
+        basis.push_scaled(d, &mw, norm);
     }
     let n_deflated = basis.len();
     let max_dim = n - n_deflated;
@@ -268,26 +311,25 @@ pub fn lowest_modes(
     basis.project_out(&mut w);
     pencil.mass_times(&w, &mut mw);
     let norm = dot(&w, &mw).sqrt();
-    scaled(&w, norm, &mut v);
-    scaled(&mw, norm, &mut mv);
-    // Whether (v, M v) holds a next Lanczos vector (not when the Krylov space is exhausted).
+    basis.push_scaled(&w, &mw, norm);
+    // Whether the basis's last column holds a next Lanczos vector (not when the Krylov space is
+    // exhausted); the basis holds n_deflated + alpha.len() vectors, and that one more.
     let mut has_next = true;
     let (mut alpha, mut beta): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     loop {
-        while has_next && basis.len() - n_deflated < target_dim {
-            factor.solve(&mv, &mut w);
-            let a_j = dot(&mv, &w);
+        while has_next && alpha.len() < target_dim {
+            let j = basis.len() - 1;
+            factor.solve(basis.image(j), &mut w);
+            let a_j = dot(basis.image(j), &w);
             // The three-term recurrence, then a full pass against every basis vector. The recurrence has
             // already removed w's large components along the last two vectors, so one classical pass
             // keeps the basis M-orthonormal to round-off (Paige's analysis), and the DGKS test adds a
             // second where cancellation was severe (the tests check ΦᵀMΦ = I to 1e-9 and every
             // residual).
-            axpy(-a_j, &v, &mut w);
+            axpy(-a_j, basis.vector(j), &mut w);
             if let Some(&b_prev) = beta.last() {
-                let v_prev = basis.vector(basis.len() - 1);
-                axpy(-b_prev, v_prev, &mut w);
+                axpy(-b_prev, basis.vector(j - 1), &mut w);
             }
-            basis.push(&v, &mv);
             alpha.push(a_j);
             let b_j = reorthogonalized_norm(&mut basis, &pencil, &mut w, &mut mw)?;
             // An invariant subspace: the Krylov space is exhausted and its Ritz pairs are exact.
@@ -296,8 +338,7 @@ pub fn lowest_modes(
                 break;
             }
             beta.push(b_j);
-            scaled(&w, b_j, &mut v);
-            scaled(&mw, b_j, &mut mv);
+            basis.push_scaled(&w, &mw, b_j);
         }
         let m = alpha.len();
         let t = Mat::from_fn(m, m, |i, j| {
@@ -334,7 +375,7 @@ pub fn lowest_modes(
             matmul(
                 phi.as_mut(),
                 Accum::Replace,
-                basis.vectors_from(n_deflated),
+                basis.vectors_range(n_deflated, m),
                 wanted.as_ref(),
                 1.0,
                 Par::Seq,
@@ -374,11 +415,6 @@ fn reorthogonalized_norm(
         }
     }
     Ok(0.0)
-}
-
-/// `out = x / divisor`.
-fn scaled(x: &[f64], divisor: f64, out: &mut [f64]) {
-    out.iter_mut().zip(x).for_each(|(o, xi)| *o = xi / divisor);
 }
 
 fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {

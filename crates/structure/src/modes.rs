@@ -209,25 +209,32 @@ pub(crate) fn basis_from_pairs(
 /// `φᵀ M_b φ` of every body b for every vector φ (`result[b][r]` for `shapes[r]`), in one pass over
 /// each body's mass triplets with the vectors interleaved row by row, so that each triplet serves every
 /// vector in a few SIMD operations (30 separate passes over the triplets were 15 % of a modal analysis).
+/// The rows are padded to whole 4-lane chunks: with rows of 30 the loop was not vectorized (6.3 M of
+/// a 137 M-instruction 30-mode solve, callgrind); each vector's sum is taken in the same order either way.
 fn body_energies(model: &BeamModel, shapes: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    const LANES: usize = 4;
     let k = shapes.len();
-    let mut interleaved = vec![0.0; model.n_dof * k];
+    let width = k.div_ceil(LANES) * LANES;
+    let mut interleaved = vec![0.0; model.n_dof * width];
     for (r, phi) in shapes.iter().enumerate() {
         for (i, value) in phi.iter().enumerate() {
-            interleaved[i * k + r] = *value;
+            interleaved[i * width + r] = *value;
         }
     }
-    let row = |i: usize| &interleaved[i * k..(i + 1) * k];
+    let row = |i: usize| interleaved[i * width..(i + 1) * width].chunks_exact(LANES);
     model
         .body_mass
         .iter()
         .map(|mass| {
-            let mut energy = vec![0.0; k];
+            let mut energy = vec![0.0; width];
             for &(i, j, x) in mass {
-                for ((e, a), b) in energy.iter_mut().zip(row(i)).zip(row(j)) {
-                    *e += x * a * b;
+                for ((e, a), b) in energy.chunks_exact_mut(LANES).zip(row(i)).zip(row(j)) {
+                    for lane in 0..LANES {
+                        e[lane] += x * a[lane] * b[lane];
+                    }
                 }
             }
+            energy.truncate(k);
             energy
         })
         .collect()

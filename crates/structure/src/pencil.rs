@@ -11,6 +11,12 @@
 //! (`assembly::ROUNDING_SHARE_OF_FIRST_EIGENVALUE`), so summing its duplicates in another order alone
 //! moved RV-1's frequencies by 2.5e-6 relative at 20 elements per metre and 1.3e-5 on rv1-flight at
 //! 40 (measured). M's duplicates are summed in the same order, which moves M by round-off only.
+//!
+//! M v, once per Lanczos step, runs over M stored by diagonals ([`BandedMatrix`]): the assembly numbers
+//! each body's DOFs node after node, so M's entries lie on a few diagonals (|i − j| ≤ 3 for Hermite
+//! beams) plus the few couplings of rigid connections and chord kinematics. Summed diagonal after
+//! diagonal, M v changes in the last bits only (round-off of M, relative ε, moves the eigenvalues
+//! by relative ε too, unlike the rounding of K + sM).
 
 use crate::assembly::Triplets;
 
@@ -25,8 +31,8 @@ pub(crate) struct Pencil {
     row_idx: Vec<usize>,
     /// The value of K + sM at each entry.
     shifted: Vec<f64>,
-    /// M's value at each entry (0 where only K has one).
-    mass: Vec<f64>,
+    /// M by diagonals.
+    mass: BandedMatrix,
 }
 
 impl Pencil {
@@ -53,14 +59,13 @@ impl Pencil {
             start[j + 1] += start[j];
         }
         let mut next = start.clone();
-        let mut bucket = vec![0usize; start[n]];
-        for (t, &(_, j, _)) in all().enumerate() {
-            bucket[next[j]] = t;
+        let mut bucket = vec![0u64; start[n]];
+        for (t, &(i, j, _)) in all().enumerate() {
+            bucket[next[j]] = sort_key(i, t);
             next[j] += 1;
         }
-        // Sort each column by row, as faer does (`sort_unstable_by_key` on the indices in the order
-        // given: the same comparisons give the same order of duplicates), and sum equal rows into one
-        // entry in that order.
+        // Sort each column by row in faer's order of duplicates ([`sort_as_faer`]), and sum equal rows
+        // into one entry in that order.
         let mut col_ptr = Vec::with_capacity(n + 1);
         // Room for every triplet, so that no push reallocates (with growing vectors a solve took
         // 4.25–4.5 ms of system time against 0.25–0.5 ms, measured in 40-run batches).
@@ -73,10 +78,11 @@ impl Pencil {
         col_ptr.push(0);
         for j in 0..n {
             let column = &mut bucket[start[j]..start[j + 1]];
-            column.sort_unstable_by_key(|&t| row(t));
-            for &t in column.iter() {
-                if row_idx.len() == col_ptr[j] || row_idx.last() != Some(&row(t)) {
-                    row_idx.push(row(t));
+            sort_as_faer(column, &row);
+            for &key in column.iter() {
+                let (r, t) = ((key >> 32) as usize, (key & INDEX_BITS) as usize);
+                if row_idx.len() == col_ptr[j] || row_idx.last() != Some(&r) {
+                    row_idx.push(r);
                     shifted.push(0.0);
                     m.push(0.0);
                 }
@@ -91,12 +97,13 @@ impl Pencil {
             }
             col_ptr.push(row_idx.len());
         }
+        let mass = BandedMatrix::new(n, &col_ptr, &row_idx, &m);
         Pencil {
             n,
             col_ptr,
             row_idx,
             shifted,
-            mass: m,
+            mass,
         }
     }
 
@@ -115,18 +122,142 @@ impl Pencil {
         &self.shifted
     }
 
-    /// `out = M v`: M's rows are its columns, so each entry of `out` is one dot product over a column
-    /// (a gather in the column's order).
+    /// `out = M v`.
     pub(crate) fn mass_times(&self, v: &[f64], out: &mut [f64]) {
-        for (o, range) in out.iter_mut().zip(self.col_ptr.windows(2)) {
-            let (rows, values) = (
-                &self.row_idx[range[0]..range[1]],
-                &self.mass[range[0]..range[1]],
-            );
-            *o = rows
-                .iter()
-                .zip(values)
-                .fold(0.0, |acc, (&i, &x)| acc + v[i] * x);
+        self.mass.times(v, out);
+    }
+}
+
+/// The low half of a [`sort_key`]: the triplet's index.
+const INDEX_BITS: u64 = (1 << 32) - 1;
+
+/// Triplet `t` in row `row` as one integer ordered by row, then by index. Rows and indices below 2³²:
+/// 2³² triplets would take 96 GiB.
+fn sort_key(row: usize, t: usize) -> u64 {
+    ((row as u64) << 32) | t as u64
+}
+
+/// Sorts a column's [`sort_key`]s into the order faer gives its triplet indices: `sort_unstable_by_key`
+/// on the row. The standard library sorts up to 20 elements by insertion, which keeps equal rows in
+/// the order given, and so does sorting the keys (row, index) in full, without looking the rows up
+/// (the look-ups made the sort 6.5 M of 137 M instructions of a 30-mode solve of RV-1 at 20 elements
+/// per metre, callgrind). Longer columns (at the DOFs that rigid connections share) take faer's sort
+/// itself. Equal bits matter here: see the module's note.
+fn sort_as_faer(column: &mut [u64], row: impl Fn(usize) -> usize) {
+    const INSERTION_SORT_MAX: usize = 20;
+    if column.len() <= INSERTION_SORT_MAX {
+        column.sort_unstable();
+        return;
+    }
+    let mut indices: Vec<usize> = column.iter().map(|&k| (k & INDEX_BITS) as usize).collect();
+    indices.sort_unstable_by_key(|&t| row(t));
+    for (k, t) in column.iter_mut().zip(indices) {
+        *k = sort_key(row(t), t);
+    }
+}
+
+/// A square sparse matrix held by its well-filled diagonals, each as a dense vector over the rows,
+/// and the entries off them as a row-sorted list.
+///
+/// Written here rather than multiplying in compressed columns: one gather per entry with its index
+/// load and bounds check took 10 instructions per entry (M v was 18.3 M of the 137 M instructions of
+/// a 30-mode solve of RV-1 at 20 elements per metre, callgrind), where a diagonal is one vectorized
+/// multiply–add per four rows.
+struct BandedMatrix {
+    /// Offset d = j − i of each stored diagonal.
+    offsets: Vec<usize>,
+    /// Whether the diagonal lies above (j = i + d) or below (j = i − d) the main one.
+    above: Vec<bool>,
+    /// Diagonal k's entry of row i at `diagonals[k * n + i]` (0 where the matrix has none).
+    diagonals: Vec<f64>,
+    /// The other nonzero entries (row, column, value), by row.
+    rest: Vec<(usize, usize, f64)>,
+}
+
+impl BandedMatrix {
+    /// A diagonal is stored when it holds at least this share of n nonzeros: then its dense
+    /// multiply (a quarter of an instruction per row, vectorized) costs less than the sparse
+    /// entries' ~10 instructions each would.
+    const FILL_SHARE: f64 = 1.0 / 16.0;
+
+    /// From compressed columns of a square n × n matrix (zeros are dropped).
+    fn new(n: usize, col_ptr: &[usize], row_idx: &[usize], values: &[f64]) -> BandedMatrix {
+        // Diagonal j − i is at index n − 1 + j − i.
+        let mut count = vec![0usize; 2 * n.max(1) - 1];
+        for (j, range) in col_ptr.windows(2).enumerate() {
+            for e in range[0]..range[1] {
+                if values[e] != 0.0 {
+                    count[n - 1 + j - row_idx[e]] += 1;
+                }
+            }
+        }
+        let mut slot = vec![usize::MAX; count.len()];
+        let (mut offsets, mut above) = (Vec::new(), Vec::new());
+        // the main diagonal first: `times` starts from it
+        let order = std::iter::once(n - 1).chain((0..count.len()).filter(|&k| k != n - 1));
+        for k in order {
+            if count[k] > 0 && count[k] as f64 >= Self::FILL_SHARE * n as f64 {
+                slot[k] = offsets.len();
+                offsets.push(k.abs_diff(n - 1));
+                above.push(k >= n - 1);
+            }
+        }
+        let mut diagonals = vec![0.0; offsets.len() * n];
+        let mut rest = Vec::new();
+        for (j, range) in col_ptr.windows(2).enumerate() {
+            for e in range[0]..range[1] {
+                let (i, v) = (row_idx[e], values[e]);
+                if v != 0.0 {
+                    match slot[n - 1 + j - i] {
+                        usize::MAX => rest.push((i, j, v)),
+                        k => diagonals[k * n + i] = v,
+                    }
+                }
+            }
+        }
+        rest.sort_by_key(|&(i, j, _)| (i, j));
+        BandedMatrix {
+            offsets,
+            above,
+            diagonals,
+            rest,
+        }
+    }
+
+    /// `out = A v` (lengths n).
+    fn times(&self, v: &[f64], out: &mut [f64]) {
+        let n = out.len();
+        // The main diagonal, stored first when M has one, sets `out`.
+        let has_main = self.offsets.first() == Some(&0);
+        if has_main {
+            out.iter_mut()
+                .zip(&self.diagonals[..n])
+                .zip(v)
+                .for_each(|((o, a), x)| *o = a * x);
+        } else {
+            out.fill(0.0);
+        }
+        for ((&d, &above), diagonal) in self
+            .offsets
+            .iter()
+            .zip(&self.above)
+            .zip(self.diagonals.chunks_exact(n))
+            .skip(usize::from(has_main))
+        {
+            // rows i with i ± d inside 0..n, and the matching slice of v
+            let (rows, a, x) = if above {
+                (0..n - d, &diagonal[..n - d], &v[d..])
+            } else {
+                (d..n, &diagonal[d..], &v[..n - d])
+            };
+            out[rows]
+                .iter_mut()
+                .zip(a)
+                .zip(x)
+                .for_each(|((o, a), x)| *o += a * x);
+        }
+        for &(i, j, a) in &self.rest {
+            out[i] += a * v[j];
         }
     }
 }
