@@ -78,7 +78,7 @@ impl Pencil {
         col_ptr.push(0);
         for j in 0..n {
             let column = &mut bucket[start[j]..start[j + 1]];
-            sort_as_faer(column, &row);
+            sort_as_faer(column, row);
             for &key in column.iter() {
                 let (r, t) = ((key >> 32) as usize, (key & INDEX_BITS) as usize);
                 if row_idx.len() == col_ptr[j] || row_idx.last() != Some(&r) {
