@@ -26,6 +26,7 @@ use clusterflex_report::figure::{
     figure_svg, panel_figure_svg, Figure, PanelFigure, Series, Style,
 };
 use clusterflex_structure::ModeCharacter;
+use clusterflex_structure::{BodyMesh, ModalBasis};
 use rayon::prelude::*;
 use serde_json::{json, Value};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -109,10 +110,18 @@ pub struct SliceRun {
     pub mass: MassProperties,
     /// Each tank's slosh model.
     pub slosh: Vec<TankSlosh>,
-    /// The coupled model (its `beam` and `basis` are the modes tracked).
-    pub model: CoupledModel,
+    /// The options the slice's coupled model was built with.
+    pub options: DynamicsOptions,
+    /// The meshes of the coupled model's structure (`BeamModel::bodies`: nodes, DOF rows, mass per
+    /// element, concentrated masses), as tracking and `shapes.csv` read them. The rest of the coupled
+    /// model (stiffness and mass matrices, aerodynamic and slosh points; ~0.8 MB on RV-1) is dropped in
+    /// the worker once the poles and margins are known: 1,000 slices would keep ~0.8 GB.
+    pub bodies: Vec<BodyMesh>,
+    /// The coupled model's modes (its kept elastic modes are the modes tracked).
+    pub basis: ModalBasis,
     /// The poles of the variant: closed loop with PD control, open loop with control off (the margins
-    /// have the open loop's own poles).
+    /// have the open loop's own poles). Their eigenvectors are not kept (empty): the products read the
+    /// eigenvalues, characters and shares only, and 1,000 slices would keep ~60 MB of them.
     pub poles: Vec<CharacterizedPole>,
     /// Margins, or why there are none (no control, no gimballed thrust).
     pub margins: Result<SliceMargins, String>,
@@ -163,14 +172,19 @@ fn run_slice(
     let slosh = run_slosh(&slice, None).map_err(|e| failed(JobError::Dynamics(e.into())))?;
     let model = coupled_model(&slice, &request.options).map_err(|e| failed(e.into()))?;
     let system = linear_model(&model).map_err(|e| failed(e.into()))?;
-    let poles = characterize_poles(&system, &model).map_err(failed)?;
+    let mut poles = characterize_poles(&system, &model).map_err(failed)?;
     let margins = slice_margins(&slice, &model, &poles, &request.criteria);
+    for p in &mut poles {
+        p.pole.eigenvector = Vec::new();
+    }
     Ok(SliceRun {
         time,
         mass: mass_properties(&slice),
         vehicle: slice,
         slosh,
-        model,
+        options: model.options().clone(),
+        bodies: model.beam().bodies.clone(),
+        basis: model.basis().clone(),
         poles,
         margins,
     })
@@ -225,8 +239,8 @@ pub fn run_timeline(
     let mode_slices: Vec<ModeSlice> = slices
         .iter()
         .map(|s| ModeSlice {
-            model: s.model.beam(),
-            basis: s.model.basis(),
+            bodies: &s.bodies,
+            basis: &s.basis,
         })
         .collect();
     let tracking = track_modes(&mode_slices);
@@ -263,7 +277,7 @@ fn track_points(run: &TimelineRun) -> impl Iterator<Item = TrackPoint<'_>> + '_ 
     run.slices.iter().enumerate().flat_map(move |(s, slice)| {
         (0..tr.n_tracks()).map(move |k| {
             let mode_idx = tr.mode[s][k];
-            let mode = &slice.model.basis().modes[mode_idx];
+            let mode = &slice.basis.modes[mode_idx];
             TrackPoint {
                 time: slice.time,
                 track: tr.track_number(s, k),
@@ -359,7 +373,7 @@ pub fn slosh_csv(run: &TimelineRun) -> String {
 pub fn poles_csv(run: &TimelineRun) -> String {
     let mut out = String::from("time_s,loop,re,im,frequency_hz,damping_ratio,character\n");
     for s in &run.slices {
-        let which = if s.model.control().closed() {
+        let which = if s.options.control == ControlKind::Pd {
             "closed"
         } else {
             "open"
@@ -747,8 +761,8 @@ pub fn timeline_report(vehicle: &Vehicle, run: &TimelineRun) -> Report {
                 vehicle.name,
                 first.time,
                 run.slices[run.slices.len() - 1].time,
-                first.model.n_modes(),
-                if first.model.options().slosh { "carrying the liquid's fixed part, slosh masses separate" } else { "liquid frozen" },
+                first.basis.modes.len(),
+                if first.options.slosh { "carrying the liquid's fixed part, slosh masses separate" } else { "liquid frozen" },
                 if events.is_empty() { "none".to_string() } else { events.join(", ") }
             )),
             Block::Table {
@@ -874,7 +888,7 @@ pub fn timeline_table(vehicle: &Vehicle, run: &TimelineRun) -> String {
     for (s, slice) in run.slices.iter().enumerate() {
         let freqs: Vec<String> = run.tracking.mode[s]
             .iter()
-            .map(|&m| format!("{:.3}", slice.model.basis().modes[m].frequency_hz))
+            .map(|&m| format!("{:.3}", slice.basis.modes[m].frequency_hz))
             .collect();
         out += &format!(
             "{:>9.3}  {:<18} {:>12.1} {:>9.4}  {}\n",

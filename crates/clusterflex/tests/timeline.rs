@@ -27,7 +27,7 @@ fn elastic_modes(vehicle: &Vehicle, n_modes: usize) -> ModesRun {
 
 fn slice(run: &ModesRun) -> ModeSlice<'_> {
     ModeSlice {
-        model: &run.model,
+        bodies: &run.model.bodies,
         basis: &run.basis,
     }
 }
@@ -390,7 +390,7 @@ fn booster_tracks_end_at_separation_and_the_core_modes_start_their_own() {
         assert_eq!((e.last_time, e.ended_at), (171.9, 172.0));
     }
     for k in 0..tr.n_tracks() {
-        let before = &run.slices[1].model.basis().modes[tr.mode[1][k]].character;
+        let before = &run.slices[1].basis.modes[tr.mode[1][k]].character;
         if matches!(before, ModeCharacter::BoosterLocal(_)) {
             assert!(
                 ended.contains(&(k + 1)),

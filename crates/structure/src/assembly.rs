@@ -795,7 +795,15 @@ impl BeamModel {
     /// Rows of the lateral displacement w (m per unit DOF) and slope dw/dx at station `x` (m) of body `b`,
     /// by Hermite interpolation in the element holding `x`; `x` is clamped to the body.
     pub fn point_rows(&self, b: usize, x: f64) -> (DofRow, DofRow) {
-        let mesh = &self.bodies[b];
+        self.bodies[b].point_rows(x)
+    }
+}
+
+impl BodyMesh {
+    /// Rows of the lateral displacement w (m per unit DOF) and slope dw/dx at station `x` (m) of this
+    /// body, by Hermite interpolation in the element holding `x`; `x` is clamped to the body.
+    pub fn point_rows(&self, x: f64) -> (DofRow, DofRow) {
+        let mesh = self;
         let n = mesh.nodes.len();
         let x = x.clamp(mesh.nodes[0], mesh.nodes[n - 1]);
         let e = mesh.nodes.partition_point(|&xn| xn <= x).clamp(1, n - 1) - 1;

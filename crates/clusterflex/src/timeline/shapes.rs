@@ -12,13 +12,12 @@ pub fn shapes_csv(run: &TimelineRun) -> String {
     let mut out =
         String::from("time_s,track,body,station_m,displacement_m_per_sqrt_kg,slope_per_sqrt_kg\n");
     for (s, slice) in run.slices.iter().enumerate() {
-        let beam = slice.model.beam();
         for k in 0..tr.n_tracks() {
-            let shape = &slice.model.basis().modes[tr.mode[s][k]].shape;
+            let shape = &slice.basis.modes[tr.mode[s][k]].shape;
             let sign = tr.sign[s][k];
-            for (b, mesh) in beam.bodies.iter().enumerate() {
+            for mesh in &slice.bodies {
                 for &x in &mesh.nodes {
-                    let (w, theta) = beam.point_rows(b, x);
+                    let (w, theta) = mesh.point_rows(x);
                     out += &format!(
                         "{},{},\"{}\",{x},{},{}\n",
                         slice.time,

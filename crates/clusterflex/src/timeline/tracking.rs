@@ -12,7 +12,7 @@
 //! slice contributes zero to ⟨u, v⟩ and ⟨v, v⟩. MAC(u, v) = ⟨u, v⟩² / (⟨u, u⟩ ⟨v, v⟩) ∈ [0, 1].
 //! docs/timeline.md, "Mode tracking".
 
-use clusterflex_structure::{eval_row, BeamModel, DofRow, ModalBasis};
+use clusterflex_structure::{eval_row, BodyMesh, DofRow, ModalBasis};
 use pathfinding::kuhn_munkres::kuhn_munkres;
 use pathfinding::matrix::Matrix;
 use rayon::prelude::*;
@@ -35,8 +35,9 @@ const GAUSS: [(f64, f64); 4] = [
 /// One slice's structure and modes, as tracking reads them.
 #[derive(Debug, Clone, Copy)]
 pub struct ModeSlice<'a> {
-    /// The structure (mesh, DOF rows, mass per element).
-    pub model: &'a BeamModel,
+    /// The structure's meshes, `BeamModel::bodies` (nodes, DOF rows, mass per element, concentrated
+    /// masses).
+    pub bodies: &'a [BodyMesh],
     /// Its modes.
     pub basis: &'a ModalBasis,
 }
@@ -102,11 +103,10 @@ impl Tracking {
 }
 
 /// Whether a body of `earlier` is missing from `later` (the boosters after separation).
-fn bodies_left(earlier: &BeamModel, later: &BeamModel) -> bool {
+fn bodies_left(earlier: &[BodyMesh], later: &[BodyMesh]) -> bool {
     earlier
-        .bodies
         .iter()
-        .any(|b| !later.bodies.iter().any(|c| c.name == b.name))
+        .any(|b| !later.iter().any(|c| c.name == b.name))
 }
 
 /// Sampling of the earlier slice's mass: per body, the quadrature and concentrated points with weights.
@@ -115,9 +115,9 @@ struct MassSampling {
     points: Vec<(usize, f64, f64, f64)>,
 }
 
-fn mass_sampling(model: &BeamModel) -> MassSampling {
+fn mass_sampling(bodies: &[BodyMesh]) -> MassSampling {
     let mut points = Vec::new();
-    for (b, mesh) in model.bodies.iter().enumerate() {
+    for (b, mesh) in bodies.iter().enumerate() {
         for (e, pair) in mesh.nodes.windows(2).enumerate() {
             let h = pair[1] - pair[0];
             let [m0, m1] = mesh.mass_per_length[e];
@@ -133,22 +133,21 @@ fn mass_sampling(model: &BeamModel) -> MassSampling {
     MassSampling { points }
 }
 
-/// The rows of displacement and slope of `model` at every sampling point of `sampling` (taken on the
-/// body of the same name), `None` where `model` has no such body.
+/// The rows of displacement and slope of `bodies` at every sampling point of `sampling` (taken on the
+/// body of the same name), `None` where `bodies` has no such body.
 fn rows_at(
     sampling: &MassSampling,
-    sampled: &BeamModel,
-    model: &BeamModel,
+    sampled: &[BodyMesh],
+    bodies: &[BodyMesh],
 ) -> Vec<Option<(DofRow, DofRow)>> {
     let body_map: Vec<Option<usize>> = sampled
-        .bodies
         .iter()
-        .map(|m| model.bodies.iter().position(|n| n.name == m.name))
+        .map(|m| bodies.iter().position(|n| n.name == m.name))
         .collect();
     sampling
         .points
         .iter()
-        .map(|&(b, x, _, _)| body_map[b].map(|own| model.point_rows(own, x)))
+        .map(|&(b, x, _, _)| body_map[b].map(|own| bodies[own].point_rows(x)))
         .collect()
 }
 
@@ -188,14 +187,14 @@ pub fn cross_products(
     later: ModeSlice,
     n: usize,
 ) -> (Vec<Vec<f64>>, Vec<f64>, Vec<f64>) {
-    let sampling = mass_sampling(earlier.model);
+    let sampling = mass_sampling(earlier.bodies);
     let phi = sampled_shapes(
-        &rows_at(&sampling, earlier.model, earlier.model),
+        &rows_at(&sampling, earlier.bodies, earlier.bodies),
         earlier.basis,
         n,
     );
     let psi = sampled_shapes(
-        &rows_at(&sampling, earlier.model, later.model),
+        &rows_at(&sampling, earlier.bodies, later.bodies),
         later.basis,
         n,
     );
@@ -288,7 +287,7 @@ pub fn track_modes(slices: &[ModeSlice]) -> Tracking {
                 }
             })
             .collect();
-        if bodies_left(pair[0].model, pair[1].model) {
+        if bodies_left(pair[0].bodies, pair[1].bodies) {
             for k in 0..n {
                 if tracking.ended[k].is_none() && macs[k][assignment[k]] < MAC_THRESHOLD {
                     tracking.ended[k] = Some(later_idx);

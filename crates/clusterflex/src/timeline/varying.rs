@@ -219,7 +219,7 @@ pub fn aligned_modes(
     let mode_slices: Vec<ModeSlice> = models
         .iter()
         .map(|m| ModeSlice {
-            model: m.beam(),
+            bodies: &m.beam().bodies,
             basis: m.basis(),
         })
         .collect();
