@@ -6,7 +6,7 @@
 //! liquid frozen; on: slosh masses). The excitation is the file's scenario. The linear model of the time
 //! slice is integrated exactly, so the comparisons carry no integration error.
 
-use crate::frequency::{margins_section, run_poles, CharacterizedPole, PoleCharacter};
+use crate::frequency::{check_gimbal, margins_section, poles_of, CharacterizedPole, PoleCharacter};
 use crate::loads::{run_loads, study_loads_section};
 use crate::modes::{mode_shapes_figure, run_modes, ModesRequest, ModesRun};
 use crate::simulate::{
@@ -14,15 +14,15 @@ use crate::simulate::{
 };
 use crate::tanks::run_slosh;
 use clusterflex_dynamics::{
-    BeamModelKind, ConnectionKind, DynamicsOptions, LoadHistory, LoadStations, OutputKind,
-    SloshSignal, TimeResponse,
+    BeamModelKind, ConnectionKind, ControlKind, CoupledModel, DynamicsOptions, LoadHistory,
+    LoadStations, OutputKind, SloshSignal, TimeResponse,
 };
 use clusterflex_model::{BoosterKinematics, Gust, Vehicle};
 use clusterflex_report::document::{
     figure_files, report_html, report_markdown, Block, Report, Section,
 };
 use clusterflex_report::figure::{panel_figure_svg, Figure, PanelFigure, Series, Style};
-use clusterflex_report::metrics::{compare, finding, signal_metrics, SignalMetrics};
+use clusterflex_report::metrics::{compare, finding, SignalMetrics};
 use clusterflex_report::schema::{
     output_record, ComparisonRecord, ExcitationRecord, MetricsDocument, ModeRecord, OutputRecord,
 };
@@ -30,7 +30,10 @@ use rayon::prelude::*;
 
 mod paper;
 mod paper_runs;
+mod signals;
 mod vibration;
+
+use signals::RunSignals;
 
 pub use paper_runs::{PaperRuns, PAPER_COUNTS, PAPER_FORMULATION_VARIANTS};
 
@@ -449,8 +452,9 @@ pub fn run_study(
                 // excitations.
                 let run = run_loads(&variant_vehicle, &request, &LoadStations::default())?;
                 let excited = vibration::excited_runs(&run.run, &excitations)?;
+                let band = simulated_band(&variant_vehicle, &request.options, &run.run.model)?;
                 tick();
-                Ok((run, excited))
+                Ok(((run, band), excited))
             })
             .collect::<Result<Vec<_>, JobError>>()
     };
@@ -481,45 +485,36 @@ pub fn run_study(
             })
             .collect::<Result<Vec<_>, JobError>>()
     };
-    let vibration_bands = || {
-        VARIANTS
-            .par_iter()
-            .map(|v| {
-                let (variant_vehicle, options) = variant_setup(vehicle, v);
-                Ok(VibrationBand::of(&run_poles(&variant_vehicle, &options)?))
-            })
-            .collect::<Result<Vec<_>, JobError>>()
-    };
     // No barrier but the data's: the margins (the largest tasks, needed by no other) are pushed first, so
-    // that an idle thread takes them at once, and run beside everything else; the loads section and the
-    // metrics start as soon as the simulations, modes and bands they read are done, while the margins may
-    // still run. A thread waiting at a join takes the next pending task meanwhile. Errors are reported in
-    // the order simulations, margins, bands, modes: the outer `Result` carries the simulations' error,
-    // the inner one the others'; what succeeds is the study waiting for its margins.
+    // that an idle thread takes them at once, and run beside everything else; the loads section, the
+    // metrics and the paper formulation's records start as soon as the simulations and modes they read
+    // are done, while the margins may still run. A thread waiting at a join takes the next pending task
+    // meanwhile. Errors are reported in the order simulations (with the bands), margins, modes: the outer
+    // `Result` carries the simulations' error, the inner one the others'; what succeeds is the study
+    // waiting for its margins.
     let (rest, margins) = rayon::join(
         || -> Result<Result<_, JobError>, JobError> {
             let paper =
                 || paper_runs::paper_variant_runs(vehicle, duration.duration, &excitations, &tick);
-            let (runs, (modes, (bands, paper))) = rayon::join(simulations, || {
-                rayon::join(modal_analyses, || rayon::join(vibration_bands, paper))
-            });
+            let (runs, (modes, paper)) =
+                rayon::join(simulations, || rayon::join(modal_analyses, paper));
             let (load_runs, excited_by_variant): (Vec<_>, Vec<Vec<SimulationRun>>) =
                 runs?.into_iter().unzip();
-            let (bands, modes) = match (bands, modes) {
-                (Ok(bands), Ok(modes)) => (bands, modes),
-                (Err(e), _) | (_, Err(e)) => return Ok(Err(e)),
+            let modes = match modes {
+                Ok(modes) => modes,
+                Err(e) => return Ok(Err(e)),
             };
-            let (runs, histories): (Vec<SimulationRun>, Vec<LoadHistory>) =
-                load_runs.into_iter().map(|r| (r.run, r.loads)).unzip();
+            let ((runs, histories), bands): ((Vec<SimulationRun>, Vec<LoadHistory>), Vec<_>) =
+                load_runs
+                    .into_iter()
+                    .map(|(r, band)| ((r.run, r.loads), band))
+                    .unzip();
             let excited = by_excitation(&excitations, excited_by_variant);
             let [modes_rigid, modes_elastic, modes_single, modes_chord]: [ModesRun; 4] =
                 modes.try_into().expect("four modal analyses");
             // The loads section beside the comparisons' metrics. The core-only model is another vehicle:
             // its loads are not the vehicle's.
-            let paper = paper
-                .map(|p| paper_runs::paper_runs(&runs, &excited, &bands, p))
-                .map_err(|e| e.to_string());
-            let (loads, mut metrics) = rayon::join(
+            let (loads, (mut metrics, paper)) = rayon::join(
                 || {
                     study_loads_section(
                         vehicle,
@@ -530,11 +525,23 @@ pub fn run_study(
                             .map(|(v, h)| (v.label, v.key, h)),
                     )
                 },
-                || metrics_document(vehicle, (&runs, &excited), &modes_rigid, &bands),
+                || {
+                    rayon::join(
+                        || metrics_document(vehicle, (&runs, &excited), &modes_rigid, &bands),
+                        || {
+                            paper.map_err(|e| e.to_string()).map(|p| {
+                                let p = paper_runs::paper_runs(&runs, &excited, &bands, p);
+                                let records = paper_runs::paper_records(vehicle, &p);
+                                (p, records)
+                            })
+                        },
+                    )
+                },
             );
-            if let Ok(p) = &paper {
-                metrics.paper_formulation = paper_runs::paper_records(vehicle, p);
-            }
+            let paper = paper.map(|(p, records)| {
+                metrics.paper_formulation = records;
+                p
+            });
             Ok(Ok(move |margins| StudyRun {
                 duration,
                 modes_rigid,
@@ -571,12 +578,22 @@ pub struct VibrationBand {
 /// 0.5 %, half the structural damping RV-1's file gives (1 %).
 pub const LIGHT_DAMPING: f64 = 0.005;
 
-impl VibrationBand {
-    /// The band of a variant's poles.
-    fn of(poles: &crate::frequency::PolesRun) -> VibrationBand {
-        VibrationBand::of_poles(&poles.open_loop, poles.closed_loop.as_deref())
+/// A variant's vibration band from the poles of `model`, its simulated coupled model (what
+/// `run_poles(vehicle, options)` would build again); with PD control the vehicle needs a gimballed engine
+/// with thrust, as for `run_poles`.
+fn simulated_band(
+    vehicle: &Vehicle,
+    options: &DynamicsOptions,
+    model: &CoupledModel,
+) -> Result<VibrationBand, JobError> {
+    if options.control == ControlKind::Pd {
+        check_gimbal(vehicle, options)?;
     }
+    let (open_loop, closed_loop) = poles_of(model)?;
+    Ok(VibrationBand::of_poles(&open_loop, closed_loop.as_deref()))
+}
 
+impl VibrationBand {
     /// The band from the closed-loop poles, or the open-loop ones when the loop is not closed.
     fn of_poles(
         open_loop: &[CharacterizedPole],
@@ -720,13 +737,16 @@ fn channel_values(run: &SimulationRun, name: &str) -> (String, Vec<f64>) {
     }
 }
 
+/// One comparison's record from `signals`, the runs of every variant (in [`VARIANTS`] order) with their
+/// outputs' metrics, and the variants' vibration bands.
 fn comparison_record(
     vehicle: &Vehicle,
     spec: &ComparisonSpec,
-    runs: &[SimulationRun],
+    signals: &RunSignals,
     bands: &[VibrationBand],
 ) -> ComparisonRecord {
-    let (base, var) = (run_of(runs, spec.baseline), run_of(runs, spec.variant));
+    let (kb, kv) = (variant_index(spec.baseline), variant_index(spec.variant));
+    let (base, var) = (&signals.runs()[kb], &signals.runs()[kv]);
     let label = |key: &str| {
         VARIANTS
             .iter()
@@ -737,23 +757,23 @@ fn comparison_record(
     let outputs: Vec<OutputRecord> = output_names(vehicle, spec.outputs, &var.response)
         .iter()
         .filter_map(|name| {
-            let (unit, yb) = channel_values(base, name);
-            let (_, yv) = channel_values(var, name);
-            let mb = signal_metrics(&base.response.t, &yb).ok()?;
-            let mv = signal_metrics(&var.response.t, &yv).ok()?;
-            let mut record = output_record(name, &unit, &compare(&mb, &mv));
-            let baseline = base.response.channel(name).is_some().then_some(&mb);
+            let base_channel = base.response.channel(name);
+            let unit = base_channel.map_or("m", |c| c.unit.as_str());
+            let mb = signals.metrics(kb, name)?;
+            let mv = signals.metrics(kv, name)?;
+            let mut record = output_record(name, unit, &compare(&mb, &mv));
+            let baseline = base_channel.is_some().then_some(&mb);
             let record_length = var.response.t.last().copied().unwrap_or(0.0);
-            record.finding = output_finding(&unit, baseline, &mv, record_length);
+            record.finding = output_finding(unit, baseline, &mv, record_length);
             // Slosh displacements are not structural vibration: no vibration band for them.
             if spec.outputs != Outputs::Slosh {
                 record.vibration = vibration::vibration_record(
-                    (&base.response.t, &var.response.t),
-                    (baseline.is_some().then_some(&yb[..]), &yv),
                     (band_of(bands, spec.baseline), band_of(bands, spec.variant)),
+                    &|cutoff| baseline.and_then(|_| signals.band(kb, name, cutoff)),
+                    &|cutoff| signals.band(kv, name, cutoff),
                 );
                 if let Some(v) = &record.vibration {
-                    record.finding += &vibration::vibration_words(&unit, v);
+                    record.finding += &vibration::vibration_words(unit, v);
                 }
             }
             Some(record)
@@ -831,9 +851,10 @@ fn metrics_document(
     bands: &[VibrationBand],
 ) -> MetricsDocument {
     let comparisons = |runs: &[SimulationRun]| {
+        let signals = RunSignals::new(runs);
         COMPARISONS
             .par_iter()
-            .map(|c| comparison_record(vehicle, c, runs, bands))
+            .map(|c| comparison_record(vehicle, c, &signals, bands))
             .collect()
     };
     MetricsDocument {

@@ -8,8 +8,8 @@
 
 use super::vibration::{excited_runs, StudyExcitation};
 use super::{
-    comparison_record, gust_words, variant_setup, StudyRun, Variant, VibrationBand, COMPARISONS,
-    VARIANTS,
+    comparison_record, gust_words, variant_setup, RunSignals, StudyRun, Variant, VibrationBand,
+    COMPARISONS, VARIANTS,
 };
 use crate::frequency::poles_of;
 use crate::simulate::{
@@ -132,10 +132,11 @@ pub(super) fn paper_runs(
 /// scenario (named `scenario`) and then each structural excitation.
 pub(super) fn paper_records(vehicle: &Vehicle, paper: &PaperRuns) -> Vec<ExcitationRecord> {
     let comparisons = |runs: &[SimulationRun]| -> Vec<ComparisonRecord> {
+        let signals = RunSignals::new(runs);
         COMPARISONS
             .par_iter()
             .map(|c| {
-                let mut record = comparison_record(vehicle, c, runs, &paper.bands);
+                let mut record = comparison_record(vehicle, c, &signals, &paper.bands);
                 for (label, key) in [
                     (&mut record.baseline, c.baseline),
                     (&mut record.variant, c.variant),

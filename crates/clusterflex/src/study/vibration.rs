@@ -10,7 +10,7 @@ use clusterflex_dynamics::{simulate_linear, CoupledModel, DynamicsError};
 use clusterflex_model::{ForceImpulse, GimbalPulse, InitialConditions, Scenario, Vehicle};
 use clusterflex_report::document::{Block, Section};
 use clusterflex_report::figure::{panel_figure_svg, PanelFigure};
-use clusterflex_report::metrics::{vibration_band, vibration_band_signal, VibrationMetrics};
+use clusterflex_report::metrics::{vibration_band_signal, VibrationMetrics};
 use clusterflex_report::schema::{ComparisonRecord, ExcitationRecord, VibrationRecord};
 use rayon::prelude::*;
 
@@ -121,17 +121,18 @@ pub(super) fn excited_runs(
 }
 
 /// The vibration band of one output: both signals high-passed above the lower of the two variants'
-/// cut-offs, peaks and dominant frequencies, and whether the variant's first bending pole is lightly
-/// damped. `None` when a variant has no bending pole (no cut-off) or the signal is too short.
+/// cut-offs (`baseline` and `variant` give each signal's band metrics above a cut-off, `None` where the
+/// baseline has no such output or the signal is too short), peaks and dominant frequencies, and whether
+/// the variant's first bending pole is lightly damped. `None` when a variant has no bending pole (no
+/// cut-off) or the variant's signal has no band.
 pub(super) fn vibration_record(
-    t: (&[f64], &[f64]),
-    y: (Option<&[f64]>, &[f64]),
     bands: (&VibrationBand, &VibrationBand),
+    baseline: &dyn Fn(f64) -> Option<VibrationMetrics>,
+    variant: &dyn Fn(f64) -> Option<VibrationMetrics>,
 ) -> Option<VibrationRecord> {
     let cutoff = bands.0.cutoff_hz.min(bands.1.cutoff_hz);
-    let band = |t: &[f64], y: &[f64]| vibration_band(t, y, cutoff).ok();
-    let variant = band(t.1, y.1)?;
-    let baseline: Option<VibrationMetrics> = y.0.and_then(|yb| band(t.0, yb));
+    let variant = variant(cutoff)?;
+    let baseline = baseline(cutoff);
     let baseline_peak = baseline.map(|b| b.peak_amplitude);
     Some(VibrationRecord {
         cutoff_hz: cutoff,
