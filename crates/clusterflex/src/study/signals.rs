@@ -16,9 +16,12 @@ pub(super) struct RunSignals<'a> {
     /// Per run, per channel (and last, the zero signal of an output the run lacks): the whole record's
     /// metrics (`None`: the signal has none).
     whole: Vec<Vec<OnceLock<Option<SignalMetrics>>>>,
-    /// Per run, per channel: the vibration band at each cut-off asked for so far, Hz.
-    bands: Vec<Vec<Mutex<Vec<(f64, Option<VibrationMetrics>)>>>>,
+    /// Per run, per channel: the vibration band at each cut-off asked for so far.
+    bands: Vec<Vec<Mutex<BandsByCutoff>>>,
 }
+
+/// An output's vibration-band metrics by cut-off (Hz), `None` where the signal has none.
+type BandsByCutoff = Vec<(f64, Option<VibrationMetrics>)>;
 
 impl<'a> RunSignals<'a> {
     /// No metrics computed yet.
