@@ -530,8 +530,9 @@ pub fn run_study(
                         || metrics_document(vehicle, (&runs, &excited), &modes_rigid, &bands),
                         || {
                             paper.map_err(|e| e.to_string()).map(|p| {
-                                let p = paper_runs::paper_runs(&runs, &excited, &bands, p);
-                                let records = paper_runs::paper_records(vehicle, &p);
+                                let p = paper_runs::paper_runs(&excitations, &bands, p);
+                                let records =
+                                    paper_runs::paper_records(vehicle, &p, &runs, &excited);
                                 (p, records)
                             })
                         },
@@ -851,7 +852,7 @@ fn metrics_document(
     bands: &[VibrationBand],
 ) -> MetricsDocument {
     let comparisons = |runs: &[SimulationRun]| {
-        let signals = RunSignals::new(runs);
+        let signals = RunSignals::new(runs.iter().collect());
         COMPARISONS
             .par_iter()
             .map(|c| comparison_record(vehicle, c, &signals, bands))

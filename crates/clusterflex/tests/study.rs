@@ -425,6 +425,11 @@ fn check_paper_runs(vehicle: &Vehicle, study: &StudyRun) {
         .iter()
         .position(|v| v.key == "multi_rigid")
         .unwrap();
+    // The paper's own runs are the multi-beam variants', in VARIANTS order.
+    let k_paper = VARIANTS[..k]
+        .iter()
+        .filter(|v| v.kind == clusterflex::dynamics::BeamModelKind::Multi)
+        .count();
     let chord_fe = clusterflex::simulate::run_simulation(
         vehicle,
         &clusterflex::simulate::SimulateRequest {
@@ -464,7 +469,7 @@ fn check_paper_runs(vehicle: &Vehicle, study: &StudyRun) {
             .fold(0.0, f64::max)
     };
     let (to_paper, to_pinned) = (
-        difference(&paper.runs[k].response),
+        difference(&paper.runs[k_paper].response),
         difference(&study.runs[k].response),
     );
     println!("{}: multi-rigid vertex vs the FE chord model: paper run {to_paper:e}, pinned run {to_pinned:e}", vehicle.name);

@@ -41,15 +41,16 @@ pub const PAPER_FORMULATION_VARIANTS: usize = {
 /// The words appended to a multi-beam variant's label in the paper's formulation.
 const PAPER_LABEL: &str = "; the paper's formulation (chord kinematics, component modes)";
 
-/// The study's runs in the paper's formulation, in [`VARIANTS`] order (the single-beam ones shared with
-/// clusterflex's formulation).
+/// The study's runs in the paper's formulation: the multi-beam variants' own, in [`VARIANTS`] order of
+/// the multi-beam ones; the single-beam variants' are clusterflex's ([`StudyRun::runs`],
+/// [`StudyRun::excited`]), shared, not copied.
 #[derive(Debug, Clone)]
 pub struct PaperRuns {
-    /// One run per variant under the file's scenario.
+    /// One run per multi-beam variant under the file's scenario.
     pub runs: Vec<SimulationRun>,
-    /// Each structural excitation with one run per variant.
+    /// Each structural excitation with one run per multi-beam variant.
     pub excited: Vec<(StudyExcitation, Vec<SimulationRun>)>,
-    /// Each variant's vibration band, from its poles.
+    /// Each variant's vibration band, from its poles, in [`VARIANTS`] order (all of them).
     pub bands: Vec<VibrationBand>,
 }
 
@@ -96,43 +97,61 @@ pub(super) fn paper_variant_runs(
         .collect()
 }
 
-/// The paper-formulation runs in [`VARIANTS`] order: the multi-beam ones from `paper` (as
-/// [`paper_variant_runs`] returns them), the single-beam ones clusterflex's (`runs`, `excited`, `bands`).
+/// The paper-formulation runs of `paper` (as [`paper_variant_runs`] returns them), with every variant's
+/// band: the multi-beam ones from `paper`, the single-beam ones clusterflex's (`bands`).
 pub(super) fn paper_runs(
-    runs: &[SimulationRun],
-    excited: &[(StudyExcitation, Vec<SimulationRun>)],
+    excitations: &[StudyExcitation],
     bands: &[VibrationBand],
     paper: Vec<PaperVariantRuns>,
 ) -> PaperRuns {
-    let mut paper = paper.into_iter();
     let mut out = PaperRuns {
         runs: Vec::new(),
-        excited: excited.iter().map(|(e, _)| (*e, Vec::new())).collect(),
-        bands: Vec::new(),
+        excited: excitations.iter().map(|e| (*e, Vec::new())).collect(),
+        bands: bands.to_vec(),
     };
-    for (k, v) in VARIANTS.iter().enumerate() {
-        let (run, runs_excited, band) = match v.kind {
-            BeamModelKind::Multi => paper.next().expect("one paper run per multi-beam variant"),
-            BeamModelKind::Single => (
-                runs[k].clone(),
-                excited.iter().map(|(_, r)| r[k].clone()).collect(),
-                bands[k],
-            ),
-        };
+    let multi = VARIANTS
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.kind == BeamModelKind::Multi);
+    for ((k, _), (run, runs_excited, band)) in multi.zip(paper) {
         out.runs.push(run);
         for ((_, list), r) in out.excited.iter_mut().zip(runs_excited) {
             list.push(r);
         }
-        out.bands.push(band);
+        out.bands[k] = band;
     }
     out
 }
 
+/// One run per variant in [`VARIANTS`] order in the paper's formulation: the multi-beam ones from
+/// `paper` (one per multi-beam variant), the single-beam ones from `ours` (one per variant).
+fn in_variant_order<'a>(
+    ours: &'a [SimulationRun],
+    paper: &'a [SimulationRun],
+) -> Vec<&'a SimulationRun> {
+    let mut paper = paper.iter();
+    VARIANTS
+        .iter()
+        .zip(ours)
+        .map(|(v, run)| match v.kind {
+            BeamModelKind::Multi => paper.next().expect("one paper run per multi-beam variant"),
+            BeamModelKind::Single => run,
+        })
+        .collect()
+}
+
 /// `metrics.json`'s `paper_formulation`: every comparison in the paper's formulation, under the file's
-/// scenario (named `scenario`) and then each structural excitation.
-pub(super) fn paper_records(vehicle: &Vehicle, paper: &PaperRuns) -> Vec<ExcitationRecord> {
-    let comparisons = |runs: &[SimulationRun]| -> Vec<ComparisonRecord> {
-        let signals = RunSignals::new(runs);
+/// scenario (named `scenario`) and then each structural excitation; `runs` and `excited` are
+/// clusterflex's runs ([`StudyRun::runs`], [`StudyRun::excited`]), whose single-beam ones the paper's
+/// formulation shares.
+pub(super) fn paper_records(
+    vehicle: &Vehicle,
+    paper: &PaperRuns,
+    runs: &[SimulationRun],
+    excited: &[(StudyExcitation, Vec<SimulationRun>)],
+) -> Vec<ExcitationRecord> {
+    let comparisons = |ours: &[SimulationRun], theirs: &[SimulationRun]| -> Vec<ComparisonRecord> {
+        let signals = RunSignals::new(in_variant_order(ours, theirs));
         COMPARISONS
             .par_iter()
             .map(|c| {
@@ -159,13 +178,19 @@ pub(super) fn paper_records(vehicle: &Vehicle, paper: &PaperRuns) -> Vec<Excitat
                 .as_ref()
                 .map_or("no gust".to_string(), gust_words)
         ),
-        comparisons: comparisons(&paper.runs),
+        comparisons: comparisons(runs, &paper.runs),
     }];
-    records.extend(paper.excited.iter().map(|(e, runs)| ExcitationRecord {
-        name: e.name().to_string(),
-        description: e.description(vehicle),
-        comparisons: comparisons(runs),
-    }));
+    records.extend(
+        paper
+            .excited
+            .iter()
+            .zip(excited)
+            .map(|((e, theirs), (_, ours))| ExcitationRecord {
+                name: e.name().to_string(),
+                description: e.description(vehicle),
+                comparisons: comparisons(ours, theirs),
+            }),
+    );
     records
 }
 
@@ -181,10 +206,13 @@ pub(super) fn paper_data_files(study: &StudyRun) -> Vec<(String, Vec<u8>)> {
     let Ok(paper) = &study.paper else {
         return Vec::new();
     };
-    VARIANTS
+    let multi: Vec<&Variant> = VARIANTS
+        .iter()
+        .filter(|v| v.kind == BeamModelKind::Multi)
+        .collect();
+    multi
         .par_iter()
         .zip(&paper.runs)
-        .filter(|(v, _)| v.kind == BeamModelKind::Multi)
         .map(|(v, run)| {
             (
                 format!("data/paper_{}.csv", v.key),

@@ -12,7 +12,7 @@ use std::sync::{Mutex, OnceLock};
 /// One set of runs (one per variant, [`super::VARIANTS`] order) and the metrics of their outputs,
 /// computed on first use from any thread.
 pub(super) struct RunSignals<'a> {
-    runs: &'a [SimulationRun],
+    runs: Vec<&'a SimulationRun>,
     /// Per run, per channel (and last, the zero signal of an output the run lacks): the whole record's
     /// metrics (`None`: the signal has none).
     whole: Vec<Vec<OnceLock<Option<SignalMetrics>>>>,
@@ -25,10 +25,9 @@ type BandsByCutoff = Vec<(f64, Option<VibrationMetrics>)>;
 
 impl<'a> RunSignals<'a> {
     /// No metrics computed yet.
-    pub(super) fn new(runs: &'a [SimulationRun]) -> Self {
+    pub(super) fn new(runs: Vec<&'a SimulationRun>) -> Self {
         let per_channel = |run: &SimulationRun| run.response.channels.len() + 1;
         RunSignals {
-            runs,
             whole: runs
                 .iter()
                 .map(|r| (0..per_channel(r)).map(|_| OnceLock::new()).collect())
@@ -41,12 +40,13 @@ impl<'a> RunSignals<'a> {
                         .collect()
                 })
                 .collect(),
+            runs,
         }
     }
 
     /// The runs, [`super::VARIANTS`] order.
-    pub(super) fn runs(&self) -> &'a [SimulationRun] {
-        self.runs
+    pub(super) fn runs(&self) -> &[&'a SimulationRun] {
+        &self.runs
     }
 
     /// The index of output `name` among run `k`'s channels; the channel count where the run has no such
