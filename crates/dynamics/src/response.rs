@@ -293,6 +293,8 @@ fn linear_outputs(
     let on_grid = |x: f64| (x / step).round() * step;
     let near = |a: f64, b: f64| (a - b).abs() <= 1e-9 * step;
     let mut out: Vec<Vec<f64>> = vec![Vec::new(); sys.n_outputs()];
+    // The output step's discretization, made once for every segment that runs on the grid.
+    let mut on_step: Option<clusterflex_lti::Discrete> = None;
     let (mut x, mut t_now) = (x0, 0.0);
     let mut next = 0;
     for &edge in &edges {
@@ -314,8 +316,12 @@ fn linear_outputs(
             .unwrap_or(0);
         if next <= last && near(t[next], t_now) {
             let samples: Vec<Vec<f64>> = t[next..=last].iter().map(|&tk| at(tk)).collect();
-            let discrete = clusterflex_lti::discretize(sys, step)?;
+            let discrete = match on_step.take() {
+                Some(discrete) => discrete,
+                None => clusterflex_lti::discretize(sys, step)?,
+            };
             let r = clusterflex_lti::simulate_outputs(&discrete, &samples, &x)?;
+            on_step = Some(discrete);
             let n_new = samples.len();
             // The sample on the edge itself belongs to the next segment (the command is right-continuous).
             let keep = if near(t[last], edge) && edge < t_end {
