@@ -75,19 +75,6 @@ pub struct ControlLaw {
 }
 
 impl ControlLaw {
-    pub(crate) fn open_loop() -> ControlLaw {
-        ControlLaw {
-            kind: ControlKind::Off,
-            attitude_gain: 0.0,
-            rate_gain: 0.0,
-            gain_source: GainSource::Default,
-            filter: None,
-            time_constant: DEFAULT_ACTUATOR_TIME_CONSTANT,
-            rate_limit: None,
-            position_limit: None,
-        }
-    }
-
     /// Whether the PD loop is closed.
     pub fn closed(&self) -> bool {
         self.kind == ControlKind::Pd
@@ -166,7 +153,7 @@ pub(crate) fn rigid_body_gains(plant: &RigidBodyPlant) -> Result<RigidBodyGains,
 }
 
 /// The control law of `vehicle`: the file's gains or the defaults of `plant` ([`rigid_body_gains`]),
-/// the file's filter, the actuator.
+/// the file's filter, the actuator. With `kind` off the gains are 0 and there is no filter.
 pub(crate) fn control_law(
     vehicle: &Vehicle,
     plant: &RigidBodyPlant,
@@ -174,36 +161,38 @@ pub(crate) fn control_law(
 ) -> Result<ControlLaw, DynamicsError> {
     let settings = &vehicle.control;
     let actuator = &vehicle.actuator;
-    let mut law = ControlLaw {
+    let closed = kind == ControlKind::Pd;
+    let (attitude_gain, rate_gain, gain_source) = match (settings.attitude_gain, settings.rate_gain)
+    {
+        _ if !closed => (0.0, 0.0, GainSource::Default),
+        (Some(kp), Some(kd)) => (kp, kd, GainSource::Given),
+        (kp, kd) => {
+            let gains = rigid_body_gains(plant)?;
+            (
+                kp.unwrap_or(gains.attitude_gain),
+                kd.unwrap_or(gains.rate_gain),
+                GainSource::Default,
+            )
+        }
+    };
+    let filter = match &settings.filter {
+        Some((num, den)) if closed => Some(Filter {
+            numerator: num.clone(),
+            denominator: den.clone(),
+            realization: StateSpace::from_transfer_function(num, den, "pd", "gimbal_command")?,
+        }),
+        _ => None,
+    };
+    Ok(ControlLaw {
         kind,
+        attitude_gain,
+        rate_gain,
+        gain_source,
+        filter,
         time_constant: actuator
             .time_constant
             .unwrap_or(DEFAULT_ACTUATOR_TIME_CONSTANT),
         rate_limit: actuator.rate_limit,
         position_limit: actuator.position_limit,
-        ..ControlLaw::open_loop()
-    };
-    if kind == ControlKind::Off {
-        return Ok(law);
-    }
-    match (settings.attitude_gain, settings.rate_gain) {
-        (Some(kp), Some(kd)) => {
-            law.attitude_gain = kp;
-            law.rate_gain = kd;
-            law.gain_source = GainSource::Given;
-        }
-        (kp, kd) => {
-            let gains = rigid_body_gains(plant)?;
-            law.attitude_gain = kp.unwrap_or(gains.attitude_gain);
-            law.rate_gain = kd.unwrap_or(gains.rate_gain);
-        }
-    }
-    if let Some((num, den)) = &settings.filter {
-        law.filter = Some(Filter {
-            numerator: num.clone(),
-            denominator: den.clone(),
-            realization: StateSpace::from_transfer_function(num, den, "pd", "gimbal_command")?,
-        });
-    }
-    Ok(law)
+    })
 }

@@ -17,19 +17,19 @@ pub(crate) fn force_point(
     impulse: &ForceImpulse,
 ) -> Result<ModalPoint, DynamicsError> {
     let nose = cm
-        .noses
+        .noses()
         .get(impulse.body)
         .ok_or_else(|| DynamicsError::ScenarioOutOfRange {
             quantity: "force_impulse.body",
             value: impulse.body as f64,
-            allowed: format!("a body index of the model, 0 to {}", cm.noses.len() - 1),
+            allowed: format!("a body index of the model, 0 to {}", cm.noses().len() - 1),
         })?;
     let (shape, slope) = cm.mode_shape(impulse.body, impulse.station);
     let core_x = nose.core_x + impulse.station;
     Ok(ModalPoint {
         body: impulse.body,
         core_x,
-        arm: cm.structure_cg_x - core_x,
+        arm: cm.structure_cg_x() - core_x,
         shape,
         slope,
     })

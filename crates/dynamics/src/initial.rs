@@ -46,10 +46,10 @@ fn initial(cm: &CoupledModel, scenario: &Scenario) -> Result<Initial, DynamicsEr
                 mode: s.mode,
                 reason,
             };
-            if !cm.options.slosh {
+            if !cm.options().slosh {
                 return Err(fail("slosh is off"));
             }
-            cm.slosh
+            cm.slosh()
                 .iter()
                 .position(|point| point.tank == s.tank && point.mode == s.mode)
                 .map(|k| (k, s.displacement, s.velocity))
@@ -90,13 +90,13 @@ impl RigidStart for Planar {
     /// On the reference path, at the time slice's speed along it, turning with it.
     fn start(cm: &CoupledModel, ic: &Initial, lay: &StateLayout<Planar>, y: &mut [f64]) {
         let n_q = lay.n_q();
-        let gamma = cm.flight.flight_path_angle;
-        let v = cm.flight.velocity;
+        let gamma = cm.flight().flight_path_angle;
+        let v = cm.flight().velocity;
         y[lay.pitch()] = gamma + ic.pitch;
         y[lay.rate(Planar::X)] = v * gamma.cos();
         y[lay.rate(Planar::Y)] = v * gamma.sin();
         // The attitude starts turning with the reference path (γ̇ = −g cos γ / V; 0 without gravity).
-        y[n_q + lay.pitch()] = ic.pitch_rate - cm.flight.gravity * gamma.cos() / v;
+        y[n_q + lay.pitch()] = ic.pitch_rate - cm.flight().gravity * gamma.cos() / v;
         let r = lay.reference();
         y[r + 2] = v;
         y[r + 3] = gamma;

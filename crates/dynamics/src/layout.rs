@@ -72,8 +72,8 @@ impl<R: RigidCoordinates> StateLayout<R> {
     pub fn of(cm: &CoupledModel) -> StateLayout<R> {
         StateLayout {
             n_modes: cm.n_modes(),
-            n_slosh: cm.slosh.len(),
-            n_filter: cm.control.n_filter_states(),
+            n_slosh: cm.slosh().len(),
+            n_filter: cm.control().n_filter_states(),
             rigid: PhantomData,
         }
     }

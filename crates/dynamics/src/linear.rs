@@ -91,25 +91,25 @@ fn second_order(cm: &CoupledModel, lay: &Layout) -> SecondOrder {
         e: Col::zeros(n_q),
         f_wind: Col::zeros(n_q),
     };
-    let a = cm.flight.axial_acceleration;
-    let v = cm.flight.velocity;
+    let a = cm.flight().axial_acceleration;
+    let v = cm.flight().velocity;
     // The rigid coordinates' indices in q: drift z and pitch θ.
     const Z: usize = Lateral::DRIFT;
     const TH: usize = Lateral::PITCH;
     // Structure (mean axes): m_s z̈, I_s θ̈, η̈ + (2ζω + C_conn) η̇ + ω² η.
-    so.m[(Z, Z)] = cm.structure_mass;
-    so.m[(TH, TH)] = cm.structure_pitch_inertia;
+    so.m[(Z, Z)] = cm.structure_mass();
+    so.m[(TH, TH)] = cm.structure_pitch_inertia();
     for i in 0..n {
         let ii = lay.eta(i);
         so.m[(ii, ii)] = 1.0;
-        so.k[(ii, ii)] = cm.angular_frequency[i].powi(2);
-        so.c[(ii, ii)] = 2.0 * cm.damping_ratio[i] * cm.angular_frequency[i];
+        so.k[(ii, ii)] = cm.angular_frequency()[i].powi(2);
+        so.c[(ii, ii)] = 2.0 * cm.damping_ratio()[i] * cm.angular_frequency()[i];
         for j in 0..n {
-            so.c[(ii, lay.eta(j))] += cm.connection_damping[(i, j)];
+            so.c[(ii, lay.eta(j))] += cm.connection_damping()[(i, j)];
         }
     }
     // Slosh masses: point mass in the accelerating vehicle, moving along the local tank normal.
-    for (k, sp) in cm.slosh.iter().enumerate() {
+    for (k, sp) in cm.slosh().iter().enumerate() {
         let is = lay.slosh(k);
         let (m, d) = (sp.mass, sp.point.arm);
         let mut g = lateral_row(lay, &sp.point);
@@ -133,7 +133,7 @@ fn second_order(cm: &CoupledModel, lay: &Layout) -> SecondOrder {
         so.c[(is, is)] += sp.damping;
     }
     // Engines: thrust along the local axis at the gimbal, plus the moving engine mass.
-    for eng in &cm.engines {
+    for eng in cm.engines() {
         let p = &eng.point;
         let gimbal = if eng.gimbaled { 1.0 } else { 0.0 };
         let t = eng.thrust;
@@ -185,9 +185,9 @@ fn second_order(cm: &CoupledModel, lay: &Layout) -> SecondOrder {
         }
     }
     // Drag −D e₁ at the structure CG: lateral component −D θ.
-    so.k[(Z, TH)] += cm.flight.drag;
+    so.k[(Z, TH)] += cm.flight().drag;
     // Aerodynamics: F = c α h with α = θ − w′ − (ż + d θ̇ + ẇ)/V + w_g/V.
-    for ap in &cm.aero {
+    for ap in cm.aero() {
         let c = ap.normal_force_slope;
         let h = lateral_row(lay, &ap.point);
         let tilt = tilt_row(lay, &ap.point);
@@ -213,7 +213,7 @@ pub(crate) struct ActuatorRows {
 
 pub(crate) fn actuator_rows(cm: &CoupledModel, lay: &Layout) -> ActuatorRows {
     let (n_q, n_x, n_f) = (lay.n_q(), lay.n_x(), lay.n_filter);
-    let law = &cm.control;
+    let law = cm.control();
     let tau = law.time_constant;
     // PD: u_pd = p_q · q + p_v · q̇; its rate u̇_pd = p_q · q̇ + p_v · q̈.
     let mut p_q = Col::zeros(n_q);
@@ -222,8 +222,8 @@ pub(crate) fn actuator_rows(cm: &CoupledModel, lay: &Layout) -> ActuatorRows {
         p_q[Lateral::PITCH] = law.attitude_gain;
         p_v[Lateral::PITCH] = law.rate_gain;
         for i in 0..lay.n_modes {
-            p_q[lay.eta(i)] = -law.attitude_gain * cm.attitude_sensor.slope[i];
-            p_v[lay.eta(i)] = -law.rate_gain * cm.rate_gyro.slope[i];
+            p_q[lay.eta(i)] = -law.attitude_gain * cm.attitude_sensor().slope[i];
+            p_v[lay.eta(i)] = -law.rate_gain * cm.rate_gyro().slope[i];
         }
     }
     let on_x = |pq: &Col<f64>, pv: &Col<f64>| {
@@ -370,7 +370,7 @@ pub fn linear_system(
     if command_rate == CommandRate::Fed {
         // B₁: the command's rate enters δ̈ with 1/τ, so q̈ gains M̃⁻¹(−e/τ) δ̇_cmd. No output reads q̈
         // (the angle of attack reads positions' rates only), so y = C x̃ + (D + C B₁) u.
-        let tau = cm.control.time_constant;
+        let tau = cm.control().time_constant;
         let qdd_rate = mass.solve(&Mat::from_fn(n_q, 1, |i, _| -so.e[i] / tau))?;
         let b1 = Mat::from_fn(n_x, 2, |i, j| {
             if j == 1 && (n_q..2 * n_q).contains(&i) {
@@ -459,13 +459,13 @@ fn drift_row(cm: &CoupledModel, lay: &Layout) -> Col<f64> {
     let n = lay.n_modes;
     let total = cm.total_mass();
     let mut drift = unit_row(lay, Lateral::DRIFT);
-    for (k, sp) in cm.slosh.iter().enumerate() {
+    for (k, sp) in cm.slosh().iter().enumerate() {
         let mut g = modal_row(lay, &sp.point.shape);
         g[Lateral::PITCH] = sp.point.arm;
         g[lay.slosh(k)] = 1.0;
         add_scaled(&mut drift, sp.mass / total, &g);
     }
-    for eng in &cm.engines {
+    for eng in cm.engines() {
         if let Some(mm) = eng.moving_mass {
             let p = &eng.point;
             let mut g = Col::zeros(lay.n_x());
@@ -505,9 +505,9 @@ fn output_row(
     output: Output,
 ) -> (Col<f64>, [f64; 2]) {
     let row = match output {
-        Output::Vertex { body } => modal_row(lay, &cm.noses[body].shape),
+        Output::Vertex { body } => modal_row(lay, &cm.noses()[body].shape),
         Output::Slosh { index } => unit_row(lay, lay.slosh(index)),
-        Output::Connection { index } => modal_row(lay, &cm.connections[index].relative_shape),
+        Output::Connection { index } => modal_row(lay, &cm.connections()[index].relative_shape),
         Output::Pitch => unit_row(lay, lay.pitch()),
         Output::PitchRate => unit_row(lay, lay.rate(lay.pitch())),
         // The sensors see the local elastic slope (docs/dynamics.md §6): θ_s = θ − w′(x_att),
@@ -515,20 +515,20 @@ fn output_row(
         Output::AttitudeSensor => {
             let mut r = unit_row(lay, lay.pitch());
             for i in 0..lay.n_modes {
-                r[lay.eta(i)] = -cm.attitude_sensor.slope[i];
+                r[lay.eta(i)] = -cm.attitude_sensor().slope[i];
             }
             r
         }
         Output::RateGyro => {
             let mut r = unit_row(lay, lay.rate(lay.pitch()));
             for i in 0..lay.n_modes {
-                r[lay.rate(lay.eta(i))] = -cm.rate_gyro.slope[i];
+                r[lay.rate(lay.eta(i))] = -cm.rate_gyro().slope[i];
             }
             r
         }
         // α = θ − ḋrift/V + w/V, with ḋrift = drift · (A x + B u).
         Output::AngleOfAttack => {
-            let v = cm.flight.velocity;
+            let v = cm.flight().velocity;
             let alpha_d = divided(&transposed_product(b, drift), -v);
             let drift_rate = divided(&transposed_product(a, drift), v);
             return (

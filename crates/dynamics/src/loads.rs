@@ -410,7 +410,7 @@ impl MassMoments {
 
 /// A row over the global DOFs as a row over the kept modes: its value in each mode shape.
 fn modal_row(cm: &CoupledModel, row: &DofRow) -> Vec<f64> {
-    cm.basis.modes[..cm.n_modes()]
+    cm.basis().modes[..cm.n_modes()]
         .iter()
         .map(|m| eval_row(row, &m.shape))
         .collect()
@@ -619,7 +619,7 @@ pub fn load_model(
         .flat_map(|(b, list)| list.iter().map(move |&x| (b, x)))
         .map(|(b, x)| station_data(vehicle, cm, b, x))
         .collect();
-    let n_buckets = stations.len() + cm.beam.bodies.len();
+    let n_buckets = stations.len() + cm.beam().bodies.len();
     let mut lm = LoadModel {
         moments: MassMoments::of(cm, &[], n_buckets),
         stations,
@@ -630,10 +630,10 @@ pub fn load_model(
         engines: Vec::new(),
         aero: Vec::new(),
         aero_moments: AeroMoments::default(),
-        body_names: cm.body_names.clone(),
+        body_names: cm.body_names().to_vec(),
         drag_bucket: 0,
         lengths: cm
-            .beam
+            .beam()
             .bodies
             .iter()
             .map(|m| *m.nodes.last().expect("a mesh has nodes"))
@@ -644,14 +644,14 @@ pub fn load_model(
         .collect();
     lm.moments = MassMoments::of(cm, &masses, n_buckets);
     let at = |p: &crate::model::ModalPoint| {
-        lm.point_rows(cm, p.body, p.core_x - cm.noses[p.body].core_x)
+        lm.point_rows(cm, p.body, p.core_x - cm.noses()[p.body].core_x)
     };
-    let slosh = cm.slosh.iter().map(|s| at(&s.point)).collect();
-    let engines = cm.engines.iter().map(|e| at(&e.point)).collect();
-    let aero = cm.aero.iter().map(|a| at(&a.point)).collect();
+    let slosh = cm.slosh().iter().map(|s| at(&s.point)).collect();
+    let engines = cm.engines().iter().map(|e| at(&e.point)).collect();
+    let aero = cm.aero().iter().map(|a| at(&a.point)).collect();
     (lm.slosh, lm.engines, lm.aero) = (slosh, engines, aero);
     lm.aero_moments = AeroMoments::of(cm, &lm.aero, n_buckets);
-    lm.drag_bucket = lm.bucket(0, cm.structure_cg_x - cm.noses[0].core_x);
+    lm.drag_bucket = lm.bucket(0, cm.structure_cg_x() - cm.noses()[0].core_x);
     lm.links = link_data(cm, &lm);
     lm.balances = booster_balances(vehicle, cm, &lm.links)?;
     Ok(lm)
@@ -662,7 +662,7 @@ fn station_lists(
     stations: &LoadStations,
 ) -> Result<Vec<Vec<f64>>, DynamicsError> {
     let lengths: Vec<f64> = cm
-        .beam
+        .beam()
         .bodies
         .iter()
         .map(|m| *m.nodes.last().expect("a mesh has nodes"))
@@ -677,7 +677,7 @@ fn station_lists(
                 });
             }
             Ok(cm
-                .beam
+                .beam()
                 .bodies
                 .iter()
                 .map(|m| thinned(&m.nodes, *n))
@@ -740,7 +740,7 @@ fn thinned(nodes: &[f64], n: usize) -> Vec<f64> {
 /// the linear mass per length times the cubic deflection (and its square, degree 7) exactly; and
 /// the concentrated masses at their stations.
 fn mass_items(cm: &CoupledModel, lm: &LoadModel, b: usize, stations: &[f64]) -> Vec<MassItem> {
-    let mesh = &cm.beam.bodies[b];
+    let mesh = &cm.beam().bodies[b];
     let mut items = Vec::new();
     for (e, &[m1, m2]) in mesh.mass_per_length.iter().enumerate() {
         let (x1, x2) = (mesh.nodes[e], mesh.nodes[e + 1]);
@@ -777,7 +777,7 @@ fn element_row(
     x: f64,
     coefficients: impl Fn(f64, f64) -> [f64; 4],
 ) -> Vec<f64> {
-    let mesh = &cm.beam.bodies[b];
+    let mesh = &cm.beam().bodies[b];
     let n = mesh.nodes.len();
     let e = mesh.nodes.partition_point(|&xn| xn <= x).clamp(1, n - 1) - 1;
     let h = mesh.nodes[e + 1] - mesh.nodes[e];
@@ -794,7 +794,7 @@ fn element_row(
         .zip(coef)
         .flat_map(|(r, c)| r.iter().map(move |&(d, v)| (d, c * v)))
         .collect();
-    cm.basis.modes[..cm.n_modes()]
+    cm.basis().modes[..cm.n_modes()]
         .iter()
         .map(|m| eval_row(&row, &m.shape))
         .collect()
@@ -802,8 +802,8 @@ fn element_row(
 
 fn station_data(vehicle: &Vehicle, cm: &CoupledModel, b: usize, x: f64) -> StationData {
     let body = &vehicle.bodies[b];
-    let modal = cm.beam.bodies[b].elastic.then(|| {
-        let mesh = &cm.beam.bodies[b];
+    let modal = cm.beam().bodies[b].elastic.then(|| {
+        let mesh = &cm.beam().bodies[b];
         let n = mesh.nodes.len();
         let e = mesh.nodes.partition_point(|&xn| xn <= x).clamp(1, n - 1) - 1;
         let (x1, x2) = (mesh.nodes[e], mesh.nodes[e + 1]);
@@ -828,8 +828,8 @@ fn station_data(vehicle: &Vehicle, cm: &CoupledModel, b: usize, x: f64) -> Stati
     StationData {
         body: b,
         x,
-        arm: cm.structure_cg_x - (cm.noses[b].core_x + x),
-        w: modal_row(cm, &cm.beam.point_rows(b, x).0),
+        arm: cm.structure_cg_x() - (cm.noses()[b].core_x + x),
+        w: modal_row(cm, &cm.beam().point_rows(b, x).0),
         moment_modal,
         shear_modal,
         radius: body.radius_at(x),
@@ -837,20 +837,20 @@ fn station_data(vehicle: &Vehicle, cm: &CoupledModel, b: usize, x: f64) -> Stati
 }
 
 fn link_data(cm: &CoupledModel, lm: &LoadModel) -> Vec<LinkData> {
-    let multi = cm.beam.kind == BeamModelKind::Multi;
-    let links = &cm.beam.connections;
+    let multi = cm.beam().kind == BeamModelKind::Multi;
+    let links = &cm.beam().connections;
     links
         .iter()
         .map(|l| {
-            let (core_w, core_slope) = cm.beam.point_rows(0, l.core_x);
-            let (booster_w, booster_slope) = cm.beam.point_rows(l.booster, l.booster_x);
+            let (core_w, core_slope) = cm.beam().point_rows(0, l.core_x);
+            let (booster_w, booster_slope) = cm.beam().point_rows(l.booster, l.booster_x);
             let forward_most = links
                 .iter()
                 .filter(|o| o.booster == l.booster)
                 .map(|o| o.booster_x)
                 .fold(f64::INFINITY, f64::min);
             let elastic = multi && l.kind == ConnectionKind::Elastic;
-            let damping = if cm.options.damping {
+            let damping = if cm.options().damping {
                 l.lateral_damping
             } else {
                 0.0
@@ -860,8 +860,8 @@ fn link_data(cm: &CoupledModel, lm: &LoadModel) -> Vec<LinkData> {
                 kind: l.kind,
                 booster: l.booster,
                 booster_bucket: lm.bucket(l.booster, l.booster_x),
-                core_bucket: lm.bucket(0, l.core_x - cm.noses[0].core_x),
-                arm: cm.structure_cg_x - l.core_x,
+                core_bucket: lm.bucket(0, l.core_x - cm.noses()[0].core_x),
+                arm: cm.structure_cg_x() - l.core_x,
                 relative_w: modal_row(cm, &difference(&booster_w, &core_w)),
                 relative_slope: modal_row(cm, &difference(&booster_slope, &core_slope)),
                 core_w: modal_row(cm, &core_w),
@@ -883,7 +883,7 @@ fn booster_balances(
     cm: &CoupledModel,
     links: &[LinkData],
 ) -> Result<Vec<BoosterBalance>, DynamicsError> {
-    (1..cm.body_names.len())
+    (1..cm.body_names().len())
         .map(|b| {
             let mine: Vec<usize> = (0..links.len())
                 .filter(|&j| links[j].booster == b)
@@ -916,7 +916,7 @@ fn booster_balances(
             let det = s00 * s11 - s01 * s01;
             if n == 0 || det.abs() <= 1e-12 * (s00 * s11).abs() {
                 return Err(DynamicsError::ConnectionLoadsUndetermined {
-                    booster: cm.body_names[b].clone(),
+                    booster: cm.body_names()[b].clone(),
                 });
             }
             let inv = [s11 / det, -s01 / det, -s01 / det, s00 / det];
@@ -972,11 +972,11 @@ impl LoadModel {
 
     /// The rows of a structure point at body station `x` of body `b`.
     pub(crate) fn point_rows(&self, cm: &CoupledModel, b: usize, x: f64) -> PointRows {
-        let (w, slope) = cm.beam.point_rows(b, x);
+        let (w, slope) = cm.beam().point_rows(b, x);
         PointRows {
             body: b,
             bucket: self.bucket(b, x),
-            arm: cm.structure_cg_x - (cm.noses[b].core_x + x),
+            arm: cm.structure_cg_x() - (cm.noses()[b].core_x + x),
             w: modal_row(cm, &w),
             slope: modal_row(cm, &slope),
         }

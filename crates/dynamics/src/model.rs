@@ -180,132 +180,140 @@ pub struct FlightData {
     pub flight_path_angle: f64,
 }
 
-/// The assembled coupled model of one time slice.
+/// The assembled coupled model of one time slice: a plant and the control law chosen for it.
 ///
-/// Built whole by [`coupled_model`] (the structure, its modes and the points first, then the control law
-/// from the mass budget, then the model in one expression), and read-only after: the fields are private
-/// to this crate and read through the accessors, so the per-mode lists, the points' shapes and the
-/// basis keep one length ([`CoupledModel::n_modes`]).
+/// Built whole by [`coupled_model`] in one expression from its two parts (the plant first: the
+/// structure, its modes, the points and the flight condition; then the control law from the plant's
+/// rigid-body figures), and read-only after: the fields are private and read through the accessors,
+/// so the per-mode lists, the points' shapes and the basis keep one length ([`CoupledModel::n_modes`]).
 #[derive(Debug, Clone)]
 pub struct CoupledModel {
+    /// Everything but the controller.
+    plant: Plant,
+    /// Controller and actuator.
+    control: ControlLaw,
+}
+
+/// The plant of a coupled model: the structure in modal form, the points the forces act at and the
+/// flight condition (everything the control law is chosen from).
+#[derive(Debug, Clone)]
+struct Plant {
     /// The options it was built with.
-    pub(crate) options: DynamicsOptions,
+    options: DynamicsOptions,
     /// Body names, `Vehicle::bodies` order.
-    pub(crate) body_names: Vec<String>,
+    body_names: Vec<String>,
     /// The structure (carrying frozen liquid, or only the fixed parts with slosh on).
-    pub(crate) beam: BeamModel,
+    beam: BeamModel,
     /// Its free–free modes: the elastic ones are the kept modes ([`CoupledModel::n_modes`]), and every
     /// per-mode field (ω, ζ, G, the points' shapes) has one entry per kept mode.
-    pub(crate) basis: ModalBasis,
+    basis: ModalBasis,
     /// Structure mass m_s, kg (without slosh masses and moving engine masses).
-    pub(crate) structure_mass: f64,
+    structure_mass: f64,
     /// Structure CG, core station, m.
-    pub(crate) structure_cg_x: f64,
+    structure_cg_x: f64,
     /// Structure pitch inertia about its CG, kg m².
-    pub(crate) structure_pitch_inertia: f64,
+    structure_pitch_inertia: f64,
     /// ωᵢ of the kept modes, rad/s.
-    pub(crate) angular_frequency: Vec<f64>,
+    angular_frequency: Vec<f64>,
     /// Modal damping ratio ζᵢ (0 with damping off).
-    pub(crate) damping_ratio: Vec<f64>,
+    damping_ratio: Vec<f64>,
     /// G = Φᵀ M_translation Φ, n_modes × n_modes: ∫ w² dm = ηᵀ G η (the change of pitch inertia with
     /// deformation; the point inertias J are excluded).
-    pub(crate) deformation_inertia: Mat<f64>,
+    deformation_inertia: Mat<f64>,
     /// Connection damping in modal form, Σ c Δφ Δφᵀ, n_modes × n_modes, N s/m per (√kg)².
-    pub(crate) connection_damping: Mat<f64>,
+    connection_damping: Mat<f64>,
     /// Slosh masses (empty with slosh off).
-    pub(crate) slosh: Vec<SloshPoint>,
+    slosh: Vec<SloshPoint>,
     /// Engines.
-    pub(crate) engines: Vec<EnginePoint>,
+    engines: Vec<EnginePoint>,
     /// Aerodynamic quadrature points (empty with aero off).
-    pub(crate) aero: Vec<AeroPoint>,
+    aero: Vec<AeroPoint>,
     /// Nose (vertex) of every body, `Vehicle::bodies` order.
-    pub(crate) noses: Vec<ModalPoint>,
+    noses: Vec<ModalPoint>,
     /// Elastic connections (rigid ones have no deflection).
-    pub(crate) connections: Vec<ConnectionPoint>,
+    connections: Vec<ConnectionPoint>,
     /// Attitude sensor on the core.
-    pub(crate) attitude_sensor: ModalPoint,
+    attitude_sensor: ModalPoint,
     /// Rate gyro on the core.
-    pub(crate) rate_gyro: ModalPoint,
+    rate_gyro: ModalPoint,
     /// Flight condition.
-    pub(crate) flight: FlightData,
-    /// Controller and actuator.
-    pub(crate) control: ControlLaw,
+    flight: FlightData,
 }
 
 impl CoupledModel {
     /// The options it was built with.
     pub fn options(&self) -> &DynamicsOptions {
-        &self.options
+        &self.plant.options
     }
 
     /// Body names, `Vehicle::bodies` order.
     pub fn body_names(&self) -> &[String] {
-        &self.body_names
+        &self.plant.body_names
     }
 
     /// The structure (carrying frozen liquid, or only the fixed parts with slosh on).
     pub fn beam(&self) -> &BeamModel {
-        &self.beam
+        &self.plant.beam
     }
 
     /// Its free–free modes; the elastic ones are the kept modes.
     pub fn basis(&self) -> &ModalBasis {
-        &self.basis
+        &self.plant.basis
     }
 
     /// Structure mass m_s, kg (without slosh masses and moving engine masses).
     pub fn structure_mass(&self) -> f64 {
-        self.structure_mass
+        self.plant.structure_mass
     }
 
     /// Structure CG, core station, m.
     pub fn structure_cg_x(&self) -> f64 {
-        self.structure_cg_x
+        self.plant.structure_cg_x
     }
 
     /// Structure pitch inertia about its CG, kg m².
     pub fn structure_pitch_inertia(&self) -> f64 {
-        self.structure_pitch_inertia
+        self.plant.structure_pitch_inertia
     }
 
     /// ωᵢ of the kept modes, rad/s, `n_modes` of them.
     pub fn angular_frequency(&self) -> &[f64] {
-        &self.angular_frequency
+        &self.plant.angular_frequency
     }
 
     /// Modal damping ratio ζᵢ (0 with damping off), `n_modes` of them.
     pub fn damping_ratio(&self) -> &[f64] {
-        &self.damping_ratio
+        &self.plant.damping_ratio
     }
 
     /// Slosh masses, in coordinate order (empty with slosh off).
     pub fn slosh(&self) -> &[SloshPoint] {
-        &self.slosh
+        &self.plant.slosh
     }
 
     /// Engines.
     pub fn engines(&self) -> &[EnginePoint] {
-        &self.engines
+        &self.plant.engines
     }
 
     /// Aerodynamic quadrature points (empty with aero off).
     pub fn aero(&self) -> &[AeroPoint] {
-        &self.aero
+        &self.plant.aero
     }
 
     /// Elastic connections (rigid ones have no deflection).
     pub fn connections(&self) -> &[ConnectionPoint] {
-        &self.connections
+        &self.plant.connections
     }
 
     /// Attitude sensor on the core.
     pub fn attitude_sensor(&self) -> &ModalPoint {
-        &self.attitude_sensor
+        &self.plant.attitude_sensor
     }
 
     /// Flight condition.
     pub fn flight(&self) -> &FlightData {
-        &self.flight
+        &self.plant.flight
     }
 
     /// Controller and actuator.
@@ -315,30 +323,60 @@ impl CoupledModel {
 
     /// Elastic modes kept: the basis's elastic modes, the one place their number is stored.
     pub fn n_modes(&self) -> usize {
-        self.basis.modes.len()
+        self.plant.basis.modes.len()
     }
 
     /// Total mass, kg: structure, slosh masses and moving engine masses.
     pub fn total_mass(&self) -> f64 {
-        self.mass_budget().total_mass()
+        self.plant.mass_budget().total_mass()
     }
 
     /// Total CG, core station, m.
     pub fn total_cg_x(&self) -> f64 {
-        self.mass_budget().total_cg_x()
+        self.plant.mass_budget().total_cg_x()
     }
 
     /// Total pitch inertia about the total CG, kg m² (moving engines' own inertia included).
     pub fn total_pitch_inertia(&self) -> f64 {
-        self.mass_budget().total_pitch_inertia()
+        self.plant.mass_budget().total_pitch_inertia()
     }
 
     /// φᵢ and dφᵢ/dX (X positive aft) of the kept modes at station `x` (m from the body's nose) of body
     /// `body`: the modal data any independent assembly of the equations needs.
     pub fn mode_shape(&self, body: usize, x: f64) -> (Vec<f64>, Vec<f64>) {
-        self.modal_structure().mode_shape(body, x)
+        self.plant.modal_structure().mode_shape(body, x)
     }
 
+    /// G = Φᵀ M_translation Φ, n_modes × n_modes (see the field).
+    pub(crate) fn deformation_inertia(&self) -> &Mat<f64> {
+        &self.plant.deformation_inertia
+    }
+
+    /// Connection damping in modal form, n_modes × n_modes.
+    pub(crate) fn connection_damping(&self) -> &Mat<f64> {
+        &self.plant.connection_damping
+    }
+
+    /// Nose (vertex) of every body, `Vehicle::bodies` order.
+    pub(crate) fn noses(&self) -> &[ModalPoint] {
+        &self.plant.noses
+    }
+
+    /// Rate gyro on the core.
+    pub(crate) fn rate_gyro(&self) -> &ModalPoint {
+        &self.plant.rate_gyro
+    }
+
+    /// The same plant under another control law.
+    pub(crate) fn with_control(&self, control: ControlLaw) -> CoupledModel {
+        CoupledModel {
+            plant: self.plant.clone(),
+            control,
+        }
+    }
+}
+
+impl Plant {
     fn mass_budget(&self) -> MassBudget<'_> {
         MassBudget {
             structure_mass: self.structure_mass,
@@ -354,6 +392,11 @@ impl CoupledModel {
             beam: &self.beam,
             basis: &self.basis,
         }
+    }
+
+    /// See [`MassBudget::rigid_body_plant`].
+    fn rigid_body_plant(&self) -> RigidBodyPlant {
+        self.mass_budget().rigid_body_plant(&self.aero)
     }
 }
 
@@ -456,11 +499,25 @@ impl MassBudget<'_> {
     }
 }
 
-/// Builds the structure (with the slosh split when slosh is on), its modes and the coupled equations' data.
+/// Builds the structure (with the slosh split when slosh is on), its modes and the coupled equations' data,
+/// then the control law of `options.control` for that plant ([`ControlLaw`]: the file's gains or the
+/// defaults of [`default_gains`], the file's filter, the actuator).
+///
+/// # Errors
+/// The liquid's, the structure's and the modes' errors; [`DynamicsError::NoControlAuthority`] when the
+/// default gains are needed and the vehicle has no gimballed thrust aft of the CG; the filter's
+/// realization error.
 pub fn coupled_model(
     vehicle: &Vehicle,
     options: &DynamicsOptions,
 ) -> Result<CoupledModel, DynamicsError> {
+    let plant = plant(vehicle, options)?;
+    let control = control_law(vehicle, &plant.rigid_body_plant(), options.control)?;
+    Ok(CoupledModel { plant, control })
+}
+
+/// The plant of [`coupled_model`].
+fn plant(vehicle: &Vehicle, options: &DynamicsOptions) -> Result<Plant, DynamicsError> {
     let tanks = if options.slosh {
         vehicle_slosh(vehicle)?
     } else {
@@ -518,8 +575,7 @@ pub fn coupled_model(
         0.0
     };
     let thrust: f64 = engines.iter().map(|e| e.thrust).sum();
-    let control = control_law(vehicle, &budget.rigid_body_plant(&aero), options.control)?;
-    Ok(CoupledModel {
+    Ok(Plant {
         options: options.clone(),
         body_names: vehicle.bodies.iter().map(|b| b.name.clone()).collect(),
         structure_mass: basis.rigid.mass,
@@ -542,7 +598,6 @@ pub fn coupled_model(
             gravity: if options.gravity { flight.gravity } else { 0.0 },
             flight_path_angle: flight.flight_path_angle,
         },
-        control,
         connections,
         slosh,
         engines,
@@ -594,7 +649,7 @@ fn slosh_points(
 /// [`DynamicsError::NoControlAuthority`] without gimballed thrust, or with its thrust at or ahead of
 /// the CG.
 pub fn default_gains(cm: &CoupledModel) -> Result<RigidBodyGains, DynamicsError> {
-    rigid_body_gains(&cm.mass_budget().rigid_body_plant(&cm.aero))
+    rigid_body_gains(&cm.plant.rigid_body_plant())
 }
 
 /// G = I − Σ J φ′ φ′ᵀ over every point inertia J of the structure (point masses and fixed-liquid

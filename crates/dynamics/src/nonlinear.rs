@@ -75,7 +75,7 @@ impl Workspace {
     /// The same, recording every aerodynamic point's force in `aero_items`.
     pub fn recording(cm: &CoupledModel, tables: &RhsTables) -> Workspace {
         Workspace {
-            aero_items: Some(vec![[0.0; 3]; cm.aero.len()]),
+            aero_items: Some(vec![[0.0; 3]; cm.aero().len()]),
             ..Workspace::new(cm, tables)
         }
     }
@@ -114,21 +114,21 @@ fn structure_terms(cm: &CoupledModel, tables: &RhsTables, k: &Kinematics, ws: &m
     mat_vec(conn_rate, &tables.connection_damping, eta_rate);
     // M is row-major with leading dimension ld: the diagonal entry of coordinate j is m[j (ld + 1)].
     let pitch = lay.pitch();
-    m[Planar::X * (ld + 1)] = cm.structure_mass;
-    m[Planar::Y * (ld + 1)] = cm.structure_mass;
-    m[pitch * (ld + 1)] = cm.structure_pitch_inertia + dot(eta, g_eta);
+    m[Planar::X * (ld + 1)] = cm.structure_mass();
+    m[Planar::Y * (ld + 1)] = cm.structure_mass();
+    m[pitch * (ld + 1)] = cm.structure_pitch_inertia() + dot(eta, g_eta);
     f[pitch] -= 2.0 * th_rate * dot(g_eta, eta_rate);
     for i in 0..n {
-        let w = cm.angular_frequency[i];
+        let w = cm.angular_frequency()[i];
         let ie = lay.eta(i);
         m[ie * (ld + 1)] = 1.0;
         f[ie] += th_rate * th_rate * g_eta[i]
             - w * w * eta[i]
-            - 2.0 * cm.damping_ratio[i] * w * eta_rate[i]
+            - 2.0 * cm.damping_ratio()[i] * w * eta_rate[i]
             - conn_rate[i];
     }
-    f[Planar::Y] -= cm.structure_mass * cm.flight.gravity;
-    for (idx, sp) in cm.slosh.iter().enumerate() {
+    f[Planar::Y] -= cm.structure_mass() * cm.flight().gravity;
+    for (idx, sp) in cm.slosh().iter().enumerate() {
         let is = lay.slosh(idx);
         f[is] -= sp.stiffness * k.y[is] + sp.damping * k.y[lay.rate(is)];
     }
@@ -147,7 +147,7 @@ pub(crate) fn rhs(
     let k = Kinematics::new(cm, y);
     let lay = k.lay;
     let (n_q, n) = (lay.n_q(), lay.n_modes);
-    let fl = &cm.flight;
+    let fl = cm.flight();
     structure_terms(cm, tables, &k, ws);
     ws.e.iter_mut().for_each(|x| *x = 0.0);
     let act = actuator(cm, &k, inputs.command(t));
@@ -156,7 +156,7 @@ pub(crate) fn rhs(
     }
     // Thrust along the local axis at each gimbal.
     let delta = k.gimbal(cm);
-    for eng in &cm.engines {
+    for eng in cm.engines() {
         let [w, wp, _, _] = k.deflection(&eng.point);
         let angle = if eng.gimbaled { delta } else { 0.0 } - wp;
         let (sa, ca) = small_sin_cos(angle);
@@ -171,14 +171,14 @@ pub(crate) fn rhs(
     // Axial drag through the structure CG.
     ws.f[Planar::X] -= fl.drag * k.e1[0];
     ws.f[Planar::Y] -= fl.drag * k.e1[1];
-    if !cm.aero.is_empty() {
+    if !cm.aero().is_empty() {
         aero_terms(cm, tables, &k, inputs.wind(t), ws);
     }
     let qdd = &mut dy[n_q..2 * n_q];
     qdd.copy_from_slice(&ws.f);
     let solved = if tables.any_rotary {
         // Actuator: δ̈ = α + κ·q̈ for the moving engine masses, (M + e κᵀ) q̈ = f − e α.
-        let tau = cm.control.time_constant;
+        let tau = cm.control().time_constant;
         let mut kappa = vec![0.0; n_q];
         let mut alpha = 0.0;
         if !act.limited {
@@ -186,7 +186,7 @@ pub(crate) fn rhs(
             let c = act.command_rate_per_gyro_accel / tau;
             kappa[lay.pitch()] = c;
             for i in 0..n {
-                kappa[lay.eta(i)] = -c * cm.rate_gyro.slope[i];
+                kappa[lay.eta(i)] = -c * cm.rate_gyro().slope[i];
             }
         }
         // nalgebra's LU, not faer's: with faer's partial-pivot LU the round-off of q̈ changes the adaptive

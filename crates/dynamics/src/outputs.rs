@@ -37,11 +37,11 @@ impl Output {
     /// The model's outputs in the order of docs/dynamics.md §7: vertices, slosh masses, connections,
     /// pitch and its rate, the two sensors, angle of attack, gimbal, drift, modal coordinates.
     pub fn table(cm: &CoupledModel) -> Vec<Output> {
-        let mut table: Vec<Output> = (0..cm.noses.len())
+        let mut table: Vec<Output> = (0..cm.noses().len())
             .map(|body| Output::Vertex { body })
             .collect();
-        table.extend((0..cm.slosh.len()).map(|index| Output::Slosh { index }));
-        table.extend((0..cm.connections.len()).map(|index| Output::Connection { index }));
+        table.extend((0..cm.slosh().len()).map(|index| Output::Slosh { index }));
+        table.extend((0..cm.connections().len()).map(|index| Output::Connection { index }));
         table.extend([
             Output::Pitch,
             Output::PitchRate,
@@ -65,11 +65,11 @@ impl Output {
     pub fn kind(self, cm: &CoupledModel) -> OutputKind {
         match self {
             Output::Vertex { body } => OutputKind::Vertex {
-                body: cm.body_names[body].clone(),
+                body: cm.body_names()[body].clone(),
             },
             Output::Slosh { index } => OutputKind::Slosh(SloshSignal::of_point(cm, index)),
             Output::Connection { index } => OutputKind::Connection {
-                name: cm.connections[index].name.clone(),
+                name: cm.connections()[index].name.clone(),
             },
             Output::Pitch => OutputKind::Pitch,
             Output::PitchRate => OutputKind::PitchRate,

@@ -864,7 +864,7 @@ fn integrate_segment(
 pub(crate) fn state_tolerances(cm: &CoupledModel, absolute_tolerance: f64) -> Vec<f64> {
     let lay = NlLayout::of(cm);
     let mut atol = vec![absolute_tolerance; lay.n_x()];
-    for (i, mode) in cm.basis.modes[..cm.n_modes()].iter().enumerate() {
+    for (i, mode) in cm.basis().modes[..cm.n_modes()].iter().enumerate() {
         let scaled = absolute_tolerance * mode.modal_mass.sqrt();
         atol[lay.eta(i)] = scaled;
         atol[lay.n_q() + lay.eta(i)] = scaled;
@@ -1044,15 +1044,15 @@ fn sample_outputs(
     let lay = k.lay;
     let eta = k.eta();
     let r = k.reference;
-    let g = cm.flight.gravity;
+    let g = cm.flight().gravity;
     let act = actuator(cm, &k, inputs.command(t));
     let points: Vec<_> = point_bodies(cm, &k, act.rate).collect();
     let total = cm.total_mass();
     let vc = k.cg_velocity();
-    let mut momentum = [cm.structure_mass * vc[0], cm.structure_mass * vc[1]];
+    let mut momentum = [cm.structure_mass() * vc[0], cm.structure_mass() * vc[1]];
     let mut moment = [
-        cm.structure_mass * y[Planar::X],
-        cm.structure_mass * y[Planar::Y],
+        cm.structure_mass() * y[Planar::X],
+        cm.structure_mass() * y[Planar::Y],
     ];
     for p in &points {
         let (v, x) = (p.velocity(&k), p.position(&k));
@@ -1062,15 +1062,15 @@ fn sample_outputs(
     let (tr, nr) = (r.tangent(), r.normal());
     let wind = inputs.wind(t);
     let air = [
-        momentum[0] / total + (cm.flight.velocity - r.speed) * tr[0] - wind * nr[0],
-        momentum[1] / total + (cm.flight.velocity - r.speed) * tr[1] - wind * nr[1],
+        momentum[0] / total + (cm.flight().velocity - r.speed) * tr[0] - wind * nr[0],
+        momentum[1] / total + (cm.flight().velocity - r.speed) * tr[1] - wind * nr[1],
     ];
     let air_b = [dot(&air, &k.e1), dot(&air, &k.e2)];
     // Pitch and its rate, and the sensors, relative to the reference path's attitude γ_r.
     let value = |output: Output| match output {
-        Output::Vertex { body } => dot(&cm.noses[body].shape, eta),
+        Output::Vertex { body } => dot(&cm.noses()[body].shape, eta),
         Output::Slosh { index } => y[lay.slosh(index)],
-        Output::Connection { index } => dot(&cm.connections[index].relative_shape, eta),
+        Output::Connection { index } => dot(&cm.connections()[index].relative_shape, eta),
         Output::Pitch => y[lay.pitch()] - r.path_angle,
         Output::PitchRate => k.pitch_rate() + g * r.path_angle.cos() / r.speed,
         Output::AttitudeSensor => sensed(cm, &k).attitude,
@@ -1084,17 +1084,17 @@ fn sample_outputs(
     if invariants {
         let eta_rate = k.eta_rate();
         let n = lay.n_modes;
-        let g_eta: Vec<f64> = row_major(&cm.deformation_inertia)
+        let g_eta: Vec<f64> = row_major(cm.deformation_inertia())
             .chunks_exact(n.max(1))
             .map(|row| dot(row, eta))
             .collect();
-        let inertia = cm.structure_pitch_inertia + dot(eta, &g_eta);
+        let inertia = cm.structure_pitch_inertia() + dot(eta, &g_eta);
         let th_rate = k.pitch_rate();
-        let mut kinetic = 0.5 * cm.structure_mass * dot(&vc, &vc)
+        let mut kinetic = 0.5 * cm.structure_mass() * dot(&vc, &vc)
             + 0.5 * inertia * th_rate * th_rate
             + 0.5 * dot(eta_rate, eta_rate);
         let mut angular =
-            cm.structure_mass * cross([y[Planar::X], y[Planar::Y]], vc) + inertia * th_rate;
+            cm.structure_mass() * cross([y[Planar::X], y[Planar::Y]], vc) + inertia * th_rate;
         for p in &points {
             let (v, x) = (p.velocity(&k), p.position(&k));
             kinetic += 0.5 * p.mass * dot(&v, &v);
@@ -1106,15 +1106,15 @@ fn sample_outputs(
             }
         }
         let modal: f64 = (0..n)
-            .map(|i| 0.5 * (cm.angular_frequency[i] * eta[i]).powi(2))
+            .map(|i| 0.5 * (cm.angular_frequency()[i] * eta[i]).powi(2))
             .sum();
         let connection: f64 = cm
-            .connections
+            .connections()
             .iter()
             .map(|c| 0.5 * c.stiffness * dot(&c.relative_shape, eta).powi(2))
             .sum();
         let slosh: f64 = cm
-            .slosh
+            .slosh()
             .iter()
             .enumerate()
             .map(|(i, s)| 0.5 * s.stiffness * y[lay.slosh(i)].powi(2))

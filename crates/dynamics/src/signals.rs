@@ -25,16 +25,16 @@ pub struct SloshSignal {
 impl SloshSignal {
     /// The model's slosh masses, in coordinate order.
     pub fn of_model(cm: &CoupledModel) -> Vec<SloshSignal> {
-        (0..cm.slosh.len())
+        (0..cm.slosh().len())
             .map(|k| SloshSignal::of_point(cm, k))
             .collect()
     }
 
     /// The model's slosh mass `k` (its coordinate's order, from 0).
     pub(crate) fn of_point(cm: &CoupledModel, k: usize) -> SloshSignal {
-        let s = &cm.slosh[k];
+        let s = &cm.slosh()[k];
         SloshSignal {
-            body: cm.body_names[s.point.body].clone(),
+            body: cm.body_names()[s.point.body].clone(),
             tank: s.tank.clone(),
             mode: s.mode,
         }
@@ -150,7 +150,7 @@ impl StateKind {
         let mut x: Vec<StateKind> = q.iter().cloned().map(StateKind::Position).collect();
         x.extend(q.into_iter().map(StateKind::Rate));
         x.push(StateKind::Gimbal);
-        x.extend((1..=cm.control.n_filter_states()).map(|order| StateKind::Filter { order }));
+        x.extend((1..=cm.control().n_filter_states()).map(|order| StateKind::Filter { order }));
         x
     }
 }

@@ -392,7 +392,7 @@ fn linear_tolerances(first: &VaryingSlice, absolute_tolerance: f64) -> Vec<f64> 
     let lay = Layout::of(cm);
     let mut atol = vec![absolute_tolerance; lay.n_x()];
     for (k, &m) in first.alignment.mode.iter().enumerate() {
-        let scaled = absolute_tolerance * cm.basis.modes[m].modal_mass.sqrt();
+        let scaled = absolute_tolerance * cm.basis().modes[m].modal_mass.sqrt();
         atol[lay.eta(k)] = scaled;
         atol[lay.n_q() + lay.eta(k)] = scaled;
     }

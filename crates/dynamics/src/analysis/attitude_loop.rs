@@ -37,13 +37,10 @@ pub struct AttitudeLoop {
 
 /// The same coupled model with the attitude loop open (`gimbal_command` then drives the actuator alone).
 pub fn open_loop_model(cm: &CoupledModel) -> CoupledModel {
-    CoupledModel {
-        control: ControlLaw {
-            kind: ControlKind::Off,
-            ..cm.control.clone()
-        },
-        ..cm.clone()
-    }
+    cm.with_control(ControlLaw {
+        kind: ControlKind::Off,
+        ..cm.control().clone()
+    })
 }
 
 /// Characterized poles of `cm` with the loop open, and closed when `cm` has PD control.
@@ -59,7 +56,7 @@ pub fn poles_of(
         &StateKind::of_model(&open_model),
         cm,
     )?;
-    let closed = if cm.control.closed() {
+    let closed = if cm.control().closed() {
         Some(characterize_poles(
             &linear_model(cm)?,
             &StateKind::of_model(cm),
@@ -155,18 +152,18 @@ fn loop_controller(law: &ControlLaw) -> Result<StateSpace, DynamicsError> {
 /// [`DynamicsError::NoAttitudeLoop`] when `cm` has no PD control or no gimballed engine with thrust;
 /// else as [`linear_model`].
 pub fn attitude_loop(cm: &CoupledModel) -> Result<AttitudeLoop, DynamicsError> {
-    if !cm.control.closed() {
+    if !cm.control().closed() {
         return Err(DynamicsError::NoAttitudeLoop {
             reason: "attitude control is off (the loop needs PD control)",
         });
     }
-    if !cm.engines.iter().any(|e| e.gimbaled && e.thrust > 0.0) {
+    if !cm.engines().iter().any(|e| e.gimbaled && e.thrust > 0.0) {
         return Err(DynamicsError::NoAttitudeLoop {
             reason: "no gimballed engine has thrust",
         });
     }
     let (plant, mut states) = loop_plant(cm)?;
-    let controller = loop_controller(&cm.control)?;
+    let controller = loop_controller(cm.control())?;
     let open_loop = series(&plant, &controller)?;
     // lti's series: the first system's states, then the second's.
     states.extend((1..=controller.n_states()).map(|order| StateKind::Filter { order }));

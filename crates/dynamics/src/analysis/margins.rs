@@ -249,7 +249,7 @@ fn loop_grid(
         .map(|p| p.im)
         .fold(0.0, f64::max);
     let w_max = (3.0 * highest)
-        .max(10.0 / cm.control.time_constant)
+        .max(10.0 / cm.control().time_constant)
         .max(100.0);
     Ok(adaptive_grid(open_poles, 0.01, w_max, n_points)?)
 }

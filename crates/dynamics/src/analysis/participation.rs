@@ -130,7 +130,7 @@ fn state_groups(states: &[StateKind], cm: &CoupledModel) -> (Vec<PoleCharacter>,
     let of_coordinate = |q: &Coordinate| match q {
         Coordinate::Drift => PoleCharacter::Drift,
         Coordinate::Pitch => PoleCharacter::Pitch,
-        Coordinate::Modal { mode } => match cm.basis.modes.get(mode - 1) {
+        Coordinate::Modal { mode } => match cm.basis().modes.get(mode - 1) {
             Some(structural) => PoleCharacter::Bending {
                 mode: *mode,
                 structural: structural.character.clone(),

@@ -48,7 +48,7 @@ impl Motion<'_> {
 /// The items of every body (connections excluded), summed into buckets; `force_at` is the force
 /// impulse's point, if the scenario has one.
 fn items(cm: &CoupledModel, lm: &LoadModel, m: &Motion, force_at: Option<&PointRows>) -> Buckets {
-    let a = cm.flight.axial_acceleration;
+    let a = cm.flight().axial_acceleration;
     let theta_accel = m.accel[1];
     let mut buckets = Buckets::new(lm);
     // The structure's masses: −m a along e₁, −m (z̈ + d θ̈ − a θ + ẅ) along e₂, at (d, w).
@@ -62,7 +62,7 @@ fn items(cm: &CoupledModel, lm: &LoadModel, m: &Motion, force_at: Option<&PointR
             products: false,
         },
     );
-    for (k, (sp, p)) in cm.slosh.iter().zip(&lm.slosh).enumerate() {
+    for (k, (sp, p)) in cm.slosh().iter().zip(&lm.slosh).enumerate() {
         let is = m.lay.slosh(k);
         let [w, _, w_accel, _] = m.at(p);
         let lateral = m.rigid_lateral(p.arm, a) + w_accel + m.accel[is];
@@ -77,7 +77,7 @@ fn items(cm: &CoupledModel, lm: &LoadModel, m: &Motion, force_at: Option<&PointR
             },
         );
     }
-    for (eng, p) in cm.engines.iter().zip(&lm.engines) {
+    for (eng, p) in cm.engines().iter().zip(&lm.engines) {
         let [w, slope, w_accel, slope_accel] = m.at(p);
         let delta = if eng.gimbaled { m.delta } else { 0.0 };
         buckets.add(
@@ -106,12 +106,13 @@ fn items(cm: &CoupledModel, lm: &LoadModel, m: &Motion, force_at: Option<&PointR
             );
         }
     }
-    lm.aero_moments.add_to(&mut buckets, cm.flight.velocity, m);
+    lm.aero_moments
+        .add_to(&mut buckets, cm.flight().velocity, m);
     // The force impulse: a lateral force F along the body normal, first order in itself.
     if let Some(p) = force_at {
         buckets.add_at(p, [0.0, m.force], dot(&p.w, m.eta), 0.0);
     }
-    buckets.add_drag(lm, cm.flight.drag);
+    buckets.add_drag(lm, cm.flight().drag);
     buckets
 }
 
@@ -138,7 +139,7 @@ impl AeroMoments {
             sums: std::array::from_fn(|_| vec![0.0; n_buckets]),
             rows: std::array::from_fn(|_| vec![0.0; n_buckets * n]),
         };
-        for (ap, p) in cm.aero.iter().zip(points) {
+        for (ap, p) in cm.aero().iter().zip(points) {
             let (b, c, d) = (p.bucket, ap.normal_force_slope, p.arm);
             m.sums[0][b] += c;
             m.sums[1][b] += c * d;

@@ -58,7 +58,7 @@ pub(crate) fn sample_loads(
     let n_q = lay.n_q();
     let qdd = &dy[n_q..2 * n_q];
     let (eta, eta_rate, eta_accel) = (k.eta(), k.eta_rate(), &qdd[lay.etas()]);
-    let g = cm.flight.gravity;
+    let g = cm.flight().gravity;
     let rigid = Rigid {
         accel: [
             qdd[0] * k.e1[0] + qdd[1] * k.e1[1],
@@ -88,12 +88,12 @@ pub(crate) fn sample_loads(
     let delta_accel = if act.limited {
         0.0
     } else {
-        let gyro = rigid.rate_accel - dot(&cm.rate_gyro.slope, eta_accel);
+        let gyro = rigid.rate_accel - dot(&cm.rate_gyro().slope, eta_accel);
         (act.command_rate_known + act.command_rate_per_gyro_accel * gyro - act.rate)
-            / cm.control.time_constant
+            / cm.control().time_constant
     };
     let attached = lm.slosh.iter().chain(
-        cm.engines
+        cm.engines()
             .iter()
             .zip(&lm.engines)
             .filter(|(e, _)| e.moving_mass.is_some())
@@ -128,7 +128,7 @@ pub(crate) fn sample_loads(
         );
     }
     let delta = k.gimbal(cm);
-    for (eng, p) in cm.engines.iter().zip(&lm.engines) {
+    for (eng, p) in cm.engines().iter().zip(&lm.engines) {
         let (w, wp) = (dot(&p.w, eta), dot(&p.slope, eta));
         let angle = if eng.gimbaled { delta } else { 0.0 } - wp;
         let (sa, ca) = small_sin_cos(angle);
@@ -141,6 +141,6 @@ pub(crate) fn sample_loads(
     if let Some((p, f)) = force {
         buckets.add_at(p, [0.0, f], dot(&p.w, eta), 0.0);
     }
-    buckets.add_drag(lm, cm.flight.drag);
+    buckets.add_drag(lm, cm.flight().drag);
     lm.finish(buckets, eta, eta_rate, &mut scratch.loads);
 }

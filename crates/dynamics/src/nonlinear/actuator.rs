@@ -26,13 +26,13 @@ pub(crate) struct Sensed {
 
 pub(crate) fn sensed(cm: &CoupledModel, k: &Kinematics) -> Sensed {
     let r = k.reference;
-    let g = cm.flight.gravity;
+    let g = cm.flight().gravity;
     let path_rate = -g * r.path_angle.cos() / r.speed;
-    let speed_rate = cm.flight.axial_acceleration - g * r.path_angle.sin();
+    let speed_rate = cm.flight().axial_acceleration - g * r.path_angle.sin();
     Sensed {
-        attitude: k.y[k.lay.pitch()] - dot(&cm.attitude_sensor.slope, k.eta()) - r.path_angle,
-        rate: k.pitch_rate() - dot(&cm.rate_gyro.slope, k.eta_rate()) - path_rate,
-        attitude_rate: k.pitch_rate() - dot(&cm.attitude_sensor.slope, k.eta_rate()) - path_rate,
+        attitude: k.y[k.lay.pitch()] - dot(&cm.attitude_sensor().slope, k.eta()) - r.path_angle,
+        rate: k.pitch_rate() - dot(&cm.rate_gyro().slope, k.eta_rate()) - path_rate,
+        attitude_rate: k.pitch_rate() - dot(&cm.attitude_sensor().slope, k.eta_rate()) - path_rate,
         path_accel: g * r.path_angle.sin() * path_rate / r.speed
             + g * r.path_angle.cos() * speed_rate / (r.speed * r.speed),
     }
@@ -40,7 +40,7 @@ pub(crate) fn sensed(cm: &CoupledModel, k: &Kinematics) -> Sensed {
 
 /// Controller and actuator at this state; `command_input` is the external gimbal command, rad.
 pub(crate) fn actuator(cm: &CoupledModel, k: &Kinematics, command_input: f64) -> ActuatorRate {
-    let law = &cm.control;
+    let law = cm.control();
     let lay = k.lay;
     let tau = law.time_constant;
     let sensors = sensed(cm, k);

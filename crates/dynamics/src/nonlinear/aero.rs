@@ -64,11 +64,11 @@ struct AeroGroup {
 impl RhsTables {
     pub fn of(cm: &CoupledModel) -> RhsTables {
         let n = cm.n_modes();
-        let modes = &cm.basis.modes[..n];
+        let modes = &cm.basis().modes[..n];
         let mut slot_of = std::collections::HashMap::new();
         let mut slot_rows: Vec<Vec<f64>> = Vec::new();
         let mut groups = Vec::new();
-        for (g, group) in cm.aero.chunks(4).enumerate() {
+        for (g, group) in cm.aero().chunks(4).enumerate() {
             assert_eq!(
                 group.len(),
                 4,
@@ -84,9 +84,9 @@ impl RhsTables {
             };
             for (j, p) in group.iter().enumerate() {
                 let b = p.point.body;
-                let mesh = &cm.beam.bodies[b];
+                let mesh = &cm.beam().bodies[b];
                 // Body station of the point (the nose is at body station 0).
-                let x = p.point.core_x - cm.noses[b].core_x;
+                let x = p.point.core_x - cm.noses()[b].core_x;
                 let nn = mesh.nodes.len();
                 let e = mesh.nodes.partition_point(|&xn| xn <= x).clamp(1, nn - 1) - 1;
                 let h = mesh.nodes[e + 1] - mesh.nodes[e];
@@ -134,16 +134,16 @@ impl RhsTables {
             slot_modes,
             n_slots,
             groups,
-            deformation_inertia: row_major(&cm.deformation_inertia),
-            connection_damping: row_major(&cm.connection_damping),
-            any_rotary: cm.engines.iter().any(|e| e.moving_mass.is_some()),
+            deformation_inertia: row_major(cm.deformation_inertia()),
+            connection_damping: row_major(cm.connection_damping()),
+            any_rotary: cm.engines().iter().any(|e| e.moving_mass.is_some()),
         }
     }
 }
 
 /// Air-relative velocity of the structure CG in body axes (m/s), the along-path speed frozen at V.
 pub(crate) fn air_velocity(cm: &CoupledModel, k: &Kinematics, wind: f64) -> [f64; 2] {
-    let fl = &cm.flight;
+    let fl = cm.flight();
     let r = k.reference;
     let (tr, nr) = (r.tangent(), r.normal());
     let vc = k.cg_velocity();

@@ -85,6 +85,6 @@ impl<'a> Kinematics<'a> {
     /// Gimbal angle δ used by the forces (clamped to the position limit).
     pub fn gimbal(&self, cm: &CoupledModel) -> f64 {
         let d = self.y[self.lay.delta()];
-        cm.control.position_limit.map_or(d, |l| d.clamp(-l, l))
+        cm.control().position_limit.map_or(d, |l| d.clamp(-l, l))
     }
 }

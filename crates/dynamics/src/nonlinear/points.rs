@@ -38,7 +38,7 @@ pub(crate) fn point_bodies<'m>(
     let lay = k.lay;
     let y = k.y;
     let n_q = lay.n_q();
-    let slosh = cm.slosh.iter().enumerate().map(move |(idx, sp)| {
+    let slosh = cm.slosh().iter().enumerate().map(move |(idx, sp)| {
         let is = lay.slosh(idx);
         let (s, s_rate) = (y[is], y[n_q + is]);
         let [w, wp, w_rate, wp_rate] = k.deflection(&sp.point);
@@ -59,7 +59,7 @@ pub(crate) fn point_bodies<'m>(
         }
     });
     let delta = k.gimbal(cm);
-    let engines = cm.engines.iter().filter_map(move |eng| {
+    let engines = cm.engines().iter().filter_map(move |eng| {
         let mm = eng.moving_mass?;
         let [w, wp, w_rate, wp_rate] = k.deflection(&eng.point);
         let beta = delta - wp;

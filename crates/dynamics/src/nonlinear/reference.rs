@@ -18,7 +18,7 @@ pub(crate) fn reference_rhs(
     let k = Kinematics::new(cm, y);
     let lay = k.lay;
     let (n_q, n) = (lay.n_q(), lay.n_modes);
-    let fl = &cm.flight;
+    let fl = cm.flight();
     let g = fl.gravity;
     let th_rate = k.pitch_rate();
     let eta = DVector::from_column_slice(k.eta());
@@ -27,22 +27,22 @@ pub(crate) fn reference_rhs(
     let mut f = DVector::<f64>::zeros(n_q);
     let mut e = DVector::<f64>::zeros(n_q);
     // Structure.
-    let g_eta = DMatrix::from_fn(n, n, |i, j| cm.deformation_inertia[(i, j)]) * &eta;
-    m[(0, 0)] = cm.structure_mass;
-    m[(1, 1)] = cm.structure_mass;
-    m[(2, 2)] = cm.structure_pitch_inertia + eta.dot(&g_eta);
+    let g_eta = DMatrix::from_fn(n, n, |i, j| cm.deformation_inertia()[(i, j)]) * &eta;
+    m[(0, 0)] = cm.structure_mass();
+    m[(1, 1)] = cm.structure_mass();
+    m[(2, 2)] = cm.structure_pitch_inertia() + eta.dot(&g_eta);
     f[2] -= 2.0 * th_rate * g_eta.dot(&eta_rate);
-    let conn_rate = DMatrix::from_fn(n, n, |i, j| cm.connection_damping[(i, j)]) * &eta_rate;
+    let conn_rate = DMatrix::from_fn(n, n, |i, j| cm.connection_damping()[(i, j)]) * &eta_rate;
     for i in 0..n {
-        let w = cm.angular_frequency[i];
+        let w = cm.angular_frequency()[i];
         m[(3 + i, 3 + i)] = 1.0;
         f[3 + i] += th_rate * th_rate * g_eta[i]
             - w * w * eta[i]
-            - 2.0 * cm.damping_ratio[i] * w * eta_rate[i]
+            - 2.0 * cm.damping_ratio()[i] * w * eta_rate[i]
             - conn_rate[i];
     }
-    f[1] -= cm.structure_mass * g;
-    for (idx, sp) in cm.slosh.iter().enumerate() {
+    f[1] -= cm.structure_mass() * g;
+    for (idx, sp) in cm.slosh().iter().enumerate() {
         let is = lay.slosh(idx);
         f[is] -= sp.stiffness * y[is] + sp.damping * y[n_q + is];
     }
@@ -91,7 +91,7 @@ pub(crate) fn reference_rhs(
     }
     // Thrust along the local axis at each gimbal.
     let delta = k.gimbal(cm);
-    for eng in &cm.engines {
+    for eng in cm.engines() {
         let [w, wp, _, _] = k.deflection(&eng.point);
         let angle = if eng.gimbaled { delta } else { 0.0 } - wp;
         let (sa, ca) = small_sin_cos(angle);
@@ -108,7 +108,7 @@ pub(crate) fn reference_rhs(
     f[0] -= fl.drag * k.e1[0];
     f[1] -= fl.drag * k.e1[1];
     // Aerodynamic normal force, point by point.
-    if !cm.aero.is_empty() {
+    if !cm.aero().is_empty() {
         let r = k.reference;
         let (tr, nr) = (r.tangent(), r.normal());
         let wind = inputs.wind(t);
@@ -118,7 +118,7 @@ pub(crate) fn reference_rhs(
             vc[1] + (fl.velocity - r.speed) * tr[1] - wind * nr[1],
         ];
         let air_b = [dot(&air, &k.e1), dot(&air, &k.e2)];
-        for p in &cm.aero {
+        for p in cm.aero() {
             let (shape, slope, arm) = (&p.point.shape, &p.point.slope, p.point.arm);
             let (w, wp, w_rate) = (
                 dot(shape, eta.as_slice()),
@@ -141,7 +141,7 @@ pub(crate) fn reference_rhs(
         }
     }
     // Actuator, and δ̈ = α + κ·q̈ for the moving engine masses.
-    let tau = cm.control.time_constant;
+    let tau = cm.control().time_constant;
     let mut kappa = DVector::<f64>::zeros(n_q);
     let mut alpha = 0.0;
     if !act.limited {
@@ -149,7 +149,7 @@ pub(crate) fn reference_rhs(
         let c = act.command_rate_per_gyro_accel / tau;
         kappa[2] = c;
         for i in 0..n {
-            kappa[3 + i] = -c * cm.rate_gyro.slope[i];
+            kappa[3 + i] = -c * cm.rate_gyro().slope[i];
         }
     }
     let qdd = if any_rotary {

@@ -32,14 +32,14 @@ fn state(cm: &CoupledModel, scale: f64) -> Vec<f64> {
         (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     };
     let mut y: Vec<f64> = (0..lay.n_x()).map(|_| scale * next()).collect();
-    let v = cm.flight.velocity;
+    let v = cm.flight().velocity;
     y[0] = 100.0 * next();
     y[1] = 100.0 * next();
-    y[2] = cm.flight.flight_path_angle + scale * next();
+    y[2] = cm.flight().flight_path_angle + scale * next();
     y[n_q] = v * (1.0 + 0.01 * next());
     y[n_q + 1] = v * 0.01 * next();
     let r = lay.reference();
-    y[r..r + 4].copy_from_slice(&[10.0, 5.0, v, cm.flight.flight_path_angle]);
+    y[r..r + 4].copy_from_slice(&[10.0, 5.0, v, cm.flight().flight_path_angle]);
     y
 }
 
@@ -124,7 +124,7 @@ fn optimized_rhs_equals_the_reference_with_engine_mass_filter_and_single_beam() 
             ..DynamicsOptions::for_vehicle(&vehicle)
         };
         let cm = coupled_model(&vehicle, &options).unwrap();
-        assert!(cm.engines[0].moving_mass.is_some());
+        assert!(cm.engines()[0].moving_mass.is_some());
         let d = mismatch(
             &cm,
             &state(&cm, 0.02),
