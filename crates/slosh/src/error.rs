@@ -175,6 +175,19 @@ pub enum SloshError {
         /// The fixed pitch inertia, kg m².
         pitch_inertia: f64,
     },
+    /// The potential-flow pitch inertia's Ritz matrix has a non-finite entry (a region with non-finite
+    /// dimensions).
+    #[error("the potential-flow pitch inertia's {size} x {size} Ritz matrix has a non-finite entry (the liquid region's dimensions must be finite)")]
+    RitzNotFinite {
+        /// Size of the Ritz matrix (the number of trial functions).
+        size: usize,
+    },
+    /// The symmetric eigensolver of the potential-flow pitch inertia's Ritz matrix did not converge.
+    #[error("the potential-flow pitch inertia's {size} x {size} Ritz eigenproblem did not converge (the eigensolver reached its iteration limit)")]
+    RitzNoConvergence {
+        /// Size of the Ritz matrix (the number of trial functions).
+        size: usize,
+    },
 }
 
 /// `Ok(value)` if `allowed` contains it, else the [`SloshError::OutOfRange`] naming it.

@@ -346,7 +346,7 @@ pub fn slosh_model(input: &SloshInput) -> Result<SloshModel, SloshError> {
             cylinder_effective_pitch_inertia(radius, depth, input.density)
         }
         (LiquidInertia::PotentialFlow, TankShape::Sphere { radius }) => {
-            sphere_effective_pitch_inertia(radius, depth, input.density)
+            sphere_effective_pitch_inertia(radius, depth, input.density)?
         }
         (LiquidInertia::Frozen, _) => rigid.pitch_inertia,
     };

@@ -16,8 +16,9 @@
 //! meridian; then I = ρ_L bᵀA⁻¹b. The Ritz value rises to the exact one as the basis grows (a lower bound for
 //! every basis, and nondecreasing for nested bases).
 
+use crate::error::SloshError;
+use faer::{Col, Mat, Side};
 use gauss_quad::legendre::GaussLegendre;
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use std::f64::consts::PI;
 use std::num::NonZeroUsize;
 
@@ -78,7 +79,14 @@ const EIGENVALUE_CUTOFF: f64 = 1e-13;
 /// The potential-flow pitch inertia about the liquid CG (kg m²) of liquid of `density` (kg/m³) in a sphere
 /// of `radius` (m) filled to `depth` ∈ (0, 2R) (m): the rigid-lid inertia, which is what the liquid has when
 /// every slosh mass moves with the tank (docs/slosh.md).
-pub fn sphere_effective_pitch_inertia(radius: f64, depth: f64, density: f64) -> f64 {
+///
+/// # Errors
+/// As [`rigid_lid_pitch_inertia`].
+pub fn sphere_effective_pitch_inertia(
+    radius: f64,
+    depth: f64,
+    density: f64,
+) -> Result<f64, SloshError> {
     let cg_height = depth * (8.0 * radius - 3.0 * depth) / (4.0 * (3.0 * radius - depth));
     rigid_lid_pitch_inertia(
         &LiquidRegion::SphericalCap { radius, depth },
@@ -90,13 +98,20 @@ pub fn sphere_effective_pitch_inertia(radius: f64, depth: f64, density: f64) -> 
 
 /// The rigid-lid potential-flow pitch inertia (kg m²) of liquid of `density` (kg/m³) filling `region`, about
 /// the transverse axis through the point of the tank axis at `axis_height` (m above the bottom), by the
-/// Ritz–Trefftz method of the module docs with `terms` harmonics. Panics if `terms.regular` is 0.
+/// Ritz–Trefftz method of the module docs with `terms` harmonics.
+///
+/// # Errors
+/// [`SloshError::RitzNotFinite`] when the region's dimensions make the Ritz matrix non-finite;
+/// [`SloshError::RitzNoConvergence`] when the eigensolver of the Ritz matrix does not converge.
+///
+/// # Panics
+/// If `terms.regular` is 0 (the basis needs the translation).
 pub fn rigid_lid_pitch_inertia(
     region: &LiquidRegion,
     density: f64,
     axis_height: f64,
     terms: TrefftzTerms,
-) -> f64 {
+) -> Result<f64, SloshError> {
     assert!(terms.regular >= 1, "the basis needs the translation");
     let points = boundary_points(
         region,
@@ -105,9 +120,9 @@ pub fn rigid_lid_pitch_inertia(
     let basis = Basis::of(region, terms, &points);
     let n = terms.regular + terms.singular;
     // Columns per quadrature point: weighted values w u_i, and normal derivatives ∂u_i/∂n.
-    let mut weighted = DMatrix::<f64>::zeros(n, points.len());
-    let mut normal = DMatrix::<f64>::zeros(n, points.len());
-    let mut data = DVector::<f64>::zeros(points.len());
+    let mut weighted = Mat::<f64>::zeros(n, points.len());
+    let mut normal = Mat::<f64>::zeros(n, points.len());
+    let mut data = Col::<f64>::zeros(points.len());
     let mut values = vec![(0.0, 0.0, 0.0); n];
     for (k, p) in points.iter().enumerate() {
         basis.evaluate(p.rho, p.z, &mut values);
@@ -118,27 +133,33 @@ pub fn rigid_lid_pitch_inertia(
         data[k] = (p.z - axis_height) * p.n_rho - p.rho * p.n_z;
     }
     let matrix = &weighted * normal.transpose();
-    let rhs = &weighted * data;
-    density * ritz_value(matrix, rhs)
+    let rhs = &weighted * &data;
+    ritz_value(&matrix, &rhs).map(|value| density * value)
 }
 
 /// bᵀA⁻¹b for the symmetric part of A, Jacobi-scaled, on the eigenvectors above [`EIGENVALUE_CUTOFF`].
-fn ritz_value(matrix: DMatrix<f64>, rhs: DVector<f64>) -> f64 {
-    let n = rhs.len();
+fn ritz_value(matrix: &Mat<f64>, rhs: &Col<f64>) -> Result<f64, SloshError> {
+    let n = rhs.nrows();
     let scale: Vec<f64> = (0..n).map(|i| 1.0 / matrix[(i, i)].abs().sqrt()).collect();
-    let scaled = DMatrix::from_fn(n, n, |i, j| {
+    let scaled = Mat::from_fn(n, n, |i, j| {
         0.5 * (matrix[(i, j)] + matrix[(j, i)]) * scale[i] * scale[j]
     });
-    let rhs = DVector::from_fn(n, |i, _| rhs[i] * scale[i]);
-    let eigen = SymmetricEigen::new(scaled);
-    let largest = eigen.eigenvalues.max();
-    eigen
-        .eigenvalues
-        .iter()
-        .zip(eigen.eigenvectors.column_iter())
-        .filter(|(&lambda, _)| lambda > EIGENVALUE_CUTOFF * largest)
-        .map(|(&lambda, v)| v.dot(&rhs).powi(2) / lambda)
-        .sum()
+    let rhs: Vec<f64> = (0..n).map(|i| rhs[i] * scale[i]).collect();
+    if !(rhs.iter().all(|v| v.is_finite()) && scaled.is_all_finite()) {
+        return Err(SloshError::RitzNotFinite { size: n });
+    }
+    let eigen = scaled
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| SloshError::RitzNoConvergence { size: n })?;
+    let (values, vectors) = (eigen.S().column_vector(), eigen.U());
+    let largest = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Ok((0..n)
+        .filter(|&k| values[k] > EIGENVALUE_CUTOFF * largest)
+        .map(|k| {
+            let projection: f64 = (0..n).map(|i| vectors[(i, k)] * rhs[i]).sum();
+            projection.powi(2) / values[k]
+        })
+        .sum())
 }
 
 /// A quadrature point of the meridian: position, outward unit normal and weight π ρ ds (the ∫cos²θ dθ = π of

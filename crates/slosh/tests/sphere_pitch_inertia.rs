@@ -25,7 +25,7 @@ fn terms(regular: usize, singular: usize) -> TrefftzTerms {
 
 /// Unit sphere, unit density, about the CG.
 fn sphere(h: f64, t: TrefftzTerms) -> f64 {
-    rigid_lid_pitch_inertia(&cap(h), 1.0, cg_height(1.0, h), t)
+    rigid_lid_pitch_inertia(&cap(h), 1.0, cg_height(1.0, h), t).unwrap()
 }
 
 /// Liquid filling a spheroid with semi-axes a, c in the plane of rotation: Φ = k xz meets the wall's normal
@@ -40,7 +40,7 @@ fn a_full_spheroid_has_its_closed_form_inertia_and_a_full_sphere_none() {
             equatorial: a,
             polar: c,
         };
-        let inertia = rigid_lid_pitch_inertia(&region, 1.0, c, terms(6, 0));
+        let inertia = rigid_lid_pitch_inertia(&region, 1.0, c, terms(6, 0)).unwrap();
         let mass = 4.0 / 3.0 * PI * a * a * c;
         let solid = mass * (a * a + c * c) / 5.0;
         let exact = ((a * a - c * c) / (a * a + c * c)).powi(2) * solid;
@@ -64,12 +64,12 @@ fn the_solver_reproduces_the_cylinder_series() {
             depth: h,
         };
         let series = cylinder_effective_pitch_inertia(r, h, rho);
-        let trefftz = rigid_lid_pitch_inertia(&region, rho, h / 2.0, terms(60, 0));
+        let trefftz = rigid_lid_pitch_inertia(&region, rho, h / 2.0, terms(60, 0)).unwrap();
         let gap = (trefftz - series) / series;
         println!("h/R {hr}: series {series:.10e}, Trefftz {trefftz:.10e}, gap {gap:.2e}");
         assert!(gap < 0.0 && gap > -1e-7, "h/R {hr}: gap {gap:e}");
         let bottom_series = pitch_inertia_about_bottom(r, h, rho, TopCondition::RigidLid, &roots);
-        let bottom = rigid_lid_pitch_inertia(&region, rho, 0.0, terms(60, 0));
+        let bottom = rigid_lid_pitch_inertia(&region, rho, 0.0, terms(60, 0)).unwrap();
         assert!(
             ((bottom - bottom_series) / bottom_series).abs() < 1e-7,
             "h/R {hr}: about the bottom {bottom} vs {bottom_series}"
@@ -194,7 +194,7 @@ fn the_parallel_axis_rule_holds() {
         let mass = PI * h * h * (3.0 - h) / 3.0;
         let about_cg = sphere(h, SPHERE_TREFFTZ_TERMS);
         for axis in [0.0, 1.0] {
-            let about = rigid_lid_pitch_inertia(&cap(h), 1.0, axis, SPHERE_TREFFTZ_TERMS);
+            let about = rigid_lid_pitch_inertia(&cap(h), 1.0, axis, SPHERE_TREFFTZ_TERMS).unwrap();
             let expected = about_cg + mass * (z - axis).powi(2);
             assert!(
                 (about - expected).abs() < 1e-10 * expected,
@@ -217,7 +217,7 @@ fn the_sphere_split_preserves_the_potential_flow_inertia() {
             let frozen = slosh_model(&input).unwrap();
             let r = 1.7;
             let h = potential.liquid_depth;
-            let expected = sphere_effective_pitch_inertia(r, h, input.density);
+            let expected = sphere_effective_pitch_inertia(r, h, input.density).unwrap();
             assert_eq!(potential.effective_pitch_inertia, expected);
             assert_eq!(frozen.effective_pitch_inertia, frozen.frozen_pitch_inertia);
             let (_, _, total) = split_totals(&potential);
@@ -235,4 +235,16 @@ fn the_sphere_split_preserves_the_potential_flow_inertia() {
             fixed_beam_layout(&potential).unwrap();
         }
     }
+}
+
+/// A non-finite Ritz matrix (from a NaN radius, which `slosh_model`'s validation never lets through) is a
+/// typed error, not a silent 0 (the eigenvalue filter drops NaN eigenvalues).
+#[test]
+fn a_non_finite_ritz_matrix_is_a_typed_error() {
+    let region = LiquidRegion::SphericalCap {
+        radius: f64::NAN,
+        depth: 1.0,
+    };
+    let result = rigid_lid_pitch_inertia(&region, 1.0, 0.5, terms(6, 2));
+    assert_eq!(result, Err(SloshError::RitzNotFinite { size: 8 }));
 }
