@@ -27,16 +27,34 @@ pub enum GainSource {
 /// A proper SISO filter realized in controllable canonical form: ẋ = A x + B u, y = C x + D u.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Filter {
-    /// Numerator coefficients as given, highest power of s first.
-    pub numerator: Vec<f64>,
-    /// Denominator coefficients as given, highest power of s first.
-    pub denominator: Vec<f64>,
     /// The realization: input `pd` (the PD output, rad), output `gimbal_command` (rad); A in 1/s,
     /// n_f × n_f.
-    pub realization: StateSpace,
+    realization: StateSpace,
 }
 
 impl Filter {
+    /// The filter of the transfer function `numerator(s) / denominator(s)` (coefficients highest power
+    /// of s first), realized in controllable canonical form.
+    fn of_transfer_function(
+        numerator: &[f64],
+        denominator: &[f64],
+    ) -> Result<Filter, DynamicsError> {
+        Ok(Filter {
+            realization: StateSpace::from_transfer_function(
+                numerator,
+                denominator,
+                "pd",
+                "gimbal_command",
+            )?,
+        })
+    }
+
+    /// The realization: input `pd` (the PD output, rad), output `gimbal_command` (rad); A in 1/s,
+    /// n_f × n_f.
+    pub fn realization(&self) -> &StateSpace {
+        &self.realization
+    }
+
     /// Number of filter states.
     pub fn n_states(&self) -> usize {
         self.realization.n_states()
@@ -176,11 +194,7 @@ pub(crate) fn control_law(
         }
     };
     let filter = match &settings.filter {
-        Some((num, den)) if closed => Some(Filter {
-            numerator: num.clone(),
-            denominator: den.clone(),
-            realization: StateSpace::from_transfer_function(num, den, "pd", "gimbal_command")?,
-        }),
+        Some((num, den)) if closed => Some(Filter::of_transfer_function(num, den)?),
         _ => None,
     };
     Ok(ControlLaw {

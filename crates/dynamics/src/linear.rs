@@ -240,7 +240,7 @@ pub(crate) fn actuator_rows(cm: &CoupledModel, lay: &Layout) -> ActuatorRows {
     let mut d_f = 1.0;
     match law.filter.as_ref().filter(|_| law.closed()) {
         Some(f) => {
-            let ss = &f.realization;
+            let ss = f.realization();
             d_f = f.feedthrough();
             for i in 0..n_f {
                 let mut row = Col::from_fn(n_x, |k| ss.b()[(i, 0)] * u_pd[k]);

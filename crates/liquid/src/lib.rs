@@ -84,7 +84,7 @@ pub struct LiquidError {
 }
 
 /// The slosh input of one tank at the vehicle's flight condition.
-pub fn slosh_input(vehicle: &Vehicle, tank: &Tank) -> (SloshInput, DampingSource) {
+fn slosh_input(vehicle: &Vehicle, tank: &Tank) -> (SloshInput, DampingSource) {
     let settings = &tank.slosh;
     let (damping, damping_source) = match (
         settings.damping_ratio,

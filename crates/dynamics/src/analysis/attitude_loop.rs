@@ -114,7 +114,7 @@ fn loop_controller(law: &ControlLaw) -> Result<StateSpace, DynamicsError> {
     let gains = [law.attitude_gain, law.rate_gain];
     let (a, b, c, d) = match &law.filter {
         Some(f) => {
-            let (ss, n) = (&f.realization, f.n_states());
+            let (ss, n) = (f.realization(), f.n_states());
             (
                 ss.a().clone(),
                 Mat::from_fn(n, 2, |i, j| ss.b()[(i, 0)] * gains[j]),

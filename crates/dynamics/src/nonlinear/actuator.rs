@@ -53,7 +53,7 @@ pub(crate) fn actuator(cm: &CoupledModel, k: &Kinematics, command_input: f64) ->
         match &law.filter {
             Some(f) => {
                 let x = &k.y[lay.filters()];
-                let (ss, d) = (&f.realization, f.feedthrough());
+                let (ss, d) = (f.realization(), f.feedthrough());
                 let c = row_major(ss.c());
                 filter_rate = row_major(ss.a())
                     .chunks_exact(x.len().max(1))
