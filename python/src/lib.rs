@@ -55,6 +55,16 @@ fn analysis_error(what: &str) -> impl Fn(String) -> PyErr + '_ {
     move |e| AnalysisError::new_err((format!("{what} failed: {e}"),))
 }
 
+/// `run` with the interpreter released; its error as the [`AnalysisError`] "`what` failed: …".
+fn analysis<T: Send, E: Send + std::fmt::Display>(
+    py: Python<'_>,
+    what: &str,
+    run: impl Send + FnOnce() -> Result<T, E>,
+) -> PyResult<T> {
+    py.detach(run)
+        .map_err(|e| analysis_error(what)(e.to_string()))
+}
+
 fn document(json: &str, file: &str) -> PyResult<Value> {
     serde_json::from_str(json).map_err(|e| AnalysisError::new_err((format!("{file}: {e}"),)))
 }
@@ -189,6 +199,21 @@ impl Structure {
         Ok((vehicle, variant))
     }
 
+    /// The vehicle and the dynamics options of the analyses on a coupled model (linearize, poles,
+    /// margins, simulate): [`Structure::vehicle`], then [`options`].
+    fn dynamics(
+        &self,
+        doc: &str,
+        file: &str,
+        slosh: bool,
+        n_modes: usize,
+        control: &str,
+    ) -> PyResult<(Vehicle, DynamicsOptions)> {
+        let (vehicle, variant) = self.vehicle(doc, file)?;
+        let options = options(&vehicle, variant, slosh, n_modes, control)?;
+        Ok((vehicle, options))
+    }
+
     /// The formulation and its counts over the document's `[model]` table, as `--formulation`,
     /// `--core-modes` and `--booster-modes` override it (finite-element drops the file's counts); the
     /// validation of the file then checks them (a count out of range is `model.core_modes`' problem).
@@ -247,9 +272,7 @@ fn modes(
         kinematics: variant.kinematics,
         n_modes: n,
     };
-    let run = py
-        .detach(|| run_modes(&vehicle, request))
-        .map_err(|e| analysis_error("modal analysis")(e.to_string()))?;
+    let run = analysis(py, "modal analysis", || run_modes(&vehicle, request))?;
     Ok((
         modes_json(&vehicle, &run).to_string(),
         mode_shapes_csv(&run),
@@ -261,9 +284,7 @@ fn modes(
 #[pyo3(signature = (doc, file, n=None))]
 fn slosh(py: Python<'_>, doc: &str, file: &str, n: Option<usize>) -> PyResult<String> {
     let vehicle = vehicle_of(doc, file)?;
-    let tanks = py
-        .detach(|| run_slosh(&vehicle, n))
-        .map_err(|e| analysis_error("slosh model")(e.to_string()))?;
+    let tanks = analysis(py, "slosh model", || run_slosh(&vehicle, n))?;
     Ok(slosh_json(&vehicle, &tanks).to_string())
 }
 
@@ -305,10 +326,10 @@ fn linearize(
     n_modes: usize,
     control: &str,
 ) -> PyResult<String> {
-    let (vehicle, variant) = structure.vehicle(doc, file)?;
-    let options = options(&vehicle, variant, slosh, n_modes, control)?;
-    py.detach(|| run_linearize(&vehicle, &options).and_then(|run| linear_model_json(&run)))
-        .map_err(|e| analysis_error("linear model")(e.to_string()))
+    let (vehicle, options) = structure.dynamics(doc, file, slosh, n_modes, control)?;
+    analysis(py, "linear model", || {
+        run_linearize(&vehicle, &options).and_then(|run| linear_model_json(&run))
+    })
 }
 
 /// Poles: the `poles --json` document.
@@ -324,11 +345,8 @@ fn poles(
     n_modes: usize,
     control: &str,
 ) -> PyResult<String> {
-    let (vehicle, variant) = structure.vehicle(doc, file)?;
-    let options = options(&vehicle, variant, slosh, n_modes, control)?;
-    let run = py
-        .detach(|| run_poles(&vehicle, &options))
-        .map_err(|e| analysis_error("pole analysis")(e.to_string()))?;
+    let (vehicle, options) = structure.dynamics(doc, file, slosh, n_modes, control)?;
+    let run = analysis(py, "pole analysis", || run_poles(&vehicle, &options))?;
     Ok(poles_json(&vehicle, &run).to_string())
 }
 
@@ -345,15 +363,14 @@ fn margins(
     n_modes: usize,
     points: usize,
 ) -> PyResult<String> {
-    let (vehicle, variant) = structure.vehicle(doc, file)?;
-    let options = options(&vehicle, variant, slosh, n_modes, "pd")?;
+    let (vehicle, options) = structure.dynamics(doc, file, slosh, n_modes, "pd")?;
     let criteria = LoopCriteria {
         n_points: points,
         ..LoopCriteria::default()
     };
-    let run = py
-        .detach(|| run_margins(&vehicle, &options, &criteria))
-        .map_err(|e| analysis_error("margin analysis")(e.to_string()))?;
+    let run = analysis(py, "margin analysis", || {
+        run_margins(&vehicle, &options, &criteria)
+    })?;
     Ok(margins_json(&vehicle, &run).to_string())
 }
 
@@ -371,15 +388,13 @@ fn simulate(
     control: &str,
     duration: Option<f64>,
 ) -> PyResult<(String, String)> {
-    let (vehicle, variant) = structure.vehicle(doc, file)?;
+    let (vehicle, options) = structure.dynamics(doc, file, slosh, n_modes, control)?;
     let request = SimulateRequest {
-        options: options(&vehicle, variant, slosh, n_modes, control)?,
+        options,
         solver: Solver::Linear,
         duration,
     };
-    let run = py
-        .detach(|| run_simulation(&vehicle, &request))
-        .map_err(|e| analysis_error("simulation")(e.to_string()))?;
+    let run = analysis(py, "simulation", || run_simulation(&vehicle, &request))?;
     Ok((
         simulation_json(&vehicle, &run).to_string(),
         simulation_csv(&run.response),
