@@ -1,5 +1,6 @@
 //! Frequency response through a Hessenberg reduction, adaptive grids and resonance peaks.
 
+use faer::Mat;
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
@@ -14,8 +15,9 @@ use crate::{LtiError, Pole, StateSpace};
 #[derive(Clone, Debug, PartialEq)]
 pub struct Siso {
     n_states: usize,
-    /// H, row-major, `n_states × n_states`; entries below the subdiagonal are not read.
-    hessenberg: Vec<f64>,
+    /// Hᵀ, `n_states × n_states`: column j holds row j of H, contiguous for the elimination's row
+    /// reads; entries of H below the subdiagonal are not read.
+    hessenberg_rows: Mat<f64>,
     /// `Qᵀ D⁻¹ b`, `n_states`.
     input: Vec<f64>,
     /// `c D Q`, `n_states`.
@@ -65,7 +67,7 @@ pub fn siso(sys: &StateSpace, input_idx: usize, output_idx: usize) -> Result<Sis
     if n == 0 {
         return Ok(Siso {
             n_states: 0,
-            hessenberg: Vec::new(),
+            hessenberg_rows: Mat::zeros(0, 0),
             input: Vec::new(),
             output: Vec::new(),
             feedthrough,
@@ -80,10 +82,10 @@ pub fn siso(sys: &StateSpace, input_idx: usize, output_idx: usize) -> Result<Sis
     let (q, h) = a.hessenberg().unpack();
     let input = (q.transpose() * b).iter().copied().collect();
     let output = (c * q).iter().copied().collect();
-    let hessenberg = (0..n * n).map(|idx| h[(idx / n, idx % n)]).collect();
+    let hessenberg_rows = Mat::from_fn(n, n, |i, j| h[(j, i)]);
     Ok(Siso {
         n_states: n,
-        hessenberg,
+        hessenberg_rows,
         input,
         output,
         feedthrough,
@@ -494,9 +496,8 @@ impl Siso {
     /// are written (the others are never read).
     #[inline(always)]
     fn fill_row(&self, row_idx: usize, s: Complex64, row: &mut SplitRow<'_>) {
-        let n = self.n_states;
         let first = row_idx.saturating_sub(1);
-        let h_row = &self.hessenberg[row_idx * n + first..(row_idx + 1) * n];
+        let h_row = &self.hessenberg_rows.col_as_slice(row_idx)[first..];
         for ((re, im), h) in row.re[first..]
             .iter_mut()
             .zip(&mut row.im[first..])
