@@ -706,6 +706,21 @@ fn flag_hint(error: &anyhow::Error) -> &'static str {
     } else if needs_chord {
         " (--kinematics chord)"
     } else {
-        ""
+        varying_flags(error)
+    }
+}
+
+/// The flags of `simulate --from/--to` that a time-varying run's refusal is about.
+fn varying_flags(error: &anyhow::Error) -> &'static str {
+    use clusterflex::timeline::varying::VaryingError;
+    match error
+        .chain()
+        .find_map(|cause| cause.downcast_ref::<VaryingError>())
+    {
+        Some(VaryingError::NoTimeline) => " (--from/--to)",
+        Some(VaryingError::EmptySpan { .. }) => " (--from, --to)",
+        Some(VaryingError::SliceStep { .. }) => " (--slice-step)",
+        Some(VaryingError::ModeSwap { .. }) => " (--slice-step, --modes)",
+        _ => "",
     }
 }

@@ -831,3 +831,31 @@ fn no_control_authority_names_the_control_flag() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_refused_time_varying_run_names_the_flags_it_is_about() {
+    // The library speaks of the run's start and end time; the CLI adds the flags that set them.
+    let flight = example().with_file_name("rv1-flight.toml");
+    let flight = flight.to_str().unwrap();
+    let reversed = run(&["simulate", flight, "--from", "50", "--to", "40"]);
+    let stderr = String::from_utf8_lossy(&reversed.stderr);
+    assert_eq!(reversed.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("start time 50 s must be before its end time 40 s (--from, --to)"),
+        "{stderr}"
+    );
+    let frozen = run(&[
+        "simulate",
+        example().to_str().unwrap(),
+        "--from",
+        "0",
+        "--to",
+        "1",
+    ]);
+    let stderr = String::from_utf8_lossy(&frozen.stderr);
+    assert_eq!(frozen.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("has no [timeline]") && stderr.ends_with("(--from/--to)\n"),
+        "{stderr}"
+    );
+}

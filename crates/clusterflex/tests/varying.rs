@@ -287,7 +287,7 @@ fn bad_spans_are_refused_with_the_reason() {
     let vehicle = flight_vehicle(0.01);
     let e = refusal(&vehicle, 62.0, 60.0);
     assert!(matches!(e, VaryingError::EmptySpan { .. }), "{e}");
-    assert!(e.to_string().contains("must be before"), "{e}");
+    assert!(e.to_string().contains("must be before its end time"), "{e}");
     assert!(matches!(
         refusal(&vehicle, 60.0, 60.0),
         VaryingError::EmptySpan { .. }

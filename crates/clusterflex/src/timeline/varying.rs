@@ -42,11 +42,11 @@ pub struct VaryingRequest {
 pub enum VaryingError {
     /// The file has no timeline.
     #[error(
-        "the vehicle file has no [timeline]: simulate --from/--to needs one (docs/timeline.md)"
+        "the vehicle file has no [timeline]: a run across flight times needs one (docs/timeline.md)"
     )]
     NoTimeline,
     /// The span is empty or reversed.
-    #[error("--from {from} s must be before --to {to} s")]
+    #[error("the run's start time {from} s must be before its end time {to} s")]
     EmptySpan {
         /// Start, s.
         from: f64,
@@ -72,7 +72,7 @@ pub enum VaryingError {
         time: f64,
     },
     /// The slice spacing is out of range.
-    #[error("--slice-step {value} s is outside the allowed range [{MIN_SLICE_STEP}, ∞) s")]
+    #[error("the slice spacing {value} s is outside the allowed range [{MIN_SLICE_STEP}, ∞) s")]
     SliceStep {
         /// The value given.
         value: f64,
@@ -81,7 +81,7 @@ pub enum VaryingError {
     #[error(
         "mode track {track} between the slices at {earlier} and {later} s has MAC {mac:.3}, below {MAC_THRESHOLD}: \
          the modal coordinates would change identity (modes crossing or veering faster than the slices, or \
-         leaving the kept set); use a smaller --slice-step or another --modes"
+         leaving the kept set); use a smaller slice spacing or another number of modes"
     )]
     ModeSwap {
         /// Track, from 1.
