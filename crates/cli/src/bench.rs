@@ -223,21 +223,12 @@ fn simulations(path: &Path) -> Result<()> {
             t_job,
             t_integrate,
         );
-        let t_process = best_of(3, || {
-            let status = std::process::Command::new(std::env::current_exe()?)
-                .args([
-                    "simulate",
-                    &path.to_string_lossy(),
-                    &format!("--{name}"),
-                    "--json",
-                ])
-                .stdout(std::process::Stdio::null())
-                .status()?;
-            if !status.success() {
-                bail!("simulate --{name} failed");
-            }
-            Ok(())
-        })?;
+        let t_process = process_time(&[
+            "simulate",
+            &path.to_string_lossy(),
+            &format!("--{name}"),
+            "--json",
+        ])?;
         report_ratio(
             &format!("simulate --{name} --json, whole process"),
             t_process,
@@ -259,6 +250,7 @@ fn simulations(path: &Path) -> Result<()> {
             solver,
             t_integrate,
         )?;
+        loads_commands(path, name, t_process)?;
     }
     Ok(())
 }
@@ -363,6 +355,64 @@ fn timeline(path: &Path) -> Result<()> {
     )
 }
 
+/// Best of 3 wall-clock times of the whole process `clusterflex ARGS` (its standard output
+/// discarded).
+fn process_time(args: &[&str]) -> Result<Duration> {
+    best_of(3, || {
+        let status = std::process::Command::new(std::env::current_exe()?)
+            .args(args)
+            .stdout(std::process::Stdio::null())
+            .status()?;
+        if !status.success() {
+            bail!("clusterflex {} failed", args.join(" "));
+        }
+        Ok(())
+    })
+}
+
+/// Load stations per body in issue 14's case.
+const LOAD_STATIONS_PER_BODY: usize = 20;
+
+/// Issue 14's overhead as a user meets it: the whole process `simulate --NAME --loads --json` against `simulate --NAME --json` (`without`), and both with `--out` (every
+/// file written: with loads, `loads.csv` holds every station's histories).
+fn loads_commands(path: &Path, name: &str, without: Duration) -> Result<()> {
+    let vehicle = path.to_string_lossy();
+    let solver = format!("--{name}");
+    let per_body = LOAD_STATIONS_PER_BODY.to_string();
+    let loads = ["--loads", "--load-stations", &per_body];
+    let with = process_time(&[&["simulate", &vehicle, &solver, "--json"], &loads[..]].concat())?;
+    let overhead = |with: Duration, without: Duration| {
+        (with.as_secs_f64() / without.as_secs_f64() - 1.0) * 100.0
+    };
+    println!(
+        "{:<66} {:>9.2} ms  ({:+.0} % over simulate {solver} --json, {:.2} ms)",
+        format!("simulate {solver} --loads --json, whole process"),
+        with.as_secs_f64() * 1e3,
+        overhead(with, without),
+        without.as_secs_f64() * 1e3
+    );
+    let dir = std::env::temp_dir().join(format!("clusterflex-bench-{}", std::process::id()));
+    let out = dir.to_string_lossy();
+    let files = |with_loads: bool| {
+        let mut args = vec!["simulate", &vehicle, &solver, "--out", &out, "--force"];
+        if with_loads {
+            args.extend(loads);
+        }
+        process_time(&args)
+    };
+    let (plain, with) = (files(false), files(true));
+    std::fs::remove_dir_all(&dir).ok();
+    let (plain, with) = (plain?, with?);
+    println!(
+        "{:<66} {:>9.2} ms  ({:+.0} % over simulate {solver} --out, {:.2} ms)",
+        format!("simulate {solver} --loads --out, whole process"),
+        with.as_secs_f64() * 1e3,
+        overhead(with, plain),
+        plain.as_secs_f64() * 1e3
+    );
+    Ok(())
+}
+
 /// Issue 14's case: the same run (the same model variant, `options`) with load recovery at 20
 /// stations per body, every station's history kept (as `simulate --loads` writes them); the target is
 /// 1.5 times the linear run and 1.2 times the nonlinear one.
@@ -377,8 +427,7 @@ fn loads_overhead(
     without: Duration,
 ) -> Result<()> {
     use clusterflex::dynamics::{load_model, LoadStations};
-    const PER_BODY: usize = 20;
-    let stations = LoadStations::Nodes(PER_BODY);
+    let stations = LoadStations::Nodes(LOAD_STATIONS_PER_BODY);
     let lm = load_model(vehicle, model, &stations)?;
     let (name, factor) = match solver {
         Solver::Linear => ("linear", 1.5),
@@ -393,14 +442,14 @@ fn loads_overhead(
         )?),
     })?;
     println!(
-        "  loads: {PER_BODY} stations per body ({} in all, {} connections), {}",
+        "  loads: {LOAD_STATIONS_PER_BODY} stations per body ({} in all, {} connections), {}",
         lm.n_stations(),
         lm.n_connections(),
         variant_words(vehicle, options)
     );
     report(
         &format!(
-            "simulate {name} with loads: {:+.0} % over the run alone (target {:+.0} %)",
+            "simulate {name} with loads, in process: {:+.0} % over the run alone (target {:+.0} %)",
             (t.as_secs_f64() / without.as_secs_f64() - 1.0) * 100.0,
             (factor - 1.0) * 100.0
         ),

@@ -4,7 +4,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use clusterflex::dynamics::{ControlKind, DynamicsOptions, NonlinearMethod, NonlinearSettings};
 use clusterflex::dynamics::{LoadStations, DEFAULT_STATIONS_PER_BODY};
-use clusterflex::loads::{loads_files, loads_summary_json, loads_table, run_loads};
+use clusterflex::loads::{loads_files, loads_run_table, loads_summary_json, run_loads};
 use clusterflex::model::{parse_vehicle, BoosterKinematics, ConnectionKind, Vehicle};
 use clusterflex::modes::{modes_files, modes_json, modes_table, run_modes, ModesRequest};
 use clusterflex::report::write::{check_output_dir, write_tree, WriteError};
@@ -534,7 +534,7 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
         let stations = LoadStations::Nodes(args.load_stations.unwrap_or(DEFAULT_STATIONS_PER_BODY));
         let run = run_loads(&vehicle, &request, &stations)
             .with_context(|| failed(&args.vehicle, "simulation with loads"))?;
-        let table = simulation_table(&vehicle, &run.run) + &loads_table(&run.loads);
+        let table = simulation_table(&vehicle, &run.run) + &loads_run_table(&run);
         return args
             .output
             .emit(&loads_summary_json(&vehicle, &run), &table, || {

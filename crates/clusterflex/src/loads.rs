@@ -13,6 +13,7 @@ use clusterflex_model::Vehicle;
 use clusterflex_report::figure::{figure_svg, Figure, Series, Style};
 use clusterflex_report::table::csv_table;
 use serde_json::{json, Value};
+use std::sync::OnceLock;
 
 /// A finished simulation with its loads.
 #[derive(Debug, Clone)]
@@ -21,6 +22,15 @@ pub struct LoadsRun {
     pub run: SimulationRun,
     /// Its loads.
     pub loads: LoadHistory,
+    /// The envelope of `loads`, computed once for all the products that show it.
+    envelope: OnceLock<Vec<EnvelopeRow>>,
+}
+
+impl LoadsRun {
+    /// The envelope of the loads ([`LoadHistory::envelope`]), computed on first use.
+    pub fn envelope(&self) -> &[EnvelopeRow] {
+        self.envelope.get_or_init(|| self.loads.envelope())
+    }
 }
 
 /// Build the coupled model and the load model, integrate, recover the loads at `stations`.
@@ -42,6 +52,7 @@ pub fn run_loads(
     Ok(LoadsRun {
         run: SimulationRun::new(model, scenario, response),
         loads,
+        envelope: OnceLock::new(),
     })
 }
 
@@ -109,12 +120,17 @@ fn number(x: f64) -> String {
 /// of the axial load and the largest equivalent line load (empty without a radius), then the time of
 /// each extreme.
 pub fn envelope_csv(h: &LoadHistory) -> String {
+    envelope_rows_csv(&h.envelope())
+}
+
+/// [`envelope_csv`] of an envelope.
+fn envelope_rows_csv(envelope: &[EnvelopeRow]) -> String {
     let mut out = String::from(
         "body,x_m,shear_min_N,shear_max_N,moment_min_N_m,moment_max_N_m,axial_min_N,axial_max_N,\
          line_load_max_N_per_m,shear_min_time_s,shear_max_time_s,moment_min_time_s,\
          moment_max_time_s,axial_min_time_s,axial_max_time_s,line_load_max_time_s\n",
     );
-    for row in h.envelope() {
+    for row in envelope {
         let (v, m, n) = (row.shear[0], row.moment[0], row.axial);
         let line = row.line_load.map_or([f64::NAN; 2], |e| [e.max, e.t_max]);
         let fields: Vec<String> = [
@@ -166,7 +182,11 @@ fn modal_difference(h: &LoadHistory, body: usize) -> Option<f64> {
 /// load with units, station and time, and the force summation's difference from the mode displacement;
 /// per connection the extremes of its lateral and axial forces.
 pub fn loads_json(h: &LoadHistory) -> Value {
-    let envelope = h.envelope();
+    loads_json_of(h, &h.envelope())
+}
+
+/// [`loads_json`] of a history and its envelope.
+fn loads_json_of(h: &LoadHistory, envelope: &[EnvelopeRow]) -> Value {
     let n_bodies = envelope.iter().map(|r| r.body + 1).max().unwrap_or(0);
     let bodies: Vec<Value> = (0..n_bodies)
         .map(|b| {
@@ -212,7 +232,15 @@ fn alternate(k: usize) -> Style {
 /// The classic load diagrams, per body: moment and shear envelopes (max and min over the run) against
 /// the station; and the connection-force histories. (file name, SVG).
 pub fn load_figures(vehicle: &Vehicle, h: &LoadHistory) -> Vec<(String, String)> {
-    let envelope = h.envelope();
+    load_figures_of(vehicle, h, &h.envelope())
+}
+
+/// [`load_figures`] of a history and its envelope.
+fn load_figures_of(
+    vehicle: &Vehicle,
+    h: &LoadHistory,
+    envelope: &[EnvelopeRow],
+) -> Vec<(String, String)> {
     let mut figures = Vec::new();
     for (b, body) in vehicle.bodies.iter().enumerate() {
         let rows: Vec<&EnvelopeRow> = envelope.iter().filter(|r| r.body == b).collect();
@@ -286,17 +314,26 @@ pub fn load_figures(vehicle: &Vehicle, h: &LoadHistory) -> Vec<(String, String)>
 /// The JSON summary of a simulation with its loads.
 pub fn loads_summary_json(vehicle: &Vehicle, run: &LoadsRun) -> Value {
     let mut summary = simulation_json(vehicle, &run.run);
-    summary["loads"] = loads_json(&run.loads);
+    summary["loads"] = loads_json_of(&run.loads, run.envelope());
     summary
 }
 
 /// A plain-text table of the envelope: per station the extremes of shear, moment and axial load.
 pub fn loads_table(h: &LoadHistory) -> String {
+    envelope_table(&h.envelope())
+}
+
+/// [`loads_table`] of a run, from its envelope.
+pub fn loads_run_table(run: &LoadsRun) -> String {
+    envelope_table(run.envelope())
+}
+
+fn envelope_table(envelope: &[EnvelopeRow]) -> String {
     let mut out = format!(
         "\nloads (force summation, {} plane): envelope\n{:<12} {:>8} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}\n",
         PLANES[0], "body", "x (m)", "V min (N)", "V max (N)", "M min (N m)", "M max (N m)", "N min (N)", "N max (N)"
     );
-    for r in h.envelope() {
+    for r in envelope {
         out += &format!(
             "{:<12} {:>8.3} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e} {:>12.4e}\n",
             r.body_name,
@@ -324,9 +361,12 @@ pub fn loads_files(vehicle: &Vehicle, run: &LoadsRun) -> Vec<(String, Vec<u8>)> 
         }
     }
     files.push(("loads.csv".into(), loads_csv(&run.loads).into_bytes()));
-    files.push(("envelope.csv".into(), envelope_csv(&run.loads).into_bytes()));
+    files.push((
+        "envelope.csv".into(),
+        envelope_rows_csv(run.envelope()).into_bytes(),
+    ));
     files.extend(
-        load_figures(vehicle, &run.loads)
+        load_figures_of(vehicle, &run.loads, run.envelope())
             .into_iter()
             .map(|(n, s)| (n, s.into_bytes())),
     );

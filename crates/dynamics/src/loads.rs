@@ -283,12 +283,18 @@ pub(crate) struct MassMoments {
     first: Vec<f64>,
     second: Vec<f64>,
     inertia: Vec<f64>,
-    /// By mode i: mode i's entry of s₀ of every bucket, then of s₁, then of s_J (3 n_buckets each), so
-    /// a sample's sums are contiguous multiply-adds over the buckets.
+    /// By mode i: mode i's entry of s₀ of every bucket, then of s₁, then of s_J (3 `padded` each,
+    /// the buckets padded with zeros to whole [`LANES`]), so a sample's sums run over lanes of
+    /// neighbouring buckets.
     rows: Vec<f64>,
-    /// By pair of modes i ≤ j ([`mode_pair`]): G_ij of every bucket (n_buckets each).
+    /// By pair of modes i ≤ j ([`mode_pair`]): G_ij of every bucket (`padded` each).
     gram: Vec<f64>,
+    /// The number of buckets rounded up to whole [`LANES`].
+    padded: usize,
 }
+
+/// Buckets summed side by side in [`MassMoments::add_to`]: one 256-bit vector of f64.
+const LANES: usize = 4;
 
 /// Index of the pair of modes i ≤ j of n in the upper triangle, row by row.
 fn mode_pair(i: usize, j: usize, n: usize) -> usize {
@@ -310,18 +316,29 @@ pub(crate) struct MassMotion<'a> {
     pub products: bool,
 }
 
+/// The modal sums of [`LANES`] neighbouring buckets at one sample.
+#[derive(Default)]
+struct LaneSums {
+    /// s₀·η, s₀·η̇, s₀·η̈, s₁·η, s₁·η̈, s_J·η̈.
+    rows: [[f64; LANES]; 6],
+    /// ηᵀ G η̇ and ηᵀ G η.
+    products: [[f64; LANES]; 2],
+}
+
 impl MassMoments {
     /// The moments of `items`, each in its point's bucket, over `n_buckets` buckets.
     fn of(cm: &CoupledModel, items: &[MassItem], n_buckets: usize) -> MassMoments {
         let n = cm.n_modes();
+        let padded = n_buckets.div_ceil(LANES) * LANES;
         let mut m = MassMoments {
             n_modes: n,
             mass: vec![0.0; n_buckets],
             first: vec![0.0; n_buckets],
             second: vec![0.0; n_buckets],
             inertia: vec![0.0; n_buckets],
-            rows: vec![0.0; 3 * n_buckets * n],
-            gram: vec![0.0; n_buckets * n * (n + 1) / 2],
+            rows: vec![0.0; 3 * padded * n],
+            gram: vec![0.0; padded * n * (n + 1) / 2],
+            padded,
         };
         for item in items {
             let (b, p, mass) = (item.point.bucket, &item.point, item.mass);
@@ -330,80 +347,90 @@ impl MassMoments {
             m.second[b] += mass * p.arm * p.arm;
             m.inertia[b] += item.inertia;
             for (i, &phi) in p.w.iter().enumerate() {
-                let at = i * 3 * n_buckets + b;
+                let at = i * 3 * padded + b;
                 m.rows[at] += mass * phi;
-                m.rows[at + n_buckets] += mass * p.arm * phi;
-                m.rows[at + 2 * n_buckets] += item.inertia * p.slope[i];
+                m.rows[at + padded] += mass * p.arm * phi;
+                m.rows[at + 2 * padded] += item.inertia * p.slope[i];
                 for (j, &phj) in p.w.iter().enumerate().skip(i) {
-                    m.gram[mode_pair(i, j, n) * n_buckets + b] += mass * phi * phj;
+                    m.gram[mode_pair(i, j, n) * padded + b] += mass * phi * phj;
                 }
             }
         }
         m
     }
 
-    /// Adds every bucket's inertia (and, with gravity in `specific`, weight) forces at `motion`. The
-    /// modal sums of all buckets are built mode by mode (and pair by pair of modes for G), each a
-    /// contiguous multiply-add over the buckets.
-    pub fn add_to(&self, buckets: &mut Buckets, motion: &MassMotion) {
-        let (n, n_b) = (self.n_modes, self.mass.len());
-        let [eta, eta_rate, eta_accel] = motion.eta;
-        // sums[c][k]: row k of [s₀; s₁; s_J] times η (c = 0), η̇ (1), η̈ (2).
-        let mut sums: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; 3 * n_b]);
-        for (i, column) in self.rows.chunks_exact(3 * n_b).enumerate() {
-            let (x0, x1, x2) = (eta[i], eta_rate[i], eta_accel[i]);
-            let [s0, s1, s2] = &mut sums;
-            for (((a, b), c), &r) in s0
-                .iter_mut()
-                .zip(s1.iter_mut())
-                .zip(s2.iter_mut())
-                .zip(column)
-            {
-                *a += x0 * r;
-                *b += x1 * r;
-                *c += x2 * r;
+    /// The modal sums of the buckets `lane0..lane0 + LANES`, each summed mode by mode (pair by pair
+    /// for G) in mode order, [`LANES`] buckets side by side; `pairs` holds the coefficients of G's
+    /// upper triangle in ηᵀ G η̇ and ηᵀ G η (empty without the products).
+    fn lane_sums(&self, lane0: usize, eta: [&[f64]; 3], pairs: &[[f64; 2]]) -> LaneSums {
+        let padded = self.padded;
+        let mut s = LaneSums::default();
+        for (i, column) in self.rows.chunks_exact(3 * padded).enumerate() {
+            let (x0, x1, x2) = (eta[0][i], eta[1][i], eta[2][i]);
+            let lanes = |k: usize| -> &[f64; LANES] {
+                column[k * padded + lane0..][..LANES]
+                    .try_into()
+                    .expect("LANES entries")
+            };
+            let (r0, r1, r_j) = (lanes(0), lanes(1), lanes(2));
+            for l in 0..LANES {
+                s.rows[0][l] += x0 * r0[l];
+                s.rows[1][l] += x1 * r0[l];
+                s.rows[2][l] += x2 * r0[l];
+                s.rows[3][l] += x0 * r1[l];
+                s.rows[4][l] += x2 * r1[l];
+                s.rows[5][l] += x2 * r_j[l];
             }
         }
-        // (ηᵀ G η̇, ηᵀ G η) of every bucket from the upper triangle of G (two arrays, so the
-        // multiply-adds vectorize).
-        let (mut w_w_rate, mut w_w) = (vec![0.0; n_b], vec![0.0; n_b]);
+        for (&[rate, square], column) in pairs.iter().zip(self.gram.chunks_exact(padded)) {
+            let g: &[f64; LANES] = column[lane0..][..LANES].try_into().expect("LANES entries");
+            for l in 0..LANES {
+                s.products[0][l] += rate * g[l];
+                s.products[1][l] += square * g[l];
+            }
+        }
+        s
+    }
+
+    /// Adds every bucket's inertia (and, with gravity in `specific`, weight) forces at `motion`. The
+    /// modal sums of [`LANES`] neighbouring buckets are built side by side, each bucket's in the
+    /// order of the modes (pairs of modes for G), as the item-by-item sums reassociated.
+    pub fn add_to(&self, buckets: &mut Buckets, motion: &MassMotion) {
+        let (n, n_b) = (self.n_modes, self.mass.len());
+        let [eta, eta_rate, _] = motion.eta;
+        // The coefficients of G_ij (i ≤ j) in ηᵀ G η̇ and ηᵀ G η.
+        let mut pairs: Vec<[f64; 2]> = Vec::with_capacity(n * (n + 1) / 2);
         if motion.products {
             for i in 0..n {
-                for j in i..n {
-                    let (rate, square) = if i == j {
-                        (eta[i] * eta_rate[i], eta[i] * eta[i])
-                    } else {
-                        (
-                            eta[i] * eta_rate[j] + eta[j] * eta_rate[i],
-                            2.0 * eta[i] * eta[j],
-                        )
-                    };
-                    let column = &self.gram[mode_pair(i, j, n) * n_b..][..n_b];
-                    for ((a, b), &g) in w_w_rate.iter_mut().zip(w_w.iter_mut()).zip(column) {
-                        *a += rate * g;
-                        *b += square * g;
-                    }
+                pairs.push([eta[i] * eta_rate[i], eta[i] * eta[i]]);
+                for j in i + 1..n {
+                    pairs.push([
+                        eta[i] * eta_rate[j] + eta[j] * eta_rate[i],
+                        2.0 * eta[i] * eta[j],
+                    ]);
                 }
             }
         }
-        let at = |c: usize, k: usize| sums[c][k];
         let [g1, g2] = motion.specific;
         let (w, alpha) = (motion.rate, motion.rate_accel);
-        for (b, totals) in buckets.0.iter_mut().enumerate().take(n_b) {
-            let (w_sum, w_rate_sum, w_accel_sum) = (at(0, b), at(1, b), at(2, b));
-            let (arm_w_sum, arm_w_accel_sum) = (at(0, n_b + b), at(2, n_b + b));
-            let inertia_slope_accel = at(2, 2 * n_b + b);
-            let (w_w_rate, w_w) = (w_w_rate[b], w_w[b]);
-            let (m0, m1, m2) = (self.mass[b], self.first[b], self.second[b]);
-            let alpha_w = if motion.products { alpha * w_sum } else { 0.0 };
-            let f1 = g1 * m0 + 2.0 * w * w_rate_sum + alpha_w + w * w * m1;
-            let f2 = g2 * m0 - w_accel_sum - alpha * m1 + w * w * w_sum;
-            let arm_f2 = g2 * m1 - arm_w_accel_sum - alpha * m2 + w * w * arm_w_sum;
-            let w_f1 = g1 * w_sum + 2.0 * w * w_w_rate + alpha * w_w + w * w * arm_w_sum;
-            let c = -alpha * self.inertia[b] + inertia_slope_accel;
-            totals.f1 += f1;
-            totals.f2 += f2;
-            totals.moment += arm_f2 - w_f1 + c;
+        for lane0 in (0..n_b).step_by(LANES) {
+            let s = self.lane_sums(lane0, motion.eta, &pairs);
+            for (l, b) in (lane0..n_b.min(lane0 + LANES)).enumerate() {
+                let [w_sum, w_rate_sum, w_accel_sum, arm_w_sum, arm_w_accel_sum, inertia_slope_accel] =
+                    s.rows.map(|r| r[l]);
+                let [w_w_rate, w_w] = s.products.map(|r| r[l]);
+                let (m0, m1, m2) = (self.mass[b], self.first[b], self.second[b]);
+                let alpha_w = if motion.products { alpha * w_sum } else { 0.0 };
+                let f1 = g1 * m0 + 2.0 * w * w_rate_sum + alpha_w + w * w * m1;
+                let f2 = g2 * m0 - w_accel_sum - alpha * m1 + w * w * w_sum;
+                let arm_f2 = g2 * m1 - arm_w_accel_sum - alpha * m2 + w * w * arm_w_sum;
+                let w_f1 = g1 * w_sum + 2.0 * w * w_w_rate + alpha * w_w + w * w * arm_w_sum;
+                let c = -alpha * self.inertia[b] + inertia_slope_accel;
+                let totals = &mut buckets.0[b];
+                totals.f1 += f1;
+                totals.f2 += f2;
+                totals.moment += arm_f2 - w_f1 + c;
+            }
         }
     }
 }
@@ -531,24 +558,49 @@ pub struct Extremes {
 }
 
 impl Extremes {
-    /// Extremes of `values` sampled at `t` (the first sample of a tie).
+    /// Extremes of `values` sampled at `t` (the first sample of a tie; NaN values are passed over).
     pub fn of(t: &[f64], values: &[f64]) -> Extremes {
-        let mut e = Extremes {
-            min: f64::INFINITY,
-            t_min: f64::NAN,
-            max: f64::NEG_INFINITY,
-            t_max: f64::NAN,
-        };
-        for (&tk, &v) in t.iter().zip(values) {
-            if v < e.min {
-                (e.min, e.t_min) = (v, tk);
-            }
-            if v > e.max {
-                (e.max, e.t_max) = (v, tk);
-            }
+        let values = &values[..values.len().min(t.len())];
+        let (min, max) = value_range(values);
+        // The first sample holding each extreme; none when no value is below +∞ (above −∞).
+        let first =
+            |v: f64, found: bool| found.then(|| values.iter().position(|&x| x == v)).flatten();
+        let (i_min, i_max) = (
+            first(min, min < f64::INFINITY),
+            first(max, max > f64::NEG_INFINITY),
+        );
+        Extremes {
+            min: i_min.map_or(f64::INFINITY, |i| values[i]),
+            t_min: i_min.map_or(f64::NAN, |i| t[i]),
+            max: i_max.map_or(f64::NEG_INFINITY, |i| values[i]),
+            t_max: i_max.map_or(f64::NAN, |i| t[i]),
         }
-        e
     }
+}
+
+/// The smallest and largest of `values` (NaN passed over; +∞ and −∞ when there is none), taken
+/// [`LANES`] at a time so that the comparisons vectorize.
+fn value_range(values: &[f64]) -> (f64, f64) {
+    let mut lo = [f64::INFINITY; LANES];
+    let mut hi = [f64::NEG_INFINITY; LANES];
+    let chunks = values.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for l in 0..LANES {
+            lo[l] = if chunk[l] < lo[l] { chunk[l] } else { lo[l] };
+            hi[l] = if chunk[l] > hi[l] { chunk[l] } else { hi[l] };
+        }
+    }
+    let below = |a: f64, b: f64| if b < a { b } else { a };
+    let above = |a: f64, b: f64| if b > a { b } else { a };
+    (
+        lo.into_iter()
+            .chain(rest.iter().copied())
+            .fold(f64::INFINITY, below),
+        hi.into_iter()
+            .chain(rest.iter().copied())
+            .fold(f64::NEG_INFINITY, above),
+    )
 }
 
 /// The envelope of one station over a run.

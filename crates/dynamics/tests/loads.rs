@@ -474,3 +474,45 @@ fn free_ends_carry_no_load_with_a_moving_engine_gravity_a_filter_and_rotational_
         assert!(moment > 0.0, "the rotational springs carry moment");
     }
 }
+
+/// The extremes the envelope shows, by the plain running comparison (the first sample of a tie,
+/// NaN passed over): the vectorized `Extremes::of` must pick the same values and times, ties
+/// (±0 included), NaNs, infinities, lengths that are not whole lanes and empty inputs included.
+#[test]
+fn extremes_are_the_first_sample_of_each_extreme() {
+    let running = |t: &[f64], v: &[f64]| {
+        let mut e = (f64::INFINITY, f64::NAN, f64::NEG_INFINITY, f64::NAN);
+        for (&tk, &x) in t.iter().zip(v) {
+            if x < e.0 {
+                (e.0, e.1) = (x, tk);
+            }
+            if x > e.2 {
+                (e.2, e.3) = (x, tk);
+            }
+        }
+        e
+    };
+    let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+    let cases: Vec<Vec<f64>> = vec![
+        vec![],
+        vec![f64::NAN; 6],
+        vec![0.0, -0.0, 1.0, -0.0, 0.0, 1.0, 1.0],
+        vec![-0.0, 0.0, -1.0, -1.0, 3.0, f64::NAN, 3.0],
+        vec![f64::INFINITY, 2.0, f64::NEG_INFINITY, 2.0, f64::INFINITY],
+        vec![f64::INFINITY, f64::INFINITY],
+        vec![f64::NEG_INFINITY, f64::NAN, f64::NEG_INFINITY],
+        (0..1001).map(|k| ((k * 37) % 101) as f64 - 50.0).collect(),
+        (0..10).map(|k| (k as f64 * 0.7).sin()).collect(),
+    ];
+    for v in &cases {
+        for n_t in [v.len(), v.len().saturating_sub(3)] {
+            let t: Vec<f64> = (0..n_t).map(|k| 0.001 * k as f64).collect();
+            let e = Extremes::of(&t, v);
+            let r = running(&t, v);
+            assert!(
+                same(e.min, r.0) && same(e.t_min, r.1) && same(e.max, r.2) && same(e.t_max, r.3),
+                "{v:?} over {n_t} times: {e:?} against {r:?}"
+            );
+        }
+    }
+}
