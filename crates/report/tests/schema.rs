@@ -119,3 +119,60 @@ fn csv_table_round_trips() {
         })
     ));
 }
+
+/// The CSV's numbers are exactly Rust's `{:?}` text (shortest round-trip digits, exponent below
+/// 1e-4 and from 1e16): over random bit patterns of every magnitude, the neighbours of the notation
+/// bounds and of powers of ten, and signed zeros.
+#[test]
+fn csv_numbers_are_rusts_shortest_debug_text() {
+    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let mut values: Vec<f64> = (0..400_000)
+        .map(|_| f64::from_bits(next()))
+        .filter(|v| v.is_finite())
+        .collect();
+    // Everyday magnitudes (loads, times, displacements): mantissas over 1e-8 to 1e8.
+    values.extend((0..200_000).map(|k| {
+        let unit = (next() >> 11) as f64 / (1u64 << 53) as f64;
+        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        sign * unit * 10f64.powi((k % 17) as i32 - 8)
+    }));
+    for e in -330..=310 {
+        let p = 10f64.powi(e);
+        let mut v = p;
+        for _ in 0..3 {
+            values.extend([v, -v]);
+            v = v.next_up();
+        }
+        v = p;
+        for _ in 0..3 {
+            v = v.next_down();
+            values.extend([v, -v]);
+        }
+    }
+    // Short binary fractions, whose exact expansions are short enough to tie: 1 + k 2^-j, and
+    // large values in quarters and halves.
+    for j in 1..60 {
+        for k in [1_u64, 3, 5, 7, 12_345] {
+            let v = 1.0 + k as f64 * 2f64.powi(-j);
+            values.extend([v, -v, v * 1e15, v * 1658206780088562.0]);
+        }
+    }
+    values.extend((0..1000).map(|k| 1658206780088562.25 + k as f64 * 0.5));
+    values.extend((0..1000).map(|k| 2f64.powi(60) + k as f64 * 2f64.powi(8)));
+    for bound in [1e-5_f64, 0.9e-5, 1e-4, 1e16] {
+        values.extend([bound, bound.next_up(), bound.next_down()]);
+    }
+    values.extend([0.0, -0.0, f64::MIN_POSITIVE, f64::MAX, f64::MIN, 5e-324]);
+    values.retain(|v| v.is_finite());
+    let text = csv_table(&["v"], &[&values]).unwrap();
+    for (line, v) in text.lines().skip(1).zip(&values) {
+        assert_eq!(line, format!("{v:?}"), "bits {:#x}", v.to_bits());
+    }
+    assert_eq!(text.lines().count(), values.len() + 1);
+}
