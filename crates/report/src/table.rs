@@ -118,5 +118,6 @@ fn may_tie(value: f64) -> bool {
     let zeros = mantissa.trailing_zeros();
     let (odd, e) = (mantissa >> zeros, exponent + i64::from(zeros));
     let odd_bits = f64::from(64 - odd.leading_zeros());
-    e >= 0 || (odd_bits - 1.0) * std::f64::consts::LOG10_2 + (-e) as f64 * 5f64.log10() < 18.5
+    let log10_5 = 1.0 - std::f64::consts::LOG10_2;
+    e >= 0 || (odd_bits - 1.0) * std::f64::consts::LOG10_2 + (-e) as f64 * log10_5 < 18.5
 }
