@@ -384,9 +384,10 @@ impl MassMoments {
         }
         for (&[rate, square], column) in pairs.iter().zip(self.gram.chunks_exact(padded)) {
             let g: &[f64; LANES] = column[lane0..][..LANES].try_into().expect("LANES entries");
-            for l in 0..LANES {
-                s.products[0][l] += rate * g[l];
-                s.products[1][l] += square * g[l];
+            let [rate_sums, square_sums] = &mut s.products;
+            for ((a, b), &gl) in rate_sums.iter_mut().zip(square_sums.iter_mut()).zip(g) {
+                *a += rate * gl;
+                *b += square * gl;
             }
         }
         s

@@ -140,7 +140,7 @@ fn csv_numbers_are_rusts_shortest_debug_text() {
     values.extend((0..200_000).map(|k| {
         let unit = (next() >> 11) as f64 / (1u64 << 53) as f64;
         let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
-        sign * unit * 10f64.powi((k % 17) as i32 - 8)
+        sign * unit * 10f64.powi(k % 17 - 8)
     }));
     for e in -330..=310 {
         let p = 10f64.powi(e);
@@ -163,7 +163,7 @@ fn csv_numbers_are_rusts_shortest_debug_text() {
             values.extend([v, -v, v * 1e15, v * 1658206780088562.0]);
         }
     }
-    values.extend((0..1000).map(|k| 1658206780088562.25 + k as f64 * 0.5));
+    values.extend((0..1000).map(|k| 1_658_206_780_088_562.0 + 0.25 + k as f64 * 0.5));
     values.extend((0..1000).map(|k| 2f64.powi(60) + k as f64 * 2f64.powi(8)));
     for bound in [1e-5_f64, 0.9e-5, 1e-4, 1e16] {
         values.extend([bound, bound.next_up(), bound.next_down()]);
