@@ -355,13 +355,14 @@ fn timeline(path: &Path) -> Result<()> {
     )
 }
 
-/// Best of 3 wall-clock times of the whole process `clusterflex ARGS` (its standard output
-/// discarded).
+/// Best of 3 wall-clock times of the whole process `clusterflex ARGS` (its standard output and
+/// its notes on standard error, such as `--out`'s "wrote N files", discarded).
 fn process_time(args: &[&str]) -> Result<Duration> {
     best_of(3, || {
         let status = std::process::Command::new(std::env::current_exe()?)
             .args(args)
             .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
             .status()?;
         if !status.success() {
             bail!("clusterflex {} failed", args.join(" "));
