@@ -112,8 +112,12 @@ pub fn run(path: &Path) -> Result<()> {
         variant_words(&vehicle, &options)
     );
     modes(&vehicle, &options)?;
-    simulations(path)?;
+    // Before the simulations: after them (their whole-command `--out` runs write hundreds of MB of files
+    // and the in-process loads runs leave a large heap) the same in-process poles + margins timed
+    // 13.8–14.7 ms instead of 9.6–10.3 ms, with the same instruction count; a user's `poles` or
+    // `margins` is a fresh process.
     frequency_domain(path)?;
+    simulations(path)?;
     study(&vehicle)?;
     timeline(path)
 }
