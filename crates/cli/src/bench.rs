@@ -386,16 +386,17 @@ fn loads_commands(path: &Path, name: &str, without: Duration) -> Result<()> {
     let per_body = LOAD_STATIONS_PER_BODY.to_string();
     let loads = ["--loads", "--load-stations", &per_body];
     let with = process_time(&[&["simulate", &vehicle, &solver, "--json"], &loads[..]].concat())?;
-    let overhead = |with: Duration, without: Duration| {
-        (with.as_secs_f64() / without.as_secs_f64() - 1.0) * 100.0
+    // The row of the whole process with `--loads` and `flag` against the same without `--loads`.
+    let report_overhead = |flag: &str, with: Duration, without: Duration| {
+        println!(
+            "{:<66} {:>9.2} ms  ({:+.0} % over simulate {solver} {flag}, {:.2} ms)",
+            format!("simulate {solver} --loads {flag}, whole process"),
+            with.as_secs_f64() * 1e3,
+            (with.as_secs_f64() / without.as_secs_f64() - 1.0) * 100.0,
+            without.as_secs_f64() * 1e3
+        );
     };
-    println!(
-        "{:<66} {:>9.2} ms  ({:+.0} % over simulate {solver} --json, {:.2} ms)",
-        format!("simulate {solver} --loads --json, whole process"),
-        with.as_secs_f64() * 1e3,
-        overhead(with, without),
-        without.as_secs_f64() * 1e3
-    );
+    report_overhead("--json", with, without);
     let dir = std::env::temp_dir().join(format!("clusterflex-bench-{}", std::process::id()));
     let out = dir.to_string_lossy();
     let files = |with_loads: bool| {
@@ -407,14 +408,7 @@ fn loads_commands(path: &Path, name: &str, without: Duration) -> Result<()> {
     };
     let (plain, with) = (files(false), files(true));
     std::fs::remove_dir_all(&dir).ok();
-    let (plain, with) = (plain?, with?);
-    println!(
-        "{:<66} {:>9.2} ms  ({:+.0} % over simulate {solver} --out, {:.2} ms)",
-        format!("simulate {solver} --loads --out, whole process"),
-        with.as_secs_f64() * 1e3,
-        overhead(with, plain),
-        plain.as_secs_f64() * 1e3
-    );
+    report_overhead("--out", with?, plain?);
     Ok(())
 }
 

@@ -27,6 +27,7 @@ use clusterflex_report::schema::{
     output_record, ComparisonRecord, ExcitationRecord, MetricsDocument, ModeRecord, OutputRecord,
 };
 use rayon::prelude::*;
+use std::borrow::Cow;
 
 mod paper;
 mod paper_runs;
@@ -731,10 +732,10 @@ fn no_outputs_reason(outputs: Outputs) -> &'static str {
 }
 
 /// A channel of a run, or zeros where the variant has no such output (a rigid connection does not deflect).
-fn channel_values(run: &SimulationRun, name: &str) -> (String, Vec<f64>) {
+fn channel_values<'a>(run: &'a SimulationRun, name: &str) -> (&'a str, Cow<'a, [f64]>) {
     match run.response.channel(name) {
-        Some(c) => (c.unit.clone(), c.values.clone()),
-        None => ("m".to_string(), vec![0.0; run.response.t.len()]),
+        Some(c) => (&c.unit, Cow::Borrowed(&c.values)),
+        None => ("m", Cow::Owned(vec![0.0; run.response.t.len()])),
     }
 }
 
@@ -759,7 +760,7 @@ fn comparison_record(
         .iter()
         .filter_map(|name| {
             let base_channel = base.response.channel(name);
-            let unit = base_channel.map_or("m", |c| c.unit.as_str());
+            let unit = channel_values(base, name).0;
             let mb = signals.metrics(kb, name)?;
             let mv = signals.metrics(kv, name)?;
             let mut record = output_record(name, unit, &compare(&mb, &mv));
@@ -921,7 +922,7 @@ fn comparison_panel(
 ) -> Figure {
     let (base, var) = (run_of(runs, spec.baseline), run_of(runs, spec.variant));
     let series = |run: &SimulationRun, key: &str, style| {
-        let y = signal(run, channel_values(run, &output.output).1)?;
+        let y = signal(run, channel_values(run, &output.output).1.into_owned())?;
         Some(Series {
             label: label_of(key).to_string(),
             x: run.response.t.clone(),

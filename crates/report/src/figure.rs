@@ -2,7 +2,7 @@
 //!
 //! The SVG is written by hand, not with `plotters`: the browser lays out the text, so no font has
 //! to be embedded or measured, the output is small, plain and deterministic, and the crate needs no
-//! plotting dependency. Text widths are only estimated (for the legend flow), with 0.6 em per
+//! plotting dependency. Text widths are only estimated (for the legend layout), with 0.6 em per
 //! character.
 //!
 //! Conventions: axes span "nice" numbers (1, 2 or 5 × 10ⁿ steps) enclosing all finite data; a

@@ -61,12 +61,8 @@ impl<'a> RunSignals<'a> {
 
     /// Run `k`'s samples of output `name`, or zeros where the variant has no such output (a rigid
     /// connection does not deflect).
-    pub(super) fn values(&self, k: usize, name: &str) -> Cow<'a, [f64]> {
-        let response = &self.runs[k].response;
-        match response.channel(name) {
-            Some(c) => Cow::Borrowed(&c.values),
-            None => Cow::Owned(vec![0.0; response.t.len()]),
-        }
+    fn values(&self, k: usize, name: &str) -> Cow<'a, [f64]> {
+        super::channel_values(self.runs[k], name).1
     }
 
     /// [`signal_metrics`] of run `k`'s output `name` (of [`RunSignals::values`]).
